@@ -1,0 +1,41 @@
+add_library(feature
+  src/check.cpp
+  src/io.cpp
+  src/morton.cpp
+  src/neighbor_graph.cpp
+  src/density.cpp
+  src/neighborhoods.cpp
+  src/penalties.cpp
+  src/normals.cpp
+  src/edge_weights.cpp
+  src/spanning_graph.cpp
+  src/pruning.cpp
+  src/patterns.cpp
+  src/pipeline.cpp
+)
+add_library(featline::feature ALIAS feature)
+set_target_properties(feature PROPERTIES OUTPUT_NAME featline_feature EXPORT_NAME feature
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(feature PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(feature PUBLIC cxx_std_17)
+target_link_libraries(feature
+  PUBLIC Eigen3::Eigen
+  PRIVATE OpenMP::OpenMP_CXX $<BUILD_INTERFACE:nanoflann::nanoflann> OpenMeshCore $<BUILD_INTERFACE:featline_warnings>)
+
+install(TARGETS feature EXPORT featlineTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/featline DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+include(CMakePackageConfigHelpers)
+set(FEATLINE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/featline)
+install(EXPORT featlineTargets NAMESPACE featline:: DESTINATION ${FEATLINE_CMAKE_DIR})
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/featlineConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/featlineConfig.cmake INSTALL_DESTINATION ${FEATLINE_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/featlineConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/featlineConfig.cmake ${PROJECT_BINARY_DIR}/featlineConfigVersion.cmake
+  DESTINATION ${FEATLINE_CMAKE_DIR})

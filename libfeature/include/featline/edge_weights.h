@@ -1,0 +1,50 @@
+#pragma once
+/// @file edge_weights.h
+/// Crease and border edge weights of the neighbor graph (paper Sec. 3.2).
+
+#include "featline/penalties.h"
+#include "featline/types.h"
+
+#include <vector>
+
+namespace featline {
+
+/// The two readings of the directional term of Sec. 3.2.
+enum class DirectionalTerm {
+  /// As printed: |w(p) . u| = s(p) |e2 . u|; smallest for an edge across e2.
+  Printed,
+  /// Favoring edges along e2: s(p) |e2 x u|; smallest for an edge along e2.
+  Along,
+};
+
+/// Options of the edge weights.
+struct EdgeWeightOptions {
+  double alpha = 0.5;  ///< crease: curvature vs. directional share (Sec. 3.2)
+  double gamma = 0.5;  ///< border: angle-gap vs. directional share (Sec. 3.2)
+  double tau = 1.1;    ///< drop crease edges whose penalty part exceeds tau (Sec. 3.2: 1; see README)
+  double tau_border = 0.9;  ///< the same for border edges (the paper uses tau; see README)
+  DirectionalTerm directional = DirectionalTerm::Along;  ///< by the quality benchmark
+  int threads = 0;
+  void validate() const;
+};
+
+/// A candidate edge of a pattern with its weight.
+struct WeightedEdge {
+  std::int32_t a = 0, b = 0;  ///< a < b
+  float weight = 0.0f;        ///< penalty part plus length term
+};
+
+/// Candidate edges for both patterns, each sorted by ascending weight (ties
+/// by (a, b)), penalty part <= tau.
+struct EdgeCandidates {
+  std::vector<WeightedEdge> crease;
+  std::vector<WeightedEdge> border;
+};
+
+/// Crease weight w_c(e) and border weight w_b(e) of every graph edge
+/// (Sec. 3.2); keeps the edges whose penalty part is at most tau.
+EdgeCandidates compute_edge_weights(const Points& points, const NeighborGraph& graph,
+                                    const Eigen::VectorXd& density, const PointPenalties& pen,
+                                    const EdgeWeightOptions& opt = {});
+
+}  // namespace featline

@@ -1,0 +1,74 @@
+#pragma once
+/// @file types.h
+/// Basic types shared by every stage: point arrays, the CSR neighbor graph,
+/// error types and the stage-entry check macro.
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace featline {
+
+/// N x 3 row-major positions or directions (nanoflann reads it in place).
+using Points = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+/// A point cloud: positions and, optionally, normals.
+struct PointCloud {
+  Points points;   ///< N x 3 positions.
+  Points normals;  ///< N x 3 unit normals, or 0 x 3 when the input has none.
+
+  /// Number of points.
+  std::size_t size() const { return static_cast<std::size_t>(points.rows()); }
+  /// True when normals are present for every point.
+  bool has_normals() const { return normals.rows() == points.rows() && normals.rows() > 0; }
+};
+
+/// Undirected graph on point ids in compressed sparse row form: the
+/// neighbors of vertex i are targets[offsets[i] .. offsets[i+1]), sorted
+/// ascending, without self loops or repeats; every edge is stored in both
+/// directions.
+struct NeighborGraph {
+  std::vector<std::int64_t> offsets;  ///< #vertices + 1
+  std::vector<std::int32_t> targets;  ///< 2 * #edges
+
+  /// Number of vertices.
+  std::size_t num_vertices() const { return offsets.empty() ? 0 : offsets.size() - 1; }
+  /// Number of undirected edges.
+  std::size_t num_edges() const { return targets.size() / 2; }
+  /// Degree of vertex i.
+  int degree(std::size_t i) const { return static_cast<int>(offsets[i + 1] - offsets[i]); }
+  /// Pointer to the first neighbor of vertex i.
+  const std::int32_t* begin(std::size_t i) const { return targets.data() + offsets[i]; }
+  /// Pointer past the last neighbor of vertex i.
+  const std::int32_t* end(std::size_t i) const { return targets.data() + offsets[i + 1]; }
+};
+
+/// An undirected edge between two point ids, a < b.
+struct Edge {
+  std::int32_t a = 0;
+  std::int32_t b = 0;
+  friend bool operator==(const Edge& x, const Edge& y) { return x.a == y.a && x.b == y.b; }
+  friend bool operator<(const Edge& x, const Edge& y) { return x.a < y.a || (x.a == y.a && x.b < y.b); }
+};
+
+/// Error at the IO boundary. The message starts with `path:line:` (or
+/// `path: element N:` for binary data) and is one line.
+class IoError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+namespace detail {
+[[noreturn]] void check_failed(const char* file, int line, const std::string& msg);
+}  // namespace detail
+
+}  // namespace featline
+
+/// Stage-entry precondition: throws std::invalid_argument with file:line.
+#define FEATLINE_CHECK(cond, msg)                                        \
+  do {                                                                   \
+    if (!(cond)) ::featline::detail::check_failed(__FILE__, __LINE__, (msg)); \
+  } while (0)

@@ -1,0 +1,16 @@
+#pragma once
+// Space-filling-curve order of a point set, for cache locality of the
+// neighbor queries and of every per-point loop after them.
+
+#include "featline/types.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace featline::detail {
+
+/// Permutation of 0..N-1 sorting the points along a 3D Morton curve over
+/// their bounding box (21 bits per axis; ties by input index).
+std::vector<std::int32_t> morton_order(const Points& points);
+
+}  // namespace featline::detail

@@ -1,0 +1,46 @@
+#include "detail/morton.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace featline::detail {
+namespace {
+
+// Spreads the low 21 bits of v so that two zero bits separate each.
+std::uint64_t spread_bits(std::uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+
+}  // namespace
+
+std::vector<std::int32_t> morton_order(const Points& points) {
+  const Eigen::Index n = points.rows();
+  std::vector<std::int32_t> order(static_cast<std::size_t>(n));
+  if (n == 0) return order;
+  const Eigen::RowVector3d lo = points.colwise().minCoeff();
+  const Eigen::RowVector3d hi = points.colwise().maxCoeff();
+  const double extent = (hi - lo).maxCoeff();
+  const double scale = extent > 0 ? double((1 << 21) - 1) / extent : 0.0;
+
+  std::vector<std::pair<std::uint64_t, std::int32_t>> keys(static_cast<std::size_t>(n));
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index i = 0; i < n; ++i) {
+    std::uint64_t code = 0;
+    for (int d = 0; d < 3; ++d) {
+      const auto q = static_cast<std::uint64_t>(std::floor((points(i, d) - lo[d]) * scale));
+      code |= spread_bits(q) << d;
+    }
+    keys[static_cast<std::size_t>(i)] = {code, static_cast<std::int32_t>(i)};
+  }
+  std::sort(keys.begin(), keys.end());
+  for (std::size_t i = 0; i < keys.size(); ++i) order[i] = keys[i].second;
+  return order;
+}
+
+}  // namespace featline::detail

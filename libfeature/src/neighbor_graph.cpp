@@ -1,0 +1,124 @@
+#include "featline/neighbor_graph.h"
+
+#include "detail/parallel.h"
+
+#include <nanoflann.hpp>
+
+#include <algorithm>
+#include <numeric>
+
+namespace featline {
+namespace {
+
+// nanoflann's two-method dataset adaptor over the N x 3 array.
+struct PointsAdaptor {
+  const Points& p;
+  std::size_t kdtree_get_point_count() const { return static_cast<std::size_t>(p.rows()); }
+  double kdtree_get_pt(std::size_t i, std::size_t d) const {
+    return p(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(d));
+  }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const { return false; }
+};
+
+using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointsAdaptor>,
+                                                   PointsAdaptor, 3, std::int32_t>;
+
+}  // namespace
+
+void KnnOptions::validate() const {
+  FEATLINE_CHECK(k >= 1 && k <= 256, "k must lie in [1, 256]");
+  FEATLINE_CHECK(threads >= 0, "threads must be >= 0");
+}
+
+NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
+  opt.validate();
+  const std::size_t n = static_cast<std::size_t>(points.rows());
+  const int k = opt.k;
+  FEATLINE_CHECK(n > static_cast<std::size_t>(k), "knn_graph needs more than k points");
+  const int threads = detail::resolve_threads(opt.threads);
+
+  PointsAdaptor adaptor{points};
+  KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+
+  // Directed lists: the k nearest other points of each point, sorted by id.
+  std::vector<std::int32_t> directed(n * static_cast<std::size_t>(k));
+#pragma omp parallel num_threads(threads)
+  {
+    std::vector<std::int32_t> ids(static_cast<std::size_t>(k) + 1);
+    std::vector<double> dists(static_cast<std::size_t>(k) + 1);
+#pragma omp for schedule(dynamic, 1024)
+    for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
+      const double q[3] = {points(i, 0), points(i, 1), points(i, 2)};
+      const std::size_t found = tree.knnSearch(q, static_cast<std::size_t>(k) + 1, ids.data(), dists.data());
+      std::int32_t* out = directed.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(k);
+      std::size_t m = 0;
+      for (std::size_t j = 0; j < found && m < static_cast<std::size_t>(k); ++j)
+        if (ids[j] != static_cast<std::int32_t>(i)) out[m++] = ids[j];
+      std::sort(out, out + k);
+    }
+  }
+
+  // Incoming lists, each sorted by source id because sources are visited in order.
+  std::vector<std::int64_t> in_offsets(n + 1, 0);
+  for (std::int32_t t : directed) ++in_offsets[static_cast<std::size_t>(t) + 1];
+  std::partial_sum(in_offsets.begin(), in_offsets.end(), in_offsets.begin());
+  std::vector<std::int32_t> incoming(directed.size());
+  {
+    std::vector<std::int64_t> fill(in_offsets.begin(), in_offsets.end() - 1);
+    for (std::size_t i = 0; i < n; ++i)
+      for (int j = 0; j < k; ++j) {
+        const std::int32_t t = directed[i * static_cast<std::size_t>(k) + static_cast<std::size_t>(j)];
+        incoming[static_cast<std::size_t>(fill[static_cast<std::size_t>(t)]++)] = static_cast<std::int32_t>(i);
+      }
+  }
+
+  // Row i = sorted union of its outgoing and incoming lists.
+  auto merge_row = [&](std::size_t i, std::int32_t* out) -> std::int64_t {
+    const std::int32_t* a = directed.data() + i * static_cast<std::size_t>(k);
+    const std::int32_t* a_end = a + k;
+    const std::int32_t* b = incoming.data() + in_offsets[i];
+    const std::int32_t* b_end = incoming.data() + in_offsets[i + 1];
+    std::int64_t m = 0;
+    while (a != a_end || b != b_end) {
+      std::int32_t v;
+      if (b == b_end || (a != a_end && *a < *b)) v = *a++;
+      else if (a == a_end || *b < *a) v = *b++;
+      else { v = *a++; ++b; }
+      if (out) out[m] = v;
+      ++m;
+    }
+    return m;
+  };
+
+  NeighborGraph g;
+  g.offsets.assign(n + 1, 0);
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i)
+    g.offsets[static_cast<std::size_t>(i) + 1] = merge_row(static_cast<std::size_t>(i), nullptr);
+  std::partial_sum(g.offsets.begin(), g.offsets.end(), g.offsets.begin());
+  g.targets.resize(static_cast<std::size_t>(g.offsets[n]));
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i)
+    merge_row(static_cast<std::size_t>(i), g.targets.data() + g.offsets[static_cast<std::size_t>(i)]);
+  return g;
+}
+
+std::vector<std::vector<std::int32_t>> knn_brute_force(const Points& points, int k) {
+  const Eigen::Index n = points.rows();
+  FEATLINE_CHECK(k >= 1 && n > k, "knn_brute_force needs more than k points");
+  std::vector<std::vector<std::int32_t>> result(static_cast<std::size_t>(n));
+  std::vector<std::pair<double, std::int32_t>> d(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = 0; j < n; ++j)
+      d[static_cast<std::size_t>(j)] = {(points.row(i) - points.row(j)).squaredNorm(), static_cast<std::int32_t>(j)};
+    d[static_cast<std::size_t>(i)].first = std::numeric_limits<double>::infinity();
+    std::partial_sort(d.begin(), d.begin() + k, d.end());
+    auto& row = result[static_cast<std::size_t>(i)];
+    for (int j = 0; j < k; ++j) row.push_back(d[static_cast<std::size_t>(j)].second);
+    std::sort(row.begin(), row.end());
+  }
+  return result;
+}
+
+}  // namespace featline

@@ -1,0 +1,169 @@
+#include "featline/pipeline.h"
+
+#include "featline/density.h"
+#include "featline/normals.h"
+#include "featline/patterns.h"
+#include "featline/spanning_graph.h"
+
+#include "detail/morton.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace featline {
+namespace {
+
+class StageClock {
+ public:
+  StageClock(FeatureResult& r, const ExtractOptions& opt) : result_(r), opt_(opt) {}
+  void start(const std::string& name) {
+    stop();
+    name_ = name;
+    if (opt_.progress) opt_.progress(name);
+    begin_ = std::chrono::steady_clock::now();
+  }
+  void stop() {
+    if (name_.empty()) return;
+    const auto ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin_).count();
+    result_.timings.push_back({name_, ms});
+    name_.clear();
+  }
+
+ private:
+  FeatureResult& result_;
+  const ExtractOptions& opt_;
+  std::string name_;
+  std::chrono::steady_clock::time_point begin_;
+};
+
+// Pattern edges in input ids, a < b, sorted.
+std::vector<Edge> to_input_ids(const std::vector<Edge>& edges, const std::vector<std::int32_t>& order) {
+  std::vector<Edge> out;
+  out.reserve(edges.size());
+  for (const Edge& e : edges) {
+    const std::int32_t a = order[static_cast<std::size_t>(e.a)], b = order[static_cast<std::size_t>(e.b)];
+    out.push_back({std::min(a, b), std::max(a, b)});
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Scatters a per-point array from Morton order back to input order.
+Eigen::VectorXd to_input_order(const Eigen::VectorXd& v, const std::vector<std::int32_t>& order) {
+  Eigen::VectorXd out(v.size());
+  for (Eigen::Index i = 0; i < v.size(); ++i) out[order[static_cast<std::size_t>(i)]] = v[i];
+  return out;
+}
+
+}  // namespace
+
+void ExtractOptions::validate() const {
+  KnnOptions{k, threads}.validate();
+  PenaltyOptions{rings, threads}.validate();
+  EdgeWeightOptions{alpha, gamma, tau, tau_border, directional, threads}.validate();
+  prune.validate();
+  FEATLINE_CHECK(std::isfinite(rho), "rho must be finite");
+}
+
+FeatureCounts count_features(const FeatureResult& result) {
+  FeatureCounts c;
+  c.points = result.labels.size();
+  c.graph_edges = result.graph_edges;
+  for (std::uint8_t l : result.labels) {
+    c.crease_points += (l & kLabelCrease) ? 1 : 0;
+    c.border_points += (l & kLabelBorder) ? 1 : 0;
+    c.junctions += (l & kLabelJunction) ? 1 : 0;
+    c.ends += (l & kLabelEnd) ? 1 : 0;
+  }
+  for (const Strip& s : result.strips) {
+    if (s.kind == FeatureKind::Crease) ++(s.closed ? c.crease_loops : c.crease_strips);
+    else ++(s.closed ? c.border_loops : c.border_strips);
+  }
+  return c;
+}
+
+FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& opt) {
+  opt.validate();
+  const std::size_t n = cloud.size();
+  FEATLINE_CHECK(n > static_cast<std::size_t>(opt.k), "extract_features needs more than k points");
+  FEATLINE_CHECK(cloud.normals.rows() == 0 || cloud.has_normals(), "normals must be given for every point or none");
+  const auto N = static_cast<Eigen::Index>(n);
+
+  FeatureResult result;
+  StageClock clock(result, opt);
+
+  clock.start("spatial order");
+  const std::vector<std::int32_t> order = detail::morton_order(cloud.points);
+  Points pts(N, 3);
+  for (Eigen::Index i = 0; i < N; ++i) pts.row(i) = cloud.points.row(order[static_cast<std::size_t>(i)]);
+
+  clock.start("knn graph");
+  const NeighborGraph graph = knn_graph(pts, KnnOptions{opt.k, opt.threads});
+  result.graph_edges = graph.num_edges();
+
+  clock.start("density");
+  const Eigen::VectorXd mu = sampling_density(pts, graph);
+  result.density = to_input_order(mu, order);
+  result.mean_density = mu.mean();
+
+  clock.start("penalties");
+  const PointPenalties pen = compute_penalties(pts, graph, mu, PenaltyOptions{opt.rings, opt.threads});
+  result.curvature = to_input_order(pen.curvature, order);
+  result.crease_penalty = to_input_order(pen.crease, order);
+  result.border_penalty = to_input_order(pen.border1.cwiseMin(pen.border2), order);
+  result.corner_penalty = to_input_order(pen.corner, order);
+
+  clock.start("normals");
+  result.normals.resize(N, 3);
+  if (cloud.has_normals()) {
+    for (Eigen::Index i = 0; i < N; ++i) {
+      const Eigen::RowVector3d given = cloud.normals.row(order[static_cast<std::size_t>(i)]);
+      const double len = given.norm();
+      Eigen::RowVector3d e0 = pen.normal.row(i);
+      if (len > 0 && std::isfinite(len)) e0 = given / len;  // the input's normals win
+      result.normals.row(order[static_cast<std::size_t>(i)]) = e0;
+    }
+  } else {
+    const Points oriented = orient_normals(pts, graph, pen.normal);
+    for (Eigen::Index i = 0; i < N; ++i) result.normals.row(order[static_cast<std::size_t>(i)]) = oriented.row(i);
+  }
+
+  if (result.mean_density <= 0) {
+    clock.stop();
+    result.status = Status::Degenerate;
+    result.message = "all points coincide: no features";
+    result.labels.assign(n, 0);
+    return result;
+  }
+
+  clock.start("edge weights");
+  const EdgeCandidates cand = compute_edge_weights(
+      pts, graph, mu, pen, EdgeWeightOptions{opt.alpha, opt.gamma, opt.tau, opt.tau_border, opt.directional, opt.threads});
+  result.rho = opt.rho > 0 ? opt.rho : std::sqrt(static_cast<double>(n)) / 2.0;
+  const int rho_edges = std::max(1, static_cast<int>(std::lround(result.rho)));
+
+  clock.start("crease spanning graph");
+  const std::vector<Edge> crease_msg = minimum_spanning_graph(n, cand.crease, rho_edges);
+  std::vector<Edge> border_msg;
+  if (opt.border) {
+    clock.start("border spanning graph");
+    border_msg = minimum_spanning_graph(n, cand.border, rho_edges);
+  }
+
+  clock.start("pruning");
+  const std::vector<Edge> crease = prune_pattern(n, crease_msg, cand.crease, result.rho, opt.prune);
+  const std::vector<Edge> border =
+      opt.border ? prune_pattern(n, border_msg, cand.border, result.rho, opt.prune) : std::vector<Edge>{};
+
+  clock.start("strips");
+  result.crease_edges = to_input_ids(crease, order);
+  result.border_edges = to_input_ids(border, order);
+  result.labels = classify_points(n, result.crease_edges, result.border_edges);
+  result.strips = decompose_strips(n, result.crease_edges, FeatureKind::Crease);
+  for (Strip& s : decompose_strips(n, result.border_edges, FeatureKind::Border)) result.strips.push_back(std::move(s));
+  clock.stop();
+  return result;
+}
+
+}  // namespace featline

@@ -1,0 +1,233 @@
+#include "featline/pruning.h"
+
+#include <algorithm>
+#include <unordered_map>
+#include <vector>
+
+namespace featline {
+namespace {
+
+std::uint64_t edge_key(std::int32_t a, std::int32_t b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+}
+
+// A pattern under pruning: adjacency lists and per-vertex search scratch.
+class Pattern {
+ public:
+  Pattern(std::size_t n, const std::vector<Edge>& edges, const std::vector<WeightedEdge>& weights)
+      : adj_(n), stamp_(n, 0), parent_(n, -1), depth_(n, 0), cost_(n, 0.0) {
+    for (const Edge& e : edges) {
+      adj_[static_cast<std::size_t>(e.a)].push_back(e.b);
+      adj_[static_cast<std::size_t>(e.b)].push_back(e.a);
+      weight_.emplace(edge_key(e.a, e.b), 0.0f);
+    }
+    for (const WeightedEdge& e : weights) {
+      auto it = weight_.find(edge_key(e.a, e.b));
+      if (it != weight_.end()) it->second = e.weight;
+    }
+    for (auto& list : adj_) std::sort(list.begin(), list.end());
+  }
+
+  std::size_t size() const { return adj_.size(); }
+  int degree(std::int32_t v) const { return static_cast<int>(adj_[static_cast<std::size_t>(v)].size()); }
+  const std::vector<std::int32_t>& neighbors(std::int32_t v) const { return adj_[static_cast<std::size_t>(v)]; }
+
+  /// The branch at root v through its neighbor w: every vertex reachable
+  /// from w without using the edge v-w. `tree` is false when the branch
+  /// holds a cycle or leads back to v; depth counts edges from v; the
+  /// search stops once the depth reaches `limit` (then `tree` is false).
+  struct Branch {
+    bool is_short = false;  // a tree shallower than limit
+    std::vector<std::int32_t> vertices;  // w first, breadth-first order
+    std::int32_t deepest = -1;  // leaf of the longest path (ties: least weight)
+    int depth = 0;
+  };
+
+  Branch branch(std::int32_t v, std::int32_t w, double limit) {
+    Branch b;
+    ++current_;
+    stamp_[static_cast<std::size_t>(v)] = current_;
+    visit(w, v, 1, weight(v, w));
+    b.vertices.push_back(w);
+    b.deepest = w;
+    b.depth = 1;
+    if (1 >= limit) return b;
+    for (std::size_t head = 0; head < b.vertices.size(); ++head) {
+      const std::int32_t x = b.vertices[head];
+      for (std::int32_t y : adj_[static_cast<std::size_t>(x)]) {
+        if (y == parent_[static_cast<std::size_t>(x)]) continue;
+        if (stamp_[static_cast<std::size_t>(y)] == current_) return b;  // cycle or back to v: long
+        const int d = depth_[static_cast<std::size_t>(x)] + 1;
+        visit(y, x, d, cost_[static_cast<std::size_t>(x)] + weight(x, y));
+        if (d >= limit) return b;
+        b.vertices.push_back(y);
+        if (d > b.depth || (d == b.depth && cost_[static_cast<std::size_t>(y)] < cost_[static_cast<std::size_t>(b.deepest)])) {
+          b.depth = d;
+          b.deepest = y;
+        }
+      }
+    }
+    b.is_short = true;
+    return b;
+  }
+
+  /// Path from a branch's deepest leaf back to (excluding) the root.
+  std::vector<std::int32_t> path_to_root(const Branch& b) const {
+    std::vector<std::int32_t> path;
+    for (std::int32_t x = b.deepest; x != -1; x = (x == b.vertices.front() ? -1 : parent_[static_cast<std::size_t>(x)]))
+      path.push_back(x);
+    return path;
+  }
+
+  double path_cost(const Branch& b) const { return cost_[static_cast<std::size_t>(b.deepest)]; }
+
+  void remove_edge(std::int32_t a, std::int32_t b) {
+    auto& la = adj_[static_cast<std::size_t>(a)];
+    la.erase(std::find(la.begin(), la.end(), b));
+    auto& lb = adj_[static_cast<std::size_t>(b)];
+    lb.erase(std::find(lb.begin(), lb.end(), a));
+  }
+
+  /// Removes the branch's vertices' edges and the edge root-w, except the
+  /// vertices in `keep` (a path, in order from the leaf to w).
+  void remove_branch(std::int32_t root, const Branch& b, const std::vector<std::int32_t>& keep) {
+    if (keep.empty()) {
+      remove_edge(root, b.vertices.front());
+      for (std::int32_t x : b.vertices) {
+        for (std::int32_t y : std::vector<std::int32_t>(adj_[static_cast<std::size_t>(x)])) remove_edge(x, y);
+      }
+      return;
+    }
+    std::vector<std::uint64_t> kept;
+    for (std::size_t i = 0; i + 1 < keep.size(); ++i) kept.push_back(edge_key(keep[i], keep[i + 1]));
+    std::sort(kept.begin(), kept.end());
+    for (std::int32_t x : b.vertices) {
+      for (std::int32_t y : std::vector<std::int32_t>(adj_[static_cast<std::size_t>(x)])) {
+        if (y == root && x == b.vertices.front()) continue;
+        if (!std::binary_search(kept.begin(), kept.end(), edge_key(x, y))) remove_edge(x, y);
+      }
+    }
+  }
+
+  std::vector<Edge> edges() const {
+    std::vector<Edge> out;
+    for (std::size_t a = 0; a < adj_.size(); ++a)
+      for (std::int32_t b : adj_[a])
+        if (static_cast<std::int32_t>(a) < b) out.push_back({static_cast<std::int32_t>(a), b});
+    return out;
+  }
+
+  /// Connected components of the pattern with at least one edge.
+  std::vector<std::vector<std::int32_t>> components() {
+    std::vector<std::vector<std::int32_t>> comps;
+    ++current_;
+    for (std::size_t s = 0; s < adj_.size(); ++s) {
+      if (adj_[s].empty() || stamp_[s] == current_) continue;
+      std::vector<std::int32_t> comp{static_cast<std::int32_t>(s)};
+      stamp_[s] = current_;
+      for (std::size_t head = 0; head < comp.size(); ++head)
+        for (std::int32_t y : adj_[static_cast<std::size_t>(comp[head])])
+          if (stamp_[static_cast<std::size_t>(y)] != current_) {
+            stamp_[static_cast<std::size_t>(y)] = current_;
+            comp.push_back(y);
+          }
+      comps.push_back(std::move(comp));
+    }
+    return comps;
+  }
+
+ private:
+  void visit(std::int32_t x, std::int32_t parent, int depth, double cost) {
+    stamp_[static_cast<std::size_t>(x)] = current_;
+    parent_[static_cast<std::size_t>(x)] = parent;
+    depth_[static_cast<std::size_t>(x)] = depth;
+    cost_[static_cast<std::size_t>(x)] = cost;
+  }
+  double weight(std::int32_t a, std::int32_t b) const {
+    auto it = weight_.find(edge_key(a, b));
+    return it == weight_.end() ? 0.0 : it->second;
+  }
+
+  std::vector<std::vector<std::int32_t>> adj_;
+  std::unordered_map<std::uint64_t, float> weight_;
+  std::vector<std::uint32_t> stamp_;
+  std::vector<std::int32_t> parent_;
+  std::vector<int> depth_;
+  std::vector<double> cost_;
+  std::uint32_t current_ = 0;
+};
+
+// Better = deeper, then cheaper.
+bool better(const Pattern& p, const Pattern::Branch& x, const Pattern::Branch& y) {
+  if (x.depth != y.depth) return x.depth > y.depth;
+  return p.path_cost(x) < p.path_cost(y);
+}
+
+}  // namespace
+
+void PruneOptions::validate() const {
+  FEATLINE_CHECK(branch_factor >= 0, "branch_factor must be >= 0");
+  FEATLINE_CHECK(min_component_factor >= 0, "min_component_factor must be >= 0");
+}
+
+std::vector<Edge> prune_pattern(std::size_t num_vertices, const std::vector<Edge>& pattern,
+                                const std::vector<WeightedEdge>& weights, double rho, const PruneOptions& opt) {
+  opt.validate();
+  Pattern p(num_vertices, pattern, weights);
+  const double limit = rho * opt.branch_factor;
+  std::vector<std::int32_t> junctions;
+  for (std::size_t v = 0; v < num_vertices; ++v)
+    if (p.degree(static_cast<std::int32_t>(v)) > 2) junctions.push_back(static_cast<std::int32_t>(v));
+
+  // Step 1: with two or more long branches, the short ones are spurs.
+  for (std::int32_t v : junctions) {
+    if (p.degree(v) <= 2) continue;
+    std::vector<Pattern::Branch> branches;
+    int long_count = 0;
+    for (std::int32_t w : p.neighbors(v)) {
+      branches.push_back(p.branch(v, w, limit));
+      long_count += branches.back().is_short ? 0 : 1;
+    }
+    if (long_count < 2) continue;
+    for (const auto& b : branches)
+      if (b.is_short) p.remove_branch(v, b, {});
+  }
+
+  // Step 2: at a singleton end (fewer than two long branches), keep the
+  // longest path (ties: least weight) and drop the other short branches.
+  for (std::int32_t v : junctions) {
+    if (p.degree(v) <= 2) continue;
+    std::vector<Pattern::Branch> shorts;
+    int long_count = 0;
+    for (std::int32_t w : p.neighbors(v)) {
+      Pattern::Branch b = p.branch(v, w, limit);
+      if (b.is_short) shorts.push_back(std::move(b));
+      else ++long_count;
+    }
+    if (long_count >= 2 || shorts.empty()) continue;
+    std::vector<std::size_t> order(shorts.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t x, std::size_t y) { return better(p, shorts[x], shorts[y]); });
+    // One long branch continues the line: keep one short path; none: keep two.
+    const std::size_t keep = long_count == 1 ? 1 : 2;
+    for (std::size_t r = 0; r < order.size(); ++r) {
+      const auto& b = shorts[order[r]];
+      p.remove_branch(v, b, r < keep ? p.path_to_root(b) : std::vector<std::int32_t>{});
+    }
+  }
+
+  // Step 3: short components (the paper is silent; an option).
+  const double min_edges = rho * opt.min_component_factor;
+  for (const auto& comp : p.components()) {
+    std::size_t degree_sum = 0;
+    for (std::int32_t v : comp) degree_sum += static_cast<std::size_t>(p.degree(v));
+    if (static_cast<double>(degree_sum / 2) >= min_edges) continue;
+    for (std::int32_t v : comp)
+      for (std::int32_t y : std::vector<std::int32_t>(p.neighbors(v))) p.remove_edge(v, y);
+  }
+  return p.edges();
+}
+
+}  // namespace featline

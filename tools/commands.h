@@ -1,0 +1,25 @@
+#pragma once
+// The featline subcommands: each registers its options on the CLI11 app and
+// returns the function that runs it (exit code).
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace featline::tools {
+
+/// Exit codes shared by all subcommands.
+enum ExitCode { kOk = 0, kFailure = 1, kUsage = 2, kBadInput = 3 };
+
+/// Options common to every subcommand.
+struct CommonOptions {
+  bool quiet = false;
+  int threads = 0;
+};
+
+using Runner = std::function<int()>;
+
+/// `featline extract`: detection (paper Sec. 2, 3).
+Runner add_extract(CLI::App& app, const CommonOptions& common);
+
+}  // namespace featline::tools

@@ -1,0 +1,160 @@
+// featline extract: point cloud in; labels, lines and a report out.
+
+#include "commands.h"
+
+#include "featline/io.h"
+#include "featline/pipeline.h"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+namespace featline::tools {
+namespace {
+
+// Inputs at least this large print a progress line per stage.
+constexpr std::size_t kProgressPoints = 50000;
+
+struct ExtractArgs {
+  std::string input, labels, lines, report, format;
+  bool drop_invalid = false;
+  std::string directional = "along";
+  ExtractOptions opt;
+};
+
+double ms_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+nlohmann::ordered_json options_json(const ExtractArgs& a) {
+  const ExtractOptions& o = a.opt;
+  return {{"k", o.k},
+          {"rings", o.rings},
+          {"alpha", o.alpha},
+          {"gamma", o.gamma},
+          {"tau", o.tau},
+          {"tau_border", o.tau_border},
+          {"rho", o.rho},
+          {"directional", a.directional},
+          {"branch_factor", o.prune.branch_factor},
+          {"min_component_factor", o.prune.min_component_factor},
+          {"border", o.border},
+          {"threads", o.threads}};
+}
+
+int run_extract(const ExtractArgs& args, const CommonOptions& common) {
+  const auto t_start = std::chrono::steady_clock::now();
+  ExtractOptions opt = args.opt;
+  opt.threads = common.threads;
+  opt.directional = args.directional == "printed" ? DirectionalTerm::Printed : DirectionalTerm::Along;
+
+  ReadOptions ropt;
+  ropt.drop_invalid = args.drop_invalid;
+  if (!args.format.empty()) ropt.format = parse_format(args.format);
+  ReadInfo info;
+  const auto t_read = std::chrono::steady_clock::now();
+  const PointCloud cloud = read_point_cloud(args.input, ropt, &info);
+  const double read_ms = ms_since(t_read);
+  if (info.dropped_invalid > 0 && !common.quiet)
+    std::cerr << "featline: warning: " << args.input << ": dropped " << info.dropped_invalid
+              << " points with non-finite values\n";
+  if (cloud.size() <= static_cast<std::size_t>(opt.k))
+    throw IoError(args.input + ": " + std::to_string(cloud.size()) + " points, need more than k = " +
+                  std::to_string(opt.k));
+
+  const bool progress = !common.quiet && cloud.size() >= kProgressPoints;
+  if (progress) {
+    std::cerr << "featline: read " << cloud.size() << " points in " << static_cast<long>(read_ms) << " ms\n";
+    opt.progress = [](const std::string& stage) { std::cerr << "featline: " << stage << "...\n"; };
+  }
+  const FeatureResult result = extract_features(cloud, opt);
+
+  const auto t_write = std::chrono::steady_clock::now();
+  if (progress) std::cerr << "featline: writing outputs...\n";
+  if (!args.labels.empty()) write_labels_ply(args.labels, cloud, result);
+  if (!args.lines.empty()) write_lines(args.lines, cloud, result);
+  const double write_ms = ms_since(t_write);
+
+  const FeatureCounts c = count_features(result);
+  if (!args.report.empty()) {
+    nlohmann::ordered_json report;
+    report["input"] = args.input;
+    report["status"] = result.status == Status::Ok ? "ok" : "degenerate";
+    if (!result.message.empty()) report["message"] = result.message;
+    report["counts"] = {{"points", c.points},
+                        {"dropped_invalid", info.dropped_invalid},
+                        {"graph_edges", c.graph_edges},
+                        {"crease_points", c.crease_points},
+                        {"border_points", c.border_points},
+                        {"junctions", c.junctions},
+                        {"ends", c.ends},
+                        {"crease_strips", c.crease_strips},
+                        {"crease_loops", c.crease_loops},
+                        {"border_strips", c.border_strips},
+                        {"border_loops", c.border_loops}};
+    report["mean_density"] = result.mean_density;
+    report["rho"] = result.rho;
+    report["options"] = options_json(args);
+    nlohmann::ordered_json times;
+    times["read"] = read_ms;
+    for (const StageTime& t : result.timings) times[t.name] = t.ms;
+    times["write"] = write_ms;
+    times["total"] = ms_since(t_start);
+    report["time_ms"] = times;
+    write_file_atomically(args.report, [&](std::ostream& os) { os << report.dump(2) << '\n'; });
+  }
+
+  if (!common.quiet) {
+    for (const std::string* path : {&args.labels, &args.lines, &args.report})
+      if (!path->empty()) std::cout << "wrote " << *path << '\n';
+    std::cout << args.input << ": " << c.points << " points, " << c.crease_points << " crease points in "
+              << c.crease_strips << " strips and " << c.crease_loops << " loops, " << c.junctions << " junctions, "
+              << c.ends << " ends, " << c.border_points << " border points in " << c.border_loops << " loops and "
+              << c.border_strips << " strips (" << static_cast<long>(ms_since(t_start)) << " ms)\n";
+    if (result.status != Status::Ok) std::cout << "note: " << result.message << '\n';
+  }
+  return kOk;
+}
+
+}  // namespace
+
+Runner add_extract(CLI::App& app, const CommonOptions& common) {
+  auto args = std::make_shared<ExtractArgs>();
+  ExtractOptions& o = args->opt;
+  app.add_option("input", args->input, "point cloud: .ply .off .obj .xyz .pts .txt")->required();
+  app.add_option("-o,--labels", args->labels, "LABELS.ply: per-point normals, penalties and labels");
+  app.add_option("--lines", args->lines, "LINES.ply or LINES.obj: the crease and border polylines");
+  app.add_option("--report", args->report, "REPORT.json: counts, options and stage times");
+  app.add_option("--format", args->format, "input format, overriding the extension")
+      ->check(CLI::IsMember({"ply", "off", "obj", "xyz", "pts", "txt"}, CLI::ignore_case));
+  app.add_flag("--drop-invalid", args->drop_invalid, "drop points with NaN/Inf coordinates instead of failing");
+  app.add_option("--k", o.k, "neighbors per point of the kNN graph (Sec. 2.1)")->capture_default_str()
+      ->check(CLI::Range(1, 256));
+  app.add_option("--rings", o.rings, "neighborhood radius in graph edges (Sec. 3.1; paper: 1 clean, 2-5 noisy)")
+      ->capture_default_str()->check(CLI::Range(1, 16));
+  app.add_option("--alpha", o.alpha, "crease weight: curvature share vs. direction (Sec. 3.2)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app.add_option("--gamma", o.gamma, "border weight: angle-gap share vs. direction (Sec. 3.2)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app.add_option("--tau", o.tau, "crease penalty tolerance: edges above it are dropped (Sec. 3.2)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--tau-border", o.tau_border, "border penalty tolerance (Sec. 3.2)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--rho", o.rho, "long-cycle allowance in edges; 0: sqrt(N)/2 (Sec. 3.2)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app.add_option("--directional", args->directional,
+                 "reading of the directional term of Sec. 3.2: along (favors edges along e2) or printed")
+      ->capture_default_str()->check(CLI::IsMember({"along", "printed"}));
+  app.add_option("--branch-factor", o.prune.branch_factor, "branches shallower than rho * this are pruned (Sec. 3.3)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app.add_option("--min-component", o.prune.min_component_factor,
+                 "components with fewer than rho * this edges are dropped (0 keeps all)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app.add_flag("!--no-border", o.border, "skip the border pattern");
+  return [args, &common] { return run_extract(*args, common); };
+}
+
+}  // namespace featline::tools

@@ -1,0 +1,42 @@
+// featline: feature extraction from point clouds (Gumhold, Wang, MacLeod 2001).
+
+#include "commands.h"
+
+#include "featline/types.h"
+
+#include <iostream>
+
+int main(int argc, char** argv) {
+  using namespace featline::tools;
+  CLI::App app{"featline: crease, border and corner features of point clouds"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "featline 0.1.0");
+  CommonOptions common;
+
+  Runner run;
+  CLI::App* extract = app.add_subcommand("extract", "detect crease, border and corner patterns");
+  extract->add_flag("-q,--quiet", common.quiet, "no progress or summary output");
+  extract->add_option("--threads", common.threads, "worker threads (0: all cores); outputs do not depend on it")
+      ->check(CLI::NonNegativeNumber);
+  const Runner run_extract = add_extract(*extract, common);
+  extract->callback([&] { run = run_extract; });
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kOk : kUsage;
+  }
+  try {
+    return run();
+  } catch (const featline::IoError& e) {
+    std::cerr << "featline: error: " << e.what() << '\n';
+    return kBadInput;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "featline: error: " << e.what() << '\n';
+    return kUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "featline: internal error: " << e.what() << '\n';
+    return kFailure;
+  }
+}
