@@ -21,9 +21,14 @@ bool lighter(const WeightedEdge& x, const WeightedEdge& y) {
 }
 
 // Directional term of Sec. 3.2 for scalar penalty s, direction e2, edge u.
-double directional(DirectionalTerm reading, double s, const Eigen::Vector3d& e2, const Eigen::Vector3d& u) {
+// Along keeps the crease scalar as a floor; for the border it only scales
+// the angle, as the scalar of Eq. (6) does not separate border from
+// interior points of irregular samples (README, quality benchmark).
+double directional(DirectionalTerm reading, bool crease, double s, const Eigen::Vector3d& e2,
+                   const Eigen::Vector3d& u) {
   if (reading == DirectionalTerm::Printed) return s * std::abs(e2.dot(u));
-  return s * e2.cross(u).norm();
+  const double off_axis = e2.cross(u).norm();
+  return crease ? s + (1.0 - s) * off_axis : s * off_axis;
 }
 
 }  // namespace
@@ -68,8 +73,8 @@ EdgeCandidates compute_edge_weights(const Points& points, const NeighborGraph& g
         // w_c(e), Sec. 3.2
         const double crease_part =
             opt.alpha * (pen.w_kappa[i] + pen.w_kappa[j]) +
-            (1.0 - opt.alpha) * (std::min(directional(opt.directional, pen.crease[i], ep, u), pen.corner[i]) +
-                                 std::min(directional(opt.directional, pen.crease[j], eq, u), pen.corner[j]));
+            (1.0 - opt.alpha) * (std::min(directional(opt.directional, true, pen.crease[i], ep, u), pen.corner[i]) +
+                                 std::min(directional(opt.directional, true, pen.crease[j], eq, u), pen.corner[j]));
         if (crease_part <= opt.tau)
           cr.push_back({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j),
                         static_cast<float>(crease_part + length_term)});
@@ -77,8 +82,8 @@ EdgeCandidates compute_edge_weights(const Points& points, const NeighborGraph& g
         // w_b(e), Sec. 3.2
         const double border_part =
             opt.gamma * (pen.border2[i] + pen.border2[j]) +
-            (1.0 - opt.gamma) * (directional(opt.directional, pen.border1[i], ep, u) +
-                                 directional(opt.directional, pen.border1[j], eq, u));
+            (1.0 - opt.gamma) * (directional(opt.directional, false, pen.border1[i], ep, u) +
+                                 directional(opt.directional, false, pen.border1[j], eq, u));
         if (border_part <= opt.tau_border)
           bo.push_back({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j),
                         static_cast<float>(border_part + length_term)});

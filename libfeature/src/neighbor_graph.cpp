@@ -5,6 +5,7 @@
 #include <nanoflann.hpp>
 
 #include <algorithm>
+#include <limits>
 #include <numeric>
 
 namespace featline {
@@ -45,16 +46,36 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
   std::vector<std::int32_t> directed(n * static_cast<std::size_t>(k));
 #pragma omp parallel num_threads(threads)
   {
-    std::vector<std::int32_t> ids(static_cast<std::size_t>(k) + 1);
-    std::vector<double> dists(static_cast<std::size_t>(k) + 1);
+    const std::size_t want = static_cast<std::size_t>(k) + 2;  // self, k others, one to detect a tie
+    std::vector<std::int32_t> ids(want);
+    std::vector<double> dists(want);
+    std::vector<std::pair<std::int32_t, double>> matches;
+    std::vector<std::pair<double, std::int32_t>> cand;
 #pragma omp for schedule(dynamic, 1024)
     for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
       const double q[3] = {points(i, 0), points(i, 1), points(i, 2)};
-      const std::size_t found = tree.knnSearch(q, static_cast<std::size_t>(k) + 1, ids.data(), dists.data());
+      const std::size_t found = tree.knnSearch(q, want, ids.data(), dists.data());
+      cand.clear();
+      for (std::size_t j = 0; j < found; ++j) cand.push_back({dists[j], ids[j]});
+      std::sort(cand.begin(), cand.end());
+      // Squared distance of the k-th other point: self, or a duplicate of
+      // it at distance 0, is among the first k+1 entries.
+      const double kth = cand[static_cast<std::size_t>(k)].first;
+      if (found == want && cand.back().first <= kth) {
+        // A tie at the k-th distance: take every point at most that far and
+        // break the tie by id, so the graph does not depend on the tree.
+        matches.clear();
+        tree.radiusSearch(q, kth * (1.0 + 1e-9) + std::numeric_limits<double>::min(), matches,
+                          nanoflann::SearchParams(32, 0, false));
+        cand.clear();
+        for (const auto& m : matches)
+          if (m.second <= kth) cand.push_back({m.second, m.first});
+        std::sort(cand.begin(), cand.end());
+      }
       std::int32_t* out = directed.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(k);
       std::size_t m = 0;
-      for (std::size_t j = 0; j < found && m < static_cast<std::size_t>(k); ++j)
-        if (ids[j] != static_cast<std::int32_t>(i)) out[m++] = ids[j];
+      for (std::size_t j = 0; j < cand.size() && m < static_cast<std::size_t>(k); ++j)
+        if (cand[j].second != static_cast<std::int32_t>(i)) out[m++] = cand[j].second;
       std::sort(out, out + k);
     }
   }

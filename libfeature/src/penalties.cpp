@@ -20,6 +20,7 @@ double clamp01(double v) { return std::min(1.0, std::max(0.0, v)); }
 
 void PenaltyOptions::validate() const {
   FEATLINE_CHECK(rings >= 1 && rings <= 16, "rings must lie in [1, 16]");
+  FEATLINE_CHECK(kappa_mu_ref > 0, "kappa_mu_ref must be positive");
   FEATLINE_CHECK(threads >= 0, "threads must be >= 0");
 }
 
@@ -39,6 +40,16 @@ void eigen_symmetric3(const Eigen::Matrix3d& m, Eigen::Vector3d& values, Eigen::
   vectors = solver.eigenvectors();
 }
 
+namespace {
+
+// Monotone stand-in for atan2 on [0, 4): cheap to sort by.
+double pseudo_angle(double x, double y) {
+  const double t = y / (std::abs(x) + std::abs(y));
+  return x >= 0 ? (y >= 0 ? t : 4.0 + t) : 2.0 - t;
+}
+
+}  // namespace
+
 double largest_angular_gap(const Eigen::Vector3d& center, const Eigen::Vector3d& normal,
                            const Points& points, const std::int32_t* neighbors, std::size_t count) {
   // Any orthonormal basis of the tangent plane.
@@ -46,24 +57,41 @@ double largest_angular_gap(const Eigen::Vector3d& center, const Eigen::Vector3d&
   Eigen::Vector3d u = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   u = (u - n * n.dot(u)).normalized();
   const Eigen::Vector3d v = n.cross(u);
-  double angles_buf[512];
-  std::vector<double> angles_heap;
-  double* angles = angles_buf;
+  struct Dir {
+    double key, x, y;
+  };
+  Dir buf[512];
+  std::vector<Dir> heap;
+  Dir* dirs = buf;
   if (count > 512) {
-    angles_heap.resize(count);
-    angles = angles_heap.data();
+    heap.resize(count);
+    dirs = heap.data();
   }
   std::size_t m = 0;
   for (std::size_t j = 0; j < count; ++j) {
     const Eigen::Vector3d d = points.row(neighbors[j]).transpose() - center;
     const double x = d.dot(u), y = d.dot(v);
     if (x == 0.0 && y == 0.0) continue;
-    angles[m++] = std::atan2(y, x);
+    dirs[m++] = {pseudo_angle(x, y), x, y};
   }
   if (m < 2) return kTwoPi;
-  std::sort(angles, angles + m);
-  double gap = angles[0] + kTwoPi - angles[m - 1];
-  for (std::size_t j = 1; j < m; ++j) gap = std::max(gap, angles[j] - angles[j - 1]);
+  std::sort(dirs, dirs + m, [](const Dir& a, const Dir& b) { return a.key < b.key; });
+  // The pseudo-angle distorts gaps by less than a factor 2, so only gaps at
+  // least half the largest pseudo-gap need their true angle.
+  auto pseudo_gap = [&](std::size_t j) {
+    return j == 0 ? dirs[0].key + 4.0 - dirs[m - 1].key : dirs[j].key - dirs[j - 1].key;
+  };
+  double largest_pseudo = 0.0;
+  for (std::size_t j = 0; j < m; ++j) largest_pseudo = std::max(largest_pseudo, pseudo_gap(j));
+  double gap = 0.0;
+  for (std::size_t j = 0; j < m; ++j) {
+    if (pseudo_gap(j) < 0.5 * largest_pseudo) continue;
+    const Dir& a = dirs[j == 0 ? m - 1 : j - 1];
+    const Dir& b = dirs[j];
+    double g = std::atan2(a.x * b.y - a.y * b.x, a.x * b.x + a.y * b.y);
+    if (g < 0 || (j == 0 && g == 0 && pseudo_gap(0) > 2.0)) g += kTwoPi;
+    gap = std::max(gap, g);
+  }
   return gap;
 }
 
@@ -125,12 +153,17 @@ PointPenalties compute_penalties(const Points& points, const NeighborGraph& grap
       }
     }
   }
-  // Floor kappa_max at a curvature radius of 100 mu so that a flat cloud's
-  // rounding noise is not blown up to a full-scale penalty.
+  if (opt.curvature_scale == CurvatureScale::Spacing) {
+    for (Eigen::Index i = 0; i < N; ++i)
+      pen.w_kappa[i] = clamp01(1.0 - pen.curvature[i] * density[i] / opt.kappa_mu_ref);
+    return pen;
+  }
+  // Eq. (4). kappa_max is floored at a curvature radius of 100 mu so that a
+  // flat cloud's rounding noise is not blown up to a full-scale penalty.
   const double mean_mu = N > 0 ? density.mean() : 0.0;
   const double kappa_floor = mean_mu > 0 ? 1e-2 / mean_mu : 0.0;
   const double kappa_max = N > 0 ? std::max(pen.curvature.maxCoeff(), kappa_floor) : 0.0;
-  for (Eigen::Index i = 0; i < N; ++i)  // Eq. (4)
+  for (Eigen::Index i = 0; i < N; ++i)
     pen.w_kappa[i] = kappa_max > 0 ? clamp01(1.0 - pen.curvature[i] / kappa_max) : 1.0;
   return pen;
 }

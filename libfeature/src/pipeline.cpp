@@ -60,7 +60,7 @@ Eigen::VectorXd to_input_order(const Eigen::VectorXd& v, const std::vector<std::
 
 void ExtractOptions::validate() const {
   KnnOptions{k, threads}.validate();
-  PenaltyOptions{rings, threads}.validate();
+  PenaltyOptions{rings, curvature_scale, kappa_mu_ref, threads}.validate();
   EdgeWeightOptions{alpha, gamma, tau, tau_border, directional, threads}.validate();
   prune.validate();
   FEATLINE_CHECK(std::isfinite(rho), "rho must be finite");
@@ -108,7 +108,7 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& op
   result.mean_density = mu.mean();
 
   clock.start("penalties");
-  const PointPenalties pen = compute_penalties(pts, graph, mu, PenaltyOptions{opt.rings, opt.threads});
+  const PointPenalties pen = compute_penalties(pts, graph, mu, PenaltyOptions{opt.rings, opt.curvature_scale, opt.kappa_mu_ref, opt.threads});
   result.curvature = to_input_order(pen.curvature, order);
   result.crease_penalty = to_input_order(pen.crease, order);
   result.border_penalty = to_input_order(pen.border1.cwiseMin(pen.border2), order);

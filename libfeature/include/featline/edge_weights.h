@@ -13,7 +13,8 @@ namespace featline {
 enum class DirectionalTerm {
   /// As printed: |w(p) . u| = s(p) |e2 . u|; smallest for an edge across e2.
   Printed,
-  /// Favoring edges along e2: s(p) |e2 x u|; smallest for an edge along e2.
+  /// Favoring edges along e2: crease s(p) + (1 - s(p)) |e2 x u|, border
+  /// s(p) |e2 x u|; smallest for an edge along e2.
   Along,
 };
 

@@ -3,8 +3,13 @@
 /// Point cloud readers (PLY, OFF, OBJ, XYZ/PTS/TXT), a triangle mesh reader,
 /// the writers of the output contract (LABELS.ply, LINES.ply/obj) and
 /// atomic file output. Only this module and the tools touch files.
-/// Every failure throws IoError with a one-line message `path:line: what`
-/// (text formats) or `path: vertex N: what` / `path: header: what`.
+/// Every failure throws IoError with a one-line message:
+/// - `path:LINE: what` for text (LINE 1-based; PLY header lines included),
+/// - `path: ELEMENT N: what` for binary PLY data (N 0-based, e.g. `vertex 12`),
+/// - `path: header: what` for a PLY header that lacks something as a whole
+///   (end_header, the vertex element, x/y/z),
+/// - `path: cannot open: <strerror>`, `path: unknown format: ...`,
+///   `path: cannot write: ...` otherwise.
 
 #include "featline/feature_result.h"
 #include "featline/types.h"
@@ -18,11 +23,12 @@ namespace featline {
 /// Input file format.
 enum class Format { Auto, Ply, Off, Obj, Xyz };
 
-/// Parses "ply", "off", "obj", "xyz", "pts", "txt" (case-insensitive);
-/// throws std::invalid_argument for anything else.
+/// Parses "ply", "off", "obj", "xyz", "pts", "txt" and "auto"
+/// (case-insensitive); throws std::invalid_argument for anything else.
 Format parse_format(const std::string& name);
 
-/// The format named by a path's extension; throws IoError when unknown.
+/// The format named by a path's extension (case-insensitive: .ply, .off,
+/// .obj, .xyz, .pts, .txt); throws IoError when there is none or it is unknown.
 Format format_from_extension(const std::string& path);
 
 /// Options of read_point_cloud.
@@ -31,21 +37,34 @@ struct ReadOptions {
   bool drop_invalid = false;     ///< drop NaN/Inf points instead of failing
 };
 
-/// What the reader noticed besides the points.
+/// What the reader noticed besides the points (reset by every read).
 struct ReadInfo {
   std::size_t dropped_invalid = 0;  ///< NaN/Inf points dropped (drop_invalid)
   std::size_t ignored_elements = 0; ///< other PLY/OFF elements skipped (faces, ...)
 };
 
-/// Reads a point cloud.
+/// Reads a point cloud; the format comes from opt.format or the extension.
 /// - PLY: ascii, binary_little_endian, binary_big_endian; vertex x y z as any
-///   scalar type, optional nx ny nz; other properties, list properties and
-///   elements are skipped.
-/// - OFF (also NOFF, COFF, CNOFF): vertices, faces ignored.
-/// - OBJ: `v x y z` lines (and `vn` when one per vertex), the rest ignored.
-/// - XYZ/PTS/TXT: whitespace separated `x y z [nx ny nz]` per line, `#` comments.
-/// Non-finite coordinates are an error unless opt.drop_invalid.
-/// @throws IoError on a missing file, unknown format or malformed content.
+///   scalar type (char ... double, int8 ... float64), optional nx ny nz (or
+///   normal_x normal_y normal_z); other properties, list properties and
+///   elements (before or after the vertices) are skipped. ASCII values keep
+///   their decimal digits whatever the declared type; one element per line.
+/// - OFF (also NOFF, COFF, CNOFF, ST prefix): `#` comments, counts on their
+///   own line or after the keyword; vertices read, faces counted (one per
+///   line) but ignored; data beyond the declared counts is an error.
+/// - OBJ: `v x y z [w ...]` lines, and `vn` as normals when there is one per
+///   `v`; everything else ignored.
+/// - XYZ/PTS/TXT: `x y z` or `x y z nx ny nz` per line, `#` comments, blank
+///   lines; a first line holding one integer is a point count, checked
+///   against the lines that follow.
+/// Normals are set only when every point has one; they are kept as given.
+/// Non-finite coordinates or normals are an error unless opt.drop_invalid,
+/// which drops those points and counts them in info->dropped_invalid.
+/// @param[in] path  file to read
+/// @param[in] opt   format override and NaN/Inf policy
+/// @param[out] info optional: dropped points and skipped elements
+/// @return N x 3 points and N x 3 (or 0 x 3) normals, in file order
+/// @throws IoError on a missing or empty file, unknown format or malformed content.
 PointCloud read_point_cloud(const std::string& path, const ReadOptions& opt = {},
                             ReadInfo* info = nullptr);
 
@@ -55,8 +74,10 @@ struct TriangleMesh {
   Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> faces; ///< F x 3
 };
 
-/// Reads a triangle mesh (OFF, PLY, OBJ, STL) through OpenMesh.
-/// @throws IoError when the file is missing or unreadable.
+/// Reads a triangle mesh (OFF, PLY, OBJ, STL) through OpenMesh; `#` comments
+/// in OFF files are removed first (OpenMesh's OFF reader does not know them).
+/// OpenMesh parses some formats (OFF among them) in single precision.
+/// @throws IoError when the file is missing, unreadable or has no vertices.
 TriangleMesh read_triangle_mesh(const std::string& path);
 
 /// Writes `path` atomically: `write` fills a stream on a temporary file in
@@ -67,19 +88,25 @@ TriangleMesh read_triangle_mesh(const std::string& path);
 void write_file_atomically(const std::string& path,
                            const std::function<void(std::ostream&)>& write);
 
-/// Writes LABELS.ply (binary little endian), one vertex per input point in
-/// input order: float x y z, float nx ny nz, float curvature,
-/// float crease_penalty, float border_penalty, float corner_penalty,
-/// uchar label.
+/// Writes LABELS.ply (binary little endian, `comment featline labels`), one
+/// 41-byte vertex per input point in input order: float x y z (cloud.points),
+/// float nx ny nz (result.normals), float curvature, float crease_penalty,
+/// float border_penalty, float corner_penalty, uchar label.
+/// Precondition (FEATLINE_CHECK): every per-point array of result has
+/// cloud.size() entries.
 void write_labels_ply(const std::string& path, const PointCloud& cloud,
                       const FeatureResult& result);
 
-/// Writes the pruned patterns as polylines, by extension:
+/// Writes the pruned patterns as polylines, by extension (case-insensitive):
 /// - .ply: binary little endian; `vertex` (float x y z) and `edge`
-///   (int vertex1, int vertex2, uchar kind: 1 crease, 2 border).
-/// - .obj: `v` lines and one `o crease_N` / `o border_N` group per strip or
-///   loop with one `l` line each.
-/// Only points on a pattern are written as vertices.
+///   (int vertex1, int vertex2, uchar kind: 1 crease, 2 border), crease
+///   edges first, then border edges, each in result order.
+/// - .obj: `# featline lines`, `v` lines (%.9g), then per strip one
+///   `o crease_N` / `o border_N` (N counted per kind from 0) and one `l`
+///   line (1-based; a loop repeats its first vertex at the end).
+/// Only points on an edge of result.crease_edges or result.border_edges are
+/// written as vertices, in ascending point id. The bytes are deterministic.
+/// @throws IoError for another extension or when writing fails.
 void write_lines(const std::string& path, const PointCloud& cloud,
                  const FeatureResult& result);
 

@@ -8,9 +8,22 @@
 
 namespace featline {
 
+/// How the curvature penalty (4) is normalized.
+enum class CurvatureScale {
+  /// Eq. (4) as printed: w = 1 - kappa / kappa_max over all points. A cloud
+  /// without creases (a sphere) then has small penalties everywhere.
+  Max,
+  /// Scale-free: w = 1 - min(1, kappa mu / kappa_mu_ref); kappa mu is the
+  /// bending over one sample spacing, large on a crease, small on a
+  /// well-sampled smooth surface.
+  Spacing,
+};
+
 /// Options of compute_penalties.
 struct PenaltyOptions {
   int rings = 1;    ///< neighborhood radius in graph edges (Sec. 3.1: 1 clean, 2-5 noisy)
+  CurvatureScale curvature_scale = CurvatureScale::Spacing;  ///< by the quality benchmark
+  double kappa_mu_ref = 0.75;  ///< Spacing: kappa * mu that gives a zero penalty (quality benchmark)
   int threads = 0;  ///< 0: OpenMP's default
   void validate() const;
 };
@@ -20,7 +33,7 @@ struct PointPenalties {
   Points normal;      ///< N x 3, e0 (unoriented)
   Points direction;   ///< N x 3, e2: crease or border direction
   Eigen::VectorXd curvature;  ///< kappa, Eq. (3)
-  Eigen::VectorXd w_kappa;    ///< curvature penalty, Eq. (4)
+  Eigen::VectorXd w_kappa;    ///< curvature penalty, Eq. (4) (see CurvatureScale)
   Eigen::VectorXd crease;     ///< scalar factor of Eq. (5)
   Eigen::VectorXd border1;    ///< scalar factor of Eq. (6)
   Eigen::VectorXd border2;    ///< Eq. (7)

@@ -19,6 +19,8 @@ namespace featline {
 struct ExtractOptions {
   int k = 13;             ///< kNN graph (Sec. 2.1)
   int rings = 2;          ///< neighborhood radius (Sec. 3.1: 1 for clean data; see README)
+  CurvatureScale curvature_scale = CurvatureScale::Spacing;  ///< see penalties.h
+  double kappa_mu_ref = 0.75;  ///< see penalties.h
   double alpha = 0.5;     ///< crease weight mix (Sec. 3.2)
   double gamma = 0.5;     ///< border weight mix (Sec. 3.2)
   double tau = 1.1;       ///< crease penalty tolerance (Sec. 3.2: 1; see README)

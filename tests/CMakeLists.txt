@@ -1,0 +1,19 @@
+include(GoogleTest)
+
+# One executable per stage; test data paths reach the tests as definitions.
+function(featline_add_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE featline::feature featline_testing GTest::gtest_main featline_warnings)
+  target_compile_definitions(${name} PRIVATE
+    FEATLINE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    FEATLINE_DATA="${PROJECT_SOURCE_DIR}/data")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+featline_add_test(test_io)
+featline_add_test(test_neighbor_graph)
+featline_add_test(test_penalties)
+featline_add_test(test_spanning_graph)
+featline_add_test(test_pruning)
+featline_add_test(test_patterns)
+featline_add_test(test_end_to_end)

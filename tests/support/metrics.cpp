@@ -1,0 +1,205 @@
+#include "metrics.h"
+
+#include <nanoflann.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <unordered_map>
+
+namespace featline::testing {
+
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+
+/// The two-method nanoflann adaptor over a contiguous N x 3 row-major array.
+struct PointsAdaptor {
+  const Points& pts;
+  std::size_t kdtree_get_point_count() const { return static_cast<std::size_t>(pts.rows()); }
+  double kdtree_get_pt(std::size_t i, std::size_t d) const {
+    return pts(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(d));
+  }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+
+using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointsAdaptor>,
+                                                   PointsAdaptor, 3, std::size_t>;
+
+/// Hash of an integer cell; collisions only add candidates, never lose any.
+std::uint64_t cell_key(std::int64_t x, std::int64_t y, std::int64_t z) {
+  std::uint64_t h = static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ull;
+  h ^= static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4Full + (h << 6) + (h >> 2);
+  h ^= static_cast<std::uint64_t>(z) * 0x165667B19E3779F9ull + (h << 6) + (h >> 2);
+  return h;
+}
+
+std::int64_t cell_of(double v, double cell) { return static_cast<std::int64_t>(std::floor(v / cell)); }
+
+/// Segments bucketed on a grid of cell size 2 tol: every segment within tol
+/// of a point p is listed in one of the 27 cells around p. Each segment is
+/// sampled at steps <= tol / 2, so some sample lies within tol / 4 of the
+/// point of the segment closest to p, hence within 1.25 tol < one cell of p.
+class SegmentGrid {
+ public:
+  SegmentGrid(const std::vector<Segment>& segs, double tol) : segs_(segs), cell_(2.0 * tol) {
+    for (std::size_t s = 0; s < segs.size(); ++s) {
+      const Vec3 d = segs[s].b - segs[s].a;
+      const double len = d.norm();
+      const auto steps = static_cast<std::size_t>(std::ceil(len / (0.5 * tol)));
+      for (std::size_t j = 0; j <= steps; ++j) {
+        const double t = steps == 0 ? 0.0 : static_cast<double>(j) / static_cast<double>(steps);
+        const Vec3 q = segs[s].a + t * d;
+        std::vector<std::int32_t>& bucket =
+            cells_[cell_key(cell_of(q.x(), cell_), cell_of(q.y(), cell_), cell_of(q.z(), cell_))];
+        const auto id = static_cast<std::int32_t>(s);
+        if (bucket.empty() || bucket.back() != id) bucket.push_back(id);
+      }
+    }
+  }
+
+  /// Distance from p to the nearest segment if it is at most `limit`
+  /// (<= tol), otherwise +infinity.
+  double nearest(const Vec3& p, double limit) const {
+    double best = std::numeric_limits<double>::infinity();
+    const std::int64_t cx = cell_of(p.x(), cell_), cy = cell_of(p.y(), cell_), cz = cell_of(p.z(), cell_);
+    for (std::int64_t dx = -1; dx <= 1; ++dx)
+      for (std::int64_t dy = -1; dy <= 1; ++dy)
+        for (std::int64_t dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find(cell_key(cx + dx, cy + dy, cz + dz));
+          if (it == cells_.end()) continue;
+          for (const std::int32_t s : it->second)
+            best = std::min(best, point_segment_distance(p, segs_[static_cast<std::size_t>(s)]));
+        }
+    return best <= limit ? best : std::numeric_limits<double>::infinity();
+  }
+
+ private:
+  const std::vector<Segment>& segs_;
+  double cell_;
+  std::unordered_map<std::uint64_t, std::vector<std::int32_t>> cells_;
+};
+
+void finish(LineQuality& q) {
+  q.precision = q.detected == 0 ? 1.0
+                                : static_cast<double>(q.detected_near) / static_cast<double>(q.detected);
+  q.recall = q.true_length > 0.0 ? q.covered_length / q.true_length : 1.0;
+  const double s = q.precision + q.recall;
+  q.f1 = s > 0.0 ? 2.0 * q.precision * q.recall / s : 0.0;
+}
+
+}  // namespace
+
+double point_segment_distance(const Eigen::Vector3d& p, const Segment& s) {
+  const Vec3 d = s.b - s.a;
+  const double len2 = d.squaredNorm();
+  double t = len2 > 0.0 ? (p - s.a).dot(d) / len2 : 0.0;
+  t = std::clamp(t, 0.0, 1.0);
+  return (p - (s.a + t * d)).norm();
+}
+
+LineQuality line_quality(const Points& points, const std::vector<bool>& detected,
+                         const std::vector<Segment>& truth, double tol) {
+  if (!(tol > 0.0)) throw std::invalid_argument("line_quality: tol must be positive");
+  if (detected.size() != static_cast<std::size_t>(points.rows()))
+    throw std::invalid_argument("line_quality: detected and points differ in size");
+  LineQuality q;
+  Points hits;
+  {
+    std::size_t count = 0;
+    for (const bool d : detected) count += d ? 1 : 0;
+    hits.resize(static_cast<Eigen::Index>(count), 3);
+    Eigen::Index row = 0;
+    for (std::size_t i = 0; i < detected.size(); ++i)
+      if (detected[i]) hits.row(row++) = points.row(static_cast<Eigen::Index>(i));
+    q.detected = count;
+  }
+
+  // Precision: exact distance to the nearest true segment.
+  if (!truth.empty() && q.detected > 0) {
+    const SegmentGrid grid(truth, tol);
+    for (Eigen::Index i = 0; i < hits.rows(); ++i)
+      if (std::isfinite(grid.nearest(hits.row(i).transpose(), tol))) ++q.detected_near;
+  }
+
+  // Recall: length-weighted coverage of the truth by detected points.
+  for (const Segment& s : truth) q.true_length += (s.b - s.a).norm();
+  if (q.detected > 0 && q.true_length > 0.0) {
+    const PointsAdaptor adaptor{hits};
+    const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+    const double tol2 = tol * tol;
+    for (const Segment& s : truth) {
+      const Vec3 d = s.b - s.a;
+      const double len = d.norm();
+      if (!(len > 0.0)) continue;
+      const auto pieces = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(len / (0.25 * tol))));
+      const double piece = len / static_cast<double>(pieces);
+      for (std::size_t j = 0; j < pieces; ++j) {
+        const Vec3 m = s.a + ((static_cast<double>(j) + 0.5) / static_cast<double>(pieces)) * d;
+        std::size_t idx = 0;
+        double d2 = 0.0;
+        const double query[3] = {m.x(), m.y(), m.z()};
+        if (tree.knnSearch(query, 1, &idx, &d2) == 1 && d2 <= tol2) q.covered_length += piece;
+      }
+    }
+  }
+  finish(q);
+  return q;
+}
+
+LineQuality line_quality(const Points& points, const std::vector<std::uint8_t>& labels,
+                         std::uint8_t mask, const std::vector<Segment>& truth, double tol) {
+  std::vector<bool> detected(labels.size());
+  for (std::size_t i = 0; i < labels.size(); ++i) detected[i] = (labels[i] & mask) != 0;
+  return line_quality(points, detected, truth, tol);
+}
+
+FeatureQuality feature_quality(const Shape& shape, const std::vector<std::uint8_t>& labels,
+                               double tol) {
+  FeatureQuality f;
+  f.crease = line_quality(shape.cloud.points, labels, kLabelCrease, shape.creases, tol);
+  f.border = line_quality(shape.cloud.points, labels, kLabelBorder, shape.borders, tol);
+  return f;
+}
+
+CornerQuality corner_quality(const Points& points, const std::vector<std::uint8_t>& labels,
+                             const std::vector<Eigen::Vector3d>& corners, double tol) {
+  if (labels.size() != static_cast<std::size_t>(points.rows()))
+    throw std::invalid_argument("corner_quality: labels and points differ in size");
+  CornerQuality q;
+  q.true_corners = corners.size();
+  std::vector<bool> found(corners.size(), false);
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    if (!(labels[i] & kLabelJunction)) continue;
+    ++q.junction_points;
+    const Vec3 p = points.row(static_cast<Eigen::Index>(i)).transpose();
+    bool near = false;
+    for (std::size_t c = 0; c < corners.size(); ++c) {
+      if ((p - corners[c]).norm() <= tol) {
+        near = true;
+        found[c] = true;
+      }
+    }
+    if (near) ++q.junctions_near;
+  }
+  q.found = static_cast<std::size_t>(std::count(found.begin(), found.end(), true));
+  return q;
+}
+
+std::vector<int> pattern_degrees(std::size_t num_vertices, const std::vector<Edge>& edges) {
+  std::vector<int> deg(num_vertices, 0);
+  for (const Edge& e : edges) {
+    if (e.a < 0 || e.b < 0 || static_cast<std::size_t>(e.a) >= num_vertices ||
+        static_cast<std::size_t>(e.b) >= num_vertices)
+      throw std::invalid_argument("pattern_degrees: vertex id out of range");
+    ++deg[static_cast<std::size_t>(e.a)];
+    ++deg[static_cast<std::size_t>(e.b)];
+  }
+  return deg;
+}
+
+}  // namespace featline::testing

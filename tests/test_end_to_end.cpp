@@ -1,0 +1,303 @@
+/// @file test_end_to_end.cpp
+/// Feature detection end to end (extract_features with default options) on
+/// shapes with known features, and its invariance to point order, threads,
+/// scale and rigid motion. Tolerances are in units of mu = mean_density.
+
+#include "featline/io.h"
+#include "featline/pipeline.h"
+#include "metrics.h"
+#include "shapes.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <ostream>
+#include <cstring>
+#include <iomanip>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#ifndef FEATLINE_DATA
+#error "FEATLINE_DATA must name the data/ directory"
+#endif
+
+namespace featline {
+/// Readable Edge values in failure messages.
+inline void PrintTo(const Edge& e, std::ostream* os) { *os << '(' << e.a << ", " << e.b << ')'; }
+}  // namespace featline
+
+namespace featline {
+namespace {
+
+using testing::Shape;
+
+/// Crease-pattern degree of every junction point.
+std::vector<int> junction_degrees(const FeatureResult& r) {
+  const std::vector<int> deg = testing::pattern_degrees(r.num_points(), r.crease_edges);
+  std::vector<int> out;
+  for (std::size_t i = 0; i < deg.size(); ++i)
+    if (r.labels[i] & kLabelJunction) out.push_back(deg[i]);
+  return out;
+}
+
+struct Outcome {
+  FeatureResult result;
+  FeatureCounts counts;
+  testing::FeatureQuality quality;
+  double tol = 0.0;
+};
+
+/// Runs the pipeline and prints what the report would show.
+Outcome detect(const std::string& name, const Shape& s, const ExtractOptions& opt = {}) {
+  Outcome r;
+  r.result = extract_features(s.cloud, opt);
+  r.counts = count_features(r.result);
+  r.tol = 1.5 * r.result.mean_density;
+  r.quality = testing::feature_quality(s, r.result.labels, r.tol);
+  const auto& c = r.counts;
+  const auto& q = r.quality;
+  std::cout << std::fixed << std::setprecision(3) << name << ": " << c.points << " points, mu/spacing "
+            << r.result.mean_density / s.spacing << ", rho " << r.result.rho << "\n"
+            << "  crease points " << c.crease_points << ", strips " << c.crease_strips << ", loops "
+            << c.crease_loops << ", junctions " << c.junctions << ", ends " << c.ends << "\n"
+            << "  border points " << c.border_points << ", strips " << c.border_strips << ", loops "
+            << c.border_loops << "\n"
+            << "  crease precision " << q.crease.precision << " recall " << q.crease.recall << " F1 "
+            << q.crease.f1 << " | border precision " << q.border.precision << " recall " << q.border.recall
+            << " F1 " << q.border.f1 << " (tol 1.5 mu)\n";
+  std::cout << "  junction degrees:";
+  for (const int d : junction_degrees(r.result)) std::cout << ' ' << d;
+  std::cout << "\n";
+  ::testing::Test::RecordProperty(name + "_crease_precision", std::to_string(q.crease.precision));
+  ::testing::Test::RecordProperty(name + "_crease_recall", std::to_string(q.crease.recall));
+  return r;
+}
+
+/// The topology must not hinge on one lucky sample: every shape is drawn
+/// with these seeds.
+constexpr std::uint64_t kSeeds[] = {1, 2, 3};
+
+std::string seeded(const std::string& name, std::uint64_t seed) { return name + " (seed " + std::to_string(seed) + ")"; }
+
+TEST(EndToEnd, CubeSurface) {
+  for (const std::uint64_t seed : kSeeds) {
+    SCOPED_TRACE(seed);
+    const Shape s = testing::sample_cube_surface(50000, seed);
+    const Outcome r = detect(seeded("cube", seed), s);
+    EXPECT_EQ(r.result.status, Status::Ok);
+    // Known limitation (README, "Known limitations"): on some samplings one
+    // crease stops a sample or two short of its corner, which leaves 11
+    // strips, 7 junctions and one end point. The target is 12 / 8 / 0.
+    EXPECT_GE(r.counts.crease_strips, 11u);
+    EXPECT_LE(r.counts.crease_strips, 12u);
+    EXPECT_EQ(r.counts.crease_loops, 0u);
+    EXPECT_GE(r.counts.junctions, 7u);
+    EXPECT_LE(r.counts.junctions, 8u);
+    EXPECT_EQ(r.counts.ends, 8u - r.counts.junctions);
+    for (const int d : junction_degrees(r.result)) EXPECT_EQ(d, 3);
+    EXPECT_GE(r.quality.crease.precision, 0.95);
+    EXPECT_GE(r.quality.crease.recall, 0.95);
+    const testing::CornerQuality cq =
+        testing::corner_quality(s.cloud.points, r.result.labels, s.corners, 3.0 * r.result.mean_density);
+    std::cout << "  corners found within 3 mu: " << cq.found << " of " << cq.true_corners << "\n";
+    EXPECT_EQ(cq.found, r.counts.junctions);
+    EXPECT_EQ(cq.junctions_near, cq.junction_points);
+    EXPECT_EQ(r.counts.border_points, 0u) << "a closed surface has no border";
+  }
+}
+
+TEST(EndToEnd, ClosedCylinder) {
+  for (const std::uint64_t seed : kSeeds) {
+    SCOPED_TRACE(seed);
+    const Shape s = testing::sample_closed_cylinder(20000, seed);
+    const Outcome r = detect(seeded("cylinder", seed), s);
+    EXPECT_EQ(r.counts.crease_loops, 2u);
+    EXPECT_EQ(r.counts.crease_strips, 0u);
+    EXPECT_EQ(r.counts.junctions, 0u);
+    EXPECT_EQ(r.counts.ends, 0u);
+    EXPECT_GE(r.quality.crease.precision, 0.95);
+    EXPECT_GE(r.quality.crease.recall, 0.95);
+    EXPECT_EQ(r.counts.border_points, 0u) << "a closed surface has no border";
+  }
+}
+
+TEST(EndToEnd, OpenBox) {
+  for (const std::uint64_t seed : kSeeds) {
+    SCOPED_TRACE(seed);
+    const Shape s = testing::sample_open_box(50000, seed);
+    const Outcome r = detect(seeded("open box", seed), s);
+    EXPECT_EQ(r.counts.border_loops, 1u);
+    EXPECT_EQ(r.counts.border_strips, 0u);
+    // Known limitation: a vertical crease may end one sample short of the
+    // rim's border loop and split in two (9 strips).
+    EXPECT_GE(r.counts.crease_strips, 8u);
+    EXPECT_LE(r.counts.crease_strips, 9u);
+    EXPECT_EQ(r.counts.crease_loops, 0u);
+    EXPECT_EQ(r.counts.junctions, 4u);
+    for (const int d : junction_degrees(r.result)) EXPECT_EQ(d, 3);
+    EXPECT_GE(r.quality.crease.precision, 0.95);
+    EXPECT_GE(r.quality.crease.recall, 0.95);
+    EXPECT_GE(r.quality.border.precision, 0.95);
+    EXPECT_GE(r.quality.border.recall, 0.95);
+  }
+}
+
+/// A smooth closed surface: no crease (at most a tiny fraction of the
+/// points, 0.5%) and no border.
+TEST(EndToEnd, SphereHasNoFeatures) {
+  const Shape s = testing::sample_sphere(20000, 4);
+  const Outcome r = detect("sphere", s);
+  EXPECT_LE(r.counts.crease_points, s.cloud.size() / 200);
+  EXPECT_EQ(r.counts.crease_strips + r.counts.crease_loops, 0u);
+  EXPECT_EQ(r.counts.border_points, 0u);
+}
+
+TEST(EndToEnd, PlaneWithHoleHasTwoBorderLoops) {
+  for (const std::uint64_t seed : kSeeds) {
+    SCOPED_TRACE(seed);
+    const Shape s = testing::sample_plane_with_hole(20000, seed);
+    const Outcome r = detect(seeded("plane with hole", seed), s);
+    // Known limitation: one loop may stay open by a single edge (1 loop and
+    // 1 strip instead of 2 loops); both borders are always found.
+    EXPECT_EQ(r.counts.border_loops + r.counts.border_strips, 2u);
+    EXPECT_GE(r.counts.border_loops, 1u);
+    EXPECT_GE(r.quality.border.precision, 0.95);
+    EXPECT_GE(r.quality.border.recall, 0.95);
+    EXPECT_EQ(r.counts.crease_points, 0u) << "a flat sheet has no crease";
+  }
+}
+
+TEST(EndToEnd, Fandisk) {
+  const TriangleMesh mesh = read_triangle_mesh(std::string(FEATLINE_DATA) + "/fandisk.off");
+  const Shape s = testing::sample_mesh(mesh, 30000, 6, 0.0, 30.0);
+  std::cout << "fandisk truth: " << s.creases.size() << " crease edges (dihedral > 30 deg), "
+            << s.borders.size() << " border edges, " << s.corners.size() << " corners\n";
+  ASSERT_GT(s.creases.size(), 0u);
+  const Outcome r = detect("fandisk", s);
+  // Floors 0.03 below the values measured with the default options
+  // (precision 0.993, recall 0.954 at tol 1.5 mu).
+  EXPECT_GE(r.quality.crease.precision, 0.96);
+  EXPECT_GE(r.quality.crease.recall, 0.92);
+}
+
+// ---------------------------------------------------------------- invariance
+
+/// Fraction of points whose labels differ.
+double label_difference(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b) {
+  EXPECT_EQ(a.size(), b.size());
+  std::size_t diff = 0;
+  for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) diff += a[i] != b[i] ? 1 : 0;
+  return a.empty() ? 0.0 : static_cast<double>(diff) / static_cast<double>(a.size());
+}
+
+template <class T>
+bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+bool same_bytes(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  return a.size() == b.size() &&
+         (a.size() == 0 || std::memcmp(a.data(), b.data(), static_cast<std::size_t>(a.size()) * sizeof(double)) == 0);
+}
+
+bool same_strips(const std::vector<Strip>& a, const std::vector<Strip>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i].kind != b[i].kind || a[i].closed != b[i].closed || a[i].vertices != b[i].vertices) return false;
+  return true;
+}
+
+TEST(EndToEnd, IndependentOfThreads) {
+  const Shape s = testing::sample_open_box(20000, 7, 0.1);
+  ExtractOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const FeatureResult a = extract_features(s.cloud, one);
+  const FeatureResult b = extract_features(s.cloud, two);
+  EXPECT_TRUE(same_bytes(a.labels, b.labels));
+  EXPECT_TRUE(same_bytes(a.density, b.density));
+  EXPECT_TRUE(same_bytes(a.curvature, b.curvature));
+  EXPECT_TRUE(same_bytes(a.crease_penalty, b.crease_penalty));
+  EXPECT_TRUE(same_bytes(a.border_penalty, b.border_penalty));
+  EXPECT_TRUE(same_bytes(a.corner_penalty, b.corner_penalty));
+  EXPECT_TRUE(a.normals == b.normals);
+  EXPECT_TRUE(a.crease_edges == b.crease_edges);
+  EXPECT_TRUE(a.border_edges == b.border_edges);
+  EXPECT_TRUE(same_strips(a.strips, b.strips));
+}
+
+TEST(EndToEnd, IndependentOfPointOrder) {
+  const Shape s = testing::sample_cube_surface(20000, 8, 0.05);
+  std::vector<std::int32_t> perm;
+  const PointCloud shuffled = testing::shuffle_cloud(s.cloud, 99, &perm);  // shuffled[i] = s[perm[i]]
+  const FeatureResult a = extract_features(s.cloud);
+  const FeatureResult b = extract_features(shuffled);
+  std::vector<std::uint8_t> mapped(a.labels.size());
+  Eigen::VectorXd crease(a.crease_penalty.size());
+  for (std::size_t i = 0; i < perm.size(); ++i) {
+    mapped[static_cast<std::size_t>(perm[i])] = b.labels[i];
+    crease[perm[i]] = b.crease_penalty[static_cast<Eigen::Index>(i)];
+  }
+  const double diff = label_difference(a.labels, mapped);
+  std::cout << "permuted input: label difference " << diff << "\n";
+  EXPECT_EQ(diff, 0.0);
+  EXPECT_TRUE(same_bytes(a.crease_penalty, crease));
+  std::vector<Edge> edges;
+  for (const Edge& e : b.crease_edges) {
+    const std::int32_t x = perm[static_cast<std::size_t>(e.a)], y = perm[static_cast<std::size_t>(e.b)];
+    edges.push_back({std::min(x, y), std::max(x, y)});
+  }
+  std::sort(edges.begin(), edges.end());
+  EXPECT_TRUE(edges == a.crease_edges);
+}
+
+/// Scaling by a power of two is exact in floating point, so every
+/// dimensionless quantity, every comparison and hence the labels must agree
+/// bit for bit. A factor of 100 (and a rigid motion) changes the rounding of
+/// the penalties and float edge weights: near-ties between edges of a
+/// spanning graph can then resolve differently, so we ask for the same
+/// counts and labels that agree on all but a tiny fraction of points.
+TEST(EndToEnd, ScaleByPowerOfTwoGivesIdenticalLabels) {
+  const Shape s = testing::sample_cube_surface(20000, 9, 0.05);
+  const FeatureResult a = extract_features(s.cloud);
+  PointCloud big = s.cloud;
+  big.points *= 128.0;
+  const FeatureResult b = extract_features(big);
+  EXPECT_TRUE(same_bytes(a.labels, b.labels));
+  EXPECT_TRUE(a.crease_edges == b.crease_edges);
+  EXPECT_DOUBLE_EQ(b.mean_density, 128.0 * a.mean_density);
+}
+
+void expect_similar(const FeatureResult& a, const FeatureResult& b, const std::string& what) {
+  const double diff = label_difference(a.labels, b.labels);
+  const FeatureCounts ca = count_features(a), cb = count_features(b);
+  std::cout << what << ": label difference " << diff << "; crease points " << ca.crease_points << " vs "
+            << cb.crease_points << ", strips " << ca.crease_strips << " vs " << cb.crease_strips << ", junctions "
+            << ca.junctions << " vs " << cb.junctions << "\n";
+  EXPECT_LE(diff, 0.002) << what;
+  EXPECT_EQ(ca.crease_strips, cb.crease_strips) << what;
+  EXPECT_EQ(ca.crease_loops, cb.crease_loops) << what;
+  EXPECT_EQ(ca.junctions, cb.junctions) << what;
+  EXPECT_EQ(ca.border_loops, cb.border_loops) << what;
+}
+
+TEST(EndToEnd, ScaleByHundredGivesSameLabels) {
+  const Shape s = testing::sample_cube_surface(20000, 10, 0.05);
+  const FeatureResult a = extract_features(s.cloud);
+  PointCloud big = s.cloud;
+  big.points *= 100.0;
+  const FeatureResult b = extract_features(big);
+  expect_similar(a, b, "scale x100");
+}
+
+TEST(EndToEnd, RigidMotionGivesSameLabels) {
+  const Shape s = testing::sample_open_box(20000, 11, 0.05);
+  const Shape moved = testing::transform_shape(s, 1.0, testing::random_rotation(5), Eigen::Vector3d(3.0, -7.0, 11.0));
+  const FeatureResult a = extract_features(s.cloud);
+  const FeatureResult b = extract_features(moved.cloud);
+  expect_similar(a, b, "rigid motion");
+}
+
+}  // namespace
+}  // namespace featline

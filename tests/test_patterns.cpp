@@ -1,0 +1,202 @@
+/// @file test_patterns.cpp
+/// Strips and loops of a pattern, and the per-point labels (paper Sec. 3.3).
+
+#include "featline/patterns.h"
+#include "shapes.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <ostream>
+#include <set>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+namespace featline {
+/// Readable Edge values in failure messages.
+inline void PrintTo(const Edge& e, std::ostream* os) { *os << '(' << e.a << ", " << e.b << ')'; }
+}  // namespace featline
+
+namespace featline {
+namespace {
+
+Edge ed(int a, int b) {
+  return {static_cast<std::int32_t>(std::min(a, b)), static_cast<std::int32_t>(std::max(a, b))};
+}
+
+std::vector<Edge> path_edges(const std::vector<int>& v, bool closed) {
+  std::vector<Edge> e;
+  for (std::size_t i = 0; i + 1 < v.size(); ++i) e.push_back(ed(v[i], v[i + 1]));
+  if (closed) e.push_back(ed(v.back(), v.front()));
+  return e;
+}
+
+/// The edges a strip walks (consecutive vertices, plus last-first if closed).
+std::vector<Edge> strip_edges(const Strip& s) {
+  std::vector<int> v(s.vertices.begin(), s.vertices.end());
+  return path_edges(v, s.closed);
+}
+
+/// Strip invariants: every pattern edge is walked exactly once; inner
+/// vertices have degree 2; open strips end at vertices of degree != 2.
+void expect_partition(std::size_t n, const std::vector<Edge>& pattern, const std::vector<Strip>& strips,
+                      FeatureKind kind) {
+  std::vector<int> deg(n, 0);
+  for (const Edge& e : pattern) {
+    ++deg[static_cast<std::size_t>(e.a)];
+    ++deg[static_cast<std::size_t>(e.b)];
+  }
+  std::multiset<std::pair<int, int>> walked;
+  for (const Strip& s : strips) {
+    EXPECT_EQ(s.kind, kind);
+    ASSERT_GE(s.vertices.size(), 2u);
+    for (const Edge& e : strip_edges(s)) walked.insert({e.a, e.b});
+    for (std::size_t i = 1; i + 1 < s.vertices.size(); ++i)
+      EXPECT_EQ(deg[static_cast<std::size_t>(s.vertices[i])], 2) << "inner vertex " << s.vertices[i];
+    if (!s.closed) {
+      EXPECT_NE(deg[static_cast<std::size_t>(s.vertices.front())], 2);
+      EXPECT_NE(deg[static_cast<std::size_t>(s.vertices.back())], 2);
+    } else {
+      // A loop either consists of degree-2 vertices only or starts at the
+      // junction it returns to.
+      EXPECT_TRUE(deg[static_cast<std::size_t>(s.vertices.front())] >= 2);
+    }
+  }
+  std::multiset<std::pair<int, int>> expected;
+  for (const Edge& e : pattern) expected.insert({e.a, e.b});
+  EXPECT_EQ(walked, expected) << "every edge must be walked exactly once";
+}
+
+/// A strip's vertices up to direction: reversed if the last is smaller.
+std::vector<std::int32_t> canonical(const Strip& s) {
+  std::vector<std::int32_t> v = s.vertices;
+  if (!s.closed && v.back() < v.front()) std::reverse(v.begin(), v.end());
+  return v;
+}
+
+std::set<std::vector<std::int32_t>> strip_set(const std::vector<Strip>& strips) {
+  std::set<std::vector<std::int32_t>> out;
+  for (const Strip& s : strips) out.insert(canonical(s));
+  return out;
+}
+
+TEST(DecomposeStrips, YShapeHasThreeStrips) {
+  // Center 0, arms 0-1-2-3, 0-4-5-6, 0-7-8-9.
+  std::vector<Edge> y;
+  for (const auto& arm : {std::vector<int>{0, 1, 2, 3}, {0, 4, 5, 6}, {0, 7, 8, 9}}) {
+    const std::vector<Edge> e = path_edges(arm, false);
+    y.insert(y.end(), e.begin(), e.end());
+  }
+  const std::vector<Strip> strips = decompose_strips(10, y, FeatureKind::Crease);
+  ASSERT_EQ(strips.size(), 3u);
+  expect_partition(10, y, strips, FeatureKind::Crease);
+  for (const Strip& s : strips) EXPECT_FALSE(s.closed);
+  EXPECT_EQ(strip_set(strips), (std::set<std::vector<std::int32_t>>{{0, 1, 2, 3}, {0, 4, 5, 6}, {0, 7, 8, 9}}));
+}
+
+TEST(DecomposeStrips, SingleLoop) {
+  // Loop on 5..9 within 12 vertices; starts at its smallest id toward the
+  // smaller neighbor.
+  const std::vector<Edge> loop = {ed(5, 6), ed(6, 7), ed(7, 8), ed(8, 9), ed(9, 5)};
+  const std::vector<Strip> strips = decompose_strips(12, loop, FeatureKind::Border);
+  ASSERT_EQ(strips.size(), 1u);
+  EXPECT_TRUE(strips[0].closed);
+  EXPECT_EQ(strips[0].kind, FeatureKind::Border);
+  EXPECT_EQ(strips[0].vertices, (std::vector<std::int32_t>{5, 6, 7, 8, 9}));
+  expect_partition(12, loop, strips, FeatureKind::Border);
+}
+
+TEST(DecomposeStrips, FigureEightSplitsAtTheDegreeFourJunction) {
+  // Loops 0-1-2-3-0 and 0-4-5-6-0 share vertex 0.
+  std::vector<Edge> eight = path_edges({0, 1, 2, 3}, true);
+  const std::vector<Edge> second = path_edges({0, 4, 5, 6}, true);
+  eight.insert(eight.end(), second.begin(), second.end());
+  const std::vector<Strip> strips = decompose_strips(7, eight, FeatureKind::Crease);
+  ASSERT_EQ(strips.size(), 2u);
+  expect_partition(7, eight, strips, FeatureKind::Crease);
+  std::set<std::set<std::int32_t>> sets;
+  for (const Strip& s : strips) {
+    EXPECT_EQ(s.vertices.front(), 0) << "a strip of the figure 8 starts at the junction";
+    sets.insert(std::set<std::int32_t>(s.vertices.begin(), s.vertices.end()));
+  }
+  EXPECT_EQ(sets, (std::set<std::set<std::int32_t>>{{0, 1, 2, 3}, {0, 4, 5, 6}}));
+}
+
+TEST(DecomposeStrips, LollipopAndMixedComponents) {
+  // Lollipop: stick 0-1, loop 1-2-3-1. Separate path 4-5-6, single edge 7-8,
+  // loop 9-10-11-12.
+  std::vector<Edge> p = {ed(0, 1), ed(1, 2), ed(2, 3), ed(3, 1), ed(4, 5), ed(5, 6), ed(7, 8)};
+  const std::vector<Edge> loop = path_edges({9, 10, 11, 12}, true);
+  p.insert(p.end(), loop.begin(), loop.end());
+  const std::vector<Strip> strips = decompose_strips(14, p, FeatureKind::Crease);
+  expect_partition(14, p, strips, FeatureKind::Crease);
+  ASSERT_EQ(strips.size(), 5u);
+  int closed = 0;
+  for (const Strip& s : strips) closed += s.closed ? 1 : 0;
+  EXPECT_GE(closed, 1);  // the free loop; the lollipop head may count as closed too
+  const auto set = strip_set(strips);
+  EXPECT_TRUE(set.count({0, 1}));
+  EXPECT_TRUE(set.count({4, 5, 6}));
+  EXPECT_TRUE(set.count({7, 8}));
+  EXPECT_TRUE(set.count({9, 10, 11, 12}));
+}
+
+TEST(DecomposeStrips, IndependentOfEdgeOrder) {
+  // A grid-like pattern with junctions, ends and a loop.
+  std::vector<Edge> p;
+  for (int i = 0; i < 30; ++i) p.push_back(ed(i, i + 1));
+  for (int i = 31; i < 40; ++i) p.push_back(ed(i, i + 1));
+  p.push_back(ed(10, 31));
+  p.push_back(ed(20, 40));
+  p.push_back(ed(15, 45));
+  for (int i = 50; i < 59; ++i) p.push_back(ed(i, i + 1));
+  p.push_back(ed(59, 50));
+  const std::vector<Strip> a = decompose_strips(60, p, FeatureKind::Crease);
+  expect_partition(60, p, a, FeatureKind::Crease);
+  const std::vector<std::int32_t> perm = testing::random_permutation(p.size(), 3);
+  std::vector<Edge> q;
+  for (const std::int32_t i : perm) q.push_back(p[static_cast<std::size_t>(i)]);
+  const std::vector<Strip> b = decompose_strips(60, q, FeatureKind::Crease);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].vertices, b[i].vertices) << "strip " << i;
+    EXPECT_EQ(a[i].closed, b[i].closed) << "strip " << i;
+  }
+  // Junctions 10, 15, 20; ends 0, 30, 45: strips 0-10, 10-15, 15-20,
+  // 20-30, 15-45, 10-31..40-20, and the loop.
+  EXPECT_EQ(a.size(), 7u);
+}
+
+TEST(DecomposeStrips, EmptyPatternAndBadEdges) {
+  EXPECT_TRUE(decompose_strips(5, {}, FeatureKind::Crease).empty());
+  EXPECT_THROW(decompose_strips(5, {ed(1, 7)}, FeatureKind::Crease), std::invalid_argument);
+}
+
+TEST(ClassifyPoints, LabelBits) {
+  // Crease: Y with center 0 (arms to 3, 6, 9) plus a strip 10-11-12.
+  // Border: loop 12-13-14-15 (12 is on both patterns). 16, 17 are untouched.
+  std::vector<Edge> crease;
+  for (const auto& arm : {std::vector<int>{0, 1, 2, 3}, {0, 4, 5, 6}, {0, 7, 8, 9}, {10, 11, 12}}) {
+    const std::vector<Edge> e = path_edges(arm, false);
+    crease.insert(crease.end(), e.begin(), e.end());
+  }
+  const std::vector<Edge> border = path_edges({12, 13, 14, 15}, true);
+  const std::vector<std::uint8_t> l = classify_points(18, crease, border);
+  ASSERT_EQ(l.size(), 18u);
+  const auto C = kLabelCrease, B = kLabelBorder, J = kLabelJunction, E = kLabelEnd;
+  EXPECT_EQ(l[0], C | J);
+  for (const int v : {1, 2, 4, 5, 7, 8, 11}) EXPECT_EQ(l[static_cast<std::size_t>(v)], C) << v;
+  for (const int v : {3, 6, 9, 10}) EXPECT_EQ(l[static_cast<std::size_t>(v)], C | E) << v;
+  EXPECT_EQ(l[12], C | E | B);
+  for (const int v : {13, 14, 15}) EXPECT_EQ(l[static_cast<std::size_t>(v)], B) << v;
+  EXPECT_EQ(l[16], 0);
+  EXPECT_EQ(l[17], 0);
+  // Border degree never makes a junction or an end.
+  const std::vector<Edge> star = {ed(0, 1), ed(0, 2), ed(0, 3)};
+  const std::vector<std::uint8_t> m = classify_points(4, {}, star);
+  for (const std::uint8_t v : m) EXPECT_EQ(v, B);
+}
+
+}  // namespace
+}  // namespace featline
