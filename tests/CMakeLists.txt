@@ -17,3 +17,11 @@ featline_add_test(test_spanning_graph)
 featline_add_test(test_pruning)
 featline_add_test(test_patterns)
 featline_add_test(test_end_to_end)
+
+if(TARGET featline)
+  add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:featline>
+    ${CMAKE_CURRENT_SOURCE_DIR}/data ${PROJECT_SOURCE_DIR}/data)
+endif()
+add_test(NAME package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/test_package.sh ${PROJECT_BINARY_DIR}
+  ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/data)
+set_tests_properties(package PROPERTIES LABELS slow TIMEOUT 300)

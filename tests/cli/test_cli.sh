@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# The featline command's contract: exit codes, atomic outputs, the report.
+# Usage: test_cli.sh FEATLINE TEST_DATA_DIR DATA_DIR
+set -u
+featline=$1 tdata=$2 data=$3
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+check() {  # check NAME EXPECTED_CODE ARGS...
+  local name=$1 want=$2
+  shift 2
+  "$featline" "$@" >"$tmp/out" 2>"$tmp/err"
+  local got=$?
+  if [ "$got" -ne "$want" ]; then
+    echo "FAIL $name: exit $got, want $want"; cat "$tmp/err"; fail=1
+  else
+    echo "ok   $name (exit $got) $(head -c 200 "$tmp/err")"
+  fi
+}
+
+check "usage: no subcommand" 2
+check "usage: unknown flag" 2 extract "$data/fandisk.off" --no-such-flag
+check "usage: bad k" 2 extract "$data/fandisk.off" --k 0
+check "missing file" 3 extract "$tmp/none.ply" -o "$tmp/a.ply"
+check "unknown format" 3 extract "$tdata/../cli/test_cli.sh" -o "$tmp/a.ply"
+check "bad token" 3 extract "$tdata/bad_token.xyz" -o "$tmp/a.ply"
+grep -q "bad_token.xyz:[0-9]*:" "$tmp/err" || { echo "FAIL bad token: message lacks path:line"; fail=1; }
+check "too few points" 3 extract "$tdata/cube.off" -o "$tmp/a.ply"
+[ -e "$tmp/a.ply" ] && { echo "FAIL: an output was written after an error"; fail=1; }
+ls "$tmp" | grep -q tmp && { echo "FAIL: a temporary file was left behind"; fail=1; }
+
+# An existing output survives a failed run untouched.
+echo keep >"$tmp/keep.ply"
+check "failed run keeps old output" 3 extract "$tdata/bad_token.xyz" -o "$tmp/keep.ply"
+[ "$(cat "$tmp/keep.ply")" = keep ] || { echo "FAIL: existing output was replaced"; fail=1; }
+
+# A successful run writes all three outputs, deterministically for any thread count.
+check "extract" 0 extract "$data/fandisk.off" -q -o "$tmp/l1.ply" --lines "$tmp/x1.obj" --report "$tmp/r.json" --threads 1
+[ -s "$tmp/out" ] && { echo "FAIL: -q printed to stdout"; fail=1; }
+check "extract 2 threads" 0 extract "$data/fandisk.off" -q -o "$tmp/l2.ply" --lines "$tmp/x2.obj" --threads 2
+cmp -s "$tmp/l1.ply" "$tmp/l2.ply" || { echo "FAIL: labels differ between 1 and 2 threads"; fail=1; }
+cmp -s "$tmp/x1.obj" "$tmp/x2.obj" || { echo "FAIL: lines differ between 1 and 2 threads"; fail=1; }
+for key in '"points": 6475' '"crease_points"' '"junctions"' '"knn graph"' '"total"' '"tau"'; do
+  grep -q "$key" "$tmp/r.json" || { echo "FAIL: report lacks $key"; fail=1; }
+done
+check "lines as ply" 0 extract "$data/fandisk.off" -q --lines "$tmp/x.ply" --format off
+head -c 200 "$tmp/x.ply" | grep -q "element edge" || { echo "FAIL: LINES.ply lacks an edge element"; fail=1; }
+check "summary" 0 extract "$data/fandisk.off"
+grep -q "6475 points" "$tmp/out" || { echo "FAIL: no one-line summary"; fail=1; }
+
+[ $fail -eq 0 ] && echo "cli: all checks passed"
+exit $fail
