@@ -83,25 +83,20 @@ std::string seeded(const std::string& name, std::uint64_t seed) { return name + 
 TEST(EndToEnd, CubeSurface) {
   for (const std::uint64_t seed : kSeeds) {
     SCOPED_TRACE(seed);
-    const Shape s = testing::sample_cube_surface(50000, seed);
+    const Shape s = testing::sample_cube_surface(20000, seed);
     const Outcome r = detect(seeded("cube", seed), s);
     EXPECT_EQ(r.result.status, Status::Ok);
-    // Known limitation (README, "Known limitations"): on some samplings one
-    // crease stops a sample or two short of its corner, which leaves 11
-    // strips, 7 junctions and one end point. The target is 12 / 8 / 0.
-    EXPECT_GE(r.counts.crease_strips, 11u);
-    EXPECT_LE(r.counts.crease_strips, 12u);
+    EXPECT_EQ(r.counts.crease_strips, 12u);
     EXPECT_EQ(r.counts.crease_loops, 0u);
-    EXPECT_GE(r.counts.junctions, 7u);
-    EXPECT_LE(r.counts.junctions, 8u);
-    EXPECT_EQ(r.counts.ends, 8u - r.counts.junctions);
+    EXPECT_EQ(r.counts.junctions, 8u);
+    EXPECT_EQ(r.counts.ends, 0u);
     for (const int d : junction_degrees(r.result)) EXPECT_EQ(d, 3);
     EXPECT_GE(r.quality.crease.precision, 0.95);
     EXPECT_GE(r.quality.crease.recall, 0.95);
     const testing::CornerQuality cq =
         testing::corner_quality(s.cloud.points, r.result.labels, s.corners, 3.0 * r.result.mean_density);
     std::cout << "  corners found within 3 mu: " << cq.found << " of " << cq.true_corners << "\n";
-    EXPECT_EQ(cq.found, r.counts.junctions);
+    EXPECT_EQ(cq.found, 8u);
     EXPECT_EQ(cq.junctions_near, cq.junction_points);
     EXPECT_EQ(r.counts.border_points, 0u) << "a closed surface has no border";
   }
@@ -125,14 +120,11 @@ TEST(EndToEnd, ClosedCylinder) {
 TEST(EndToEnd, OpenBox) {
   for (const std::uint64_t seed : kSeeds) {
     SCOPED_TRACE(seed);
-    const Shape s = testing::sample_open_box(50000, seed);
+    const Shape s = testing::sample_open_box(20000, seed);
     const Outcome r = detect(seeded("open box", seed), s);
     EXPECT_EQ(r.counts.border_loops, 1u);
     EXPECT_EQ(r.counts.border_strips, 0u);
-    // Known limitation: a vertical crease may end one sample short of the
-    // rim's border loop and split in two (9 strips).
-    EXPECT_GE(r.counts.crease_strips, 8u);
-    EXPECT_LE(r.counts.crease_strips, 9u);
+    EXPECT_EQ(r.counts.crease_strips, 8u);
     EXPECT_EQ(r.counts.crease_loops, 0u);
     EXPECT_EQ(r.counts.junctions, 4u);
     for (const int d : junction_degrees(r.result)) EXPECT_EQ(d, 3);
@@ -177,8 +169,8 @@ TEST(EndToEnd, Fandisk) {
   const Outcome r = detect("fandisk", s);
   // Floors 0.03 below the values measured with the default options
   // (precision 0.993, recall 0.954 at tol 1.5 mu).
-  EXPECT_GE(r.quality.crease.precision, 0.96);
-  EXPECT_GE(r.quality.crease.recall, 0.92);
+  EXPECT_GE(r.quality.crease.precision, 0.97);
+  EXPECT_GE(r.quality.crease.recall, 0.95);
 }
 
 // ---------------------------------------------------------------- invariance

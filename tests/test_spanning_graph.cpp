@@ -2,6 +2,7 @@
 /// The Kruskal-like minimum spanning graph with the long-cycle allowance
 /// rho (paper Sec. 3.2) on hand-made graphs and against a reference.
 
+#include "featline/neighbor_graph.h"
 #include "featline/spanning_graph.h"
 #include "shapes.h"
 
@@ -156,6 +157,52 @@ TEST(MinimumSpanningGraph, RandomGraphsMatchReference) {
 TEST(MinimumSpanningGraph, EmptyInputs) {
   EXPECT_TRUE(minimum_spanning_graph(0, {}, 10).empty());
   EXPECT_TRUE(minimum_spanning_graph(5, {}, 10).empty());
+}
+
+
+// Points on the x axis, one every 1.0, with two pattern lines along it:
+// 0-1-...-9 and 12-13-...-30, leaving 10 and 11 off the pattern.
+struct GapLine {
+  Points points;
+  NeighborGraph graph;
+  std::vector<Edge> pattern;
+};
+
+GapLine gap_line() {
+  GapLine g;
+  g.points = Points::Zero(31, 3);
+  for (int i = 0; i < 31; ++i) g.points(i, 0) = i;
+  g.graph = knn_graph(g.points, KnnOptions{2, 1});
+  for (int i = 0; i + 1 < 10; ++i) g.pattern.push_back(ed(i, i + 1));
+  for (int i = 12; i + 1 < 31; ++i) g.pattern.push_back(ed(i, i + 1));
+  return g;
+}
+
+TEST(BridgeGaps, JoinsTwoPiecesAcrossAGap) {
+  const GapLine g = gap_line();
+  std::vector<Edge> out = bridge_gaps(g.graph, g.points, g.pattern, 5, 3);
+  std::sort(out.begin(), out.end());
+  std::vector<Edge> want = g.pattern;
+  for (const Edge& e : {ed(9, 10), ed(10, 11), ed(11, 12)}) want.push_back(e);
+  std::sort(want.begin(), want.end());
+  EXPECT_EQ(out, want);
+}
+
+TEST(BridgeGaps, GapWiderThanTheHopLimitStays) {
+  const GapLine g = gap_line();
+  EXPECT_EQ(bridge_gaps(g.graph, g.points, g.pattern, 5, 2).size(), g.pattern.size());
+  EXPECT_EQ(bridge_gaps(g.graph, g.points, g.pattern, 5, 0).size(), g.pattern.size());
+}
+
+TEST(BridgeGaps, NeverClosesAShortCycle) {
+  // The edge 0-30 joins the two pieces into one open ring: the ends 9 and
+  // 12 are 27 pattern edges apart, so the bridge closes a cycle of 30.
+  GapLine g = gap_line();
+  g.pattern.push_back(ed(0, 30));
+  EXPECT_EQ(bridge_gaps(g.graph, g.points, g.pattern, 40, 3).size(), g.pattern.size())
+      << "the pieces are within rho = 40 pattern edges of each other";
+  EXPECT_EQ(bridge_gaps(g.graph, g.points, g.pattern, 20, 3).size(), g.pattern.size() + 3)
+      << "27 pattern edges apart is more than rho = 20: the long cycle may close";
 }
 
 }  // namespace

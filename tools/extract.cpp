@@ -22,6 +22,7 @@ struct ExtractArgs {
   std::string input, labels, lines, report, format;
   bool drop_invalid = false;
   std::string directional = "along";
+  std::string curvature = "spacing";
   ExtractOptions opt;
 };
 
@@ -39,6 +40,10 @@ nlohmann::ordered_json options_json(const ExtractArgs& a) {
           {"tau_border", o.tau_border},
           {"rho", o.rho},
           {"directional", a.directional},
+          {"curvature", a.curvature},
+          {"kappa_ref", o.kappa_mu_ref},
+          {"bridge", o.bridge_hops},
+          {"border_bridge", o.border_bridge_hops},
           {"branch_factor", o.prune.branch_factor},
           {"min_component_factor", o.prune.min_component_factor},
           {"border", o.border},
@@ -50,6 +55,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
   ExtractOptions opt = args.opt;
   opt.threads = common.threads;
   opt.directional = args.directional == "printed" ? DirectionalTerm::Printed : DirectionalTerm::Along;
+  opt.curvature_scale = args.curvature == "max" ? CurvatureScale::Max : CurvatureScale::Spacing;
 
   ReadOptions ropt;
   ropt.drop_invalid = args.drop_invalid;
@@ -153,6 +159,15 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
   app.add_option("--min-component", o.prune.min_component_factor,
                  "components with fewer than rho * this edges are dropped (0 keeps all)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app.add_option("--bridge", o.bridge_hops, "bridge crease gaps of up to this many graph edges (0: off)")
+      ->capture_default_str()->check(CLI::Range(0, 8));
+  app.add_option("--border-bridge", o.border_bridge_hops, "bridge border-loop gaps of up to this many graph edges")
+      ->capture_default_str()->check(CLI::Range(0, 8));
+  app.add_option("--curvature", args->curvature,
+                 "curvature penalty (4): spacing (kappa*mu, scale-free) or max (divided by the largest kappa)")
+      ->capture_default_str()->check(CLI::IsMember({"spacing", "max"}));
+  app.add_option("--kappa-ref", o.kappa_mu_ref, "spacing: kappa*mu that makes the curvature penalty 0")
+      ->capture_default_str()->check(CLI::PositiveNumber);
   app.add_flag("!--no-border", o.border, "skip the border pattern");
   return [args, &common] { return run_extract(*args, common); };
 }

@@ -64,6 +64,8 @@ void ExtractOptions::validate() const {
   EdgeWeightOptions{alpha, gamma, tau, tau_border, directional, threads}.validate();
   prune.validate();
   FEATLINE_CHECK(std::isfinite(rho), "rho must be finite");
+  FEATLINE_CHECK(bridge_hops >= 0 && bridge_hops <= 8 && border_bridge_hops >= 0 && border_bridge_hops <= 8,
+                 "bridge_hops and border_bridge_hops must lie in [0, 8]");
 }
 
 FeatureCounts count_features(const FeatureResult& result) {
@@ -144,17 +146,30 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& op
   const int rho_edges = std::max(1, static_cast<int>(std::lround(result.rho)));
 
   clock.start("crease spanning graph");
-  const std::vector<Edge> crease_msg = minimum_spanning_graph(n, cand.crease, rho_edges);
+  std::vector<Edge> crease_msg = minimum_spanning_graph(n, cand.crease, rho_edges);
   std::vector<Edge> border_msg;
   if (opt.border) {
     clock.start("border spanning graph");
     border_msg = minimum_spanning_graph(n, cand.border, rho_edges);
   }
 
+  // Crease gaps are bridged before pruning, so that a piece cut off near a
+  // corner is still attached when the spurs are judged; border gaps after,
+  // once the fragments on smooth parts are gone.
+  if (opt.bridge_hops > 0) {
+    clock.start("gap bridging");
+    crease_msg = bridge_gaps(graph, pts, crease_msg, rho_edges, opt.bridge_hops);
+  }
+
   clock.start("pruning");
-  const std::vector<Edge> crease = prune_pattern(n, crease_msg, cand.crease, result.rho, opt.prune);
-  const std::vector<Edge> border =
-      opt.border ? prune_pattern(n, border_msg, cand.border, result.rho, opt.prune) : std::vector<Edge>{};
+  std::vector<Edge> crease = prune_pattern(n, crease_msg, cand.crease, result.rho, opt.prune, &graph);
+  std::vector<Edge> border =
+      opt.border ? prune_pattern(n, border_msg, cand.border, result.rho, opt.prune, &graph) : std::vector<Edge>{};
+  if (opt.border_bridge_hops > 0 && !border.empty()) {  // bridging may leave a spur beside its target
+    border = prune_pattern(n, bridge_gaps(graph, pts, border, rho_edges, opt.border_bridge_hops), cand.border,
+                           result.rho, opt.prune, &graph);
+  }
+
 
   clock.start("strips");
   result.crease_edges = to_input_ids(crease, order);

@@ -72,6 +72,45 @@ class Pattern {
     return b;
   }
 
+  /// The whole branch at root v through w if it is a tree of at most
+  /// `cap` vertices, else empty.
+  std::vector<std::int32_t> tree_branch(std::int32_t v, std::int32_t w, std::size_t cap) {
+    std::vector<std::int32_t> out;
+    ++current_;
+    stamp_[static_cast<std::size_t>(v)] = current_;
+    visit(w, v, 1, 0.0);
+    out.push_back(w);
+    for (std::size_t head = 0; head < out.size(); ++head) {
+      const std::int32_t x = out[head];
+      for (std::int32_t y : adj_[static_cast<std::size_t>(x)]) {
+        if (y == parent_[static_cast<std::size_t>(x)]) continue;
+        if (stamp_[static_cast<std::size_t>(y)] == current_ || out.size() >= cap) return {};
+        visit(y, x, 0, 0.0);
+        out.push_back(y);
+      }
+    }
+    return out;
+  }
+
+  /// True when every vertex of the branch just returned by tree_branch has
+  /// a graph neighbor on the rest of the pattern: the branch runs beside
+  /// another line instead of leading somewhere.
+  bool runs_beside(const std::vector<std::int32_t>& branch, std::int32_t root, const NeighborGraph& graph) const {
+    for (std::int32_t x : branch) {
+      bool beside = false;
+      for (const std::int32_t* y = graph.begin(static_cast<std::size_t>(x)); y != graph.end(static_cast<std::size_t>(x)) && !beside; ++y)
+        beside = !adj_[static_cast<std::size_t>(*y)].empty() && (*y == root || stamp_[static_cast<std::size_t>(*y)] != current_);
+      if (!beside) return false;
+    }
+    return true;
+  }
+
+  void remove_vertices(std::int32_t root, const std::vector<std::int32_t>& branch) {
+    remove_edge(root, branch.front());
+    for (std::int32_t x : branch)
+      for (std::int32_t y : std::vector<std::int32_t>(adj_[static_cast<std::size_t>(x)])) remove_edge(x, y);
+  }
+
   /// Path from a branch's deepest leaf back to (excluding) the root.
   std::vector<std::int32_t> path_to_root(const Branch& b) const {
     std::vector<std::int32_t> path;
@@ -172,7 +211,8 @@ void PruneOptions::validate() const {
 }
 
 std::vector<Edge> prune_pattern(std::size_t num_vertices, const std::vector<Edge>& pattern,
-                                const std::vector<WeightedEdge>& weights, double rho, const PruneOptions& opt) {
+                                const std::vector<WeightedEdge>& weights, double rho, const PruneOptions& opt,
+                                const NeighborGraph* graph) {
   opt.validate();
   Pattern p(num_vertices, pattern, weights);
   const double limit = rho * opt.branch_factor;
@@ -180,18 +220,34 @@ std::vector<Edge> prune_pattern(std::size_t num_vertices, const std::vector<Edge
   for (std::size_t v = 0; v < num_vertices; ++v)
     if (p.degree(static_cast<std::int32_t>(v)) > 2) junctions.push_back(static_cast<std::int32_t>(v));
 
-  // Step 1: with two or more long branches, the short ones are spurs.
+  // Step 1: with two or more long branches, the short ones are spurs. A
+  // long tree branch that runs beside the rest of the pattern all along
+  // (a doubled strand of a crease band two samples wide) is a spur too.
+  const std::size_t cap = static_cast<std::size_t>(4.0 * rho) + 16;
   for (std::int32_t v : junctions) {
     if (p.degree(v) <= 2) continue;
     std::vector<Pattern::Branch> branches;
+    std::vector<std::int32_t> beside;
     int long_count = 0;
     for (std::int32_t w : p.neighbors(v)) {
       branches.push_back(p.branch(v, w, limit));
-      long_count += branches.back().is_short ? 0 : 1;
+      if (branches.back().is_short) continue;
+      if (graph) {
+        const std::vector<std::int32_t> t = p.tree_branch(v, w, cap);
+        if (!t.empty() && p.runs_beside(t, v, *graph)) {
+          beside.push_back(w);
+          continue;
+        }
+      }
+      ++long_count;
     }
     if (long_count < 2) continue;
     for (const auto& b : branches)
       if (b.is_short) p.remove_branch(v, b, {});
+    for (std::int32_t w : beside) {  // re-checked: an earlier removal may have made it a lone line
+      const std::vector<std::int32_t> t = p.tree_branch(v, w, cap);
+      if (!t.empty() && p.runs_beside(t, v, *graph)) p.remove_vertices(v, t);
+    }
   }
 
   // Step 2: at a singleton end (fewer than two long branches), keep the

@@ -1,61 +1,17 @@
 #include "featline/spanning_graph.h"
 
 #include "detail/disjoint_set.h"
+#include "detail/pattern_search.h"
 
 #include <vector>
 
 namespace featline {
-namespace {
-
-// Adjacency of the growing pattern and a breadth-first search with visit
-// stamps, so no per-search reset is needed.
-class PatternSearch {
- public:
-  explicit PatternSearch(std::size_t n) : adj_(n), stamp_(n, 0), depth_(n, 0) {}
-
-  void add(std::int32_t a, std::int32_t b) {
-    adj_[static_cast<std::size_t>(a)].push_back(b);
-    adj_[static_cast<std::size_t>(b)].push_back(a);
-  }
-
-  /// True when no path of at most `limit` edges joins `from` and `to`
-  /// (pathLonger of Sec. 3.2).
-  bool path_longer(std::int32_t from, std::int32_t to, int limit) {
-    ++current_;
-    queue_.clear();
-    queue_.push_back(from);
-    stamp_[static_cast<std::size_t>(from)] = current_;
-    depth_[static_cast<std::size_t>(from)] = 0;
-    for (std::size_t head = 0; head < queue_.size(); ++head) {
-      const std::int32_t v = queue_[head];
-      const int d = depth_[static_cast<std::size_t>(v)];
-      if (d >= limit) continue;
-      for (std::int32_t w : adj_[static_cast<std::size_t>(v)]) {
-        if (w == to) return false;
-        if (stamp_[static_cast<std::size_t>(w)] == current_) continue;
-        stamp_[static_cast<std::size_t>(w)] = current_;
-        depth_[static_cast<std::size_t>(w)] = d + 1;
-        queue_.push_back(w);
-      }
-    }
-    return true;
-  }
-
- private:
-  std::vector<std::vector<std::int32_t>> adj_;
-  std::vector<std::uint32_t> stamp_;
-  std::vector<int> depth_;
-  std::vector<std::int32_t> queue_;
-  std::uint32_t current_ = 0;
-};
-
-}  // namespace
 
 std::vector<Edge> minimum_spanning_graph(std::size_t num_vertices, const std::vector<WeightedEdge>& edges,
                                          int rho) {
   FEATLINE_CHECK(rho >= 1, "rho must be >= 1");
   detail::DisjointSet sets(num_vertices);
-  PatternSearch search(num_vertices);
+  detail::PatternSearch search(num_vertices);
   std::vector<Edge> pattern;
   for (const WeightedEdge& e : edges) {
     FEATLINE_CHECK(e.a >= 0 && e.b >= 0 && static_cast<std::size_t>(e.a) < num_vertices &&
@@ -67,6 +23,75 @@ std::vector<Edge> minimum_spanning_graph(std::size_t num_vertices, const std::ve
     pattern.push_back({std::min(e.a, e.b), std::max(e.a, e.b)});
   }
   return pattern;
+}
+
+std::vector<Edge> bridge_gaps(const NeighborGraph& graph, const Points& points, const std::vector<Edge>& pattern,
+                              int rho, int max_hops) {
+  FEATLINE_CHECK(rho >= 1 && max_hops >= 0, "rho must be >= 1 and max_hops >= 0");
+  const std::size_t n = graph.num_vertices();
+  FEATLINE_CHECK(static_cast<std::size_t>(points.rows()) == n, "points and graph differ in size");
+  std::vector<Edge> out = pattern;
+  if (max_hops == 0) return out;
+  std::vector<int> degree(n, 0);
+  detail::PatternSearch search(n);
+  for (const Edge& e : pattern) {
+    FEATLINE_CHECK(std::max(e.a, e.b) < static_cast<std::int32_t>(n) && std::min(e.a, e.b) >= 0,
+                   "edge end point out of range");
+    ++degree[static_cast<std::size_t>(e.a)];
+    ++degree[static_cast<std::size_t>(e.b)];
+    search.add(e.a, e.b);
+  }
+  std::vector<std::int32_t> ends;
+  for (std::size_t v = 0; v < n; ++v)
+    if (degree[v] == 1) ends.push_back(static_cast<std::int32_t>(v));
+
+  std::vector<std::uint32_t> seen(n, 0);
+  std::vector<std::int32_t> parent(n, -1), queue;
+  std::uint32_t stamp = 0;
+  for (const std::int32_t e : ends) {
+    if (degree[static_cast<std::size_t>(e)] != 1) continue;  // bridged meanwhile
+    // Pattern vertices within rho edges of e: a bridge to them would close a
+    // short cycle (Sec. 3.2), so they are not targets.
+    search.mark_within(e, rho);
+    ++stamp;
+    queue.assign(1, e);
+    seen[static_cast<std::size_t>(e)] = stamp;
+    std::int32_t target = -1;
+    double best = 0.0;
+    std::size_t ring_begin = 0;
+    for (int hop = 1; hop <= max_hops && target < 0; ++hop) {
+      const std::size_t ring_end = queue.size();
+      for (std::size_t h = ring_begin; h < ring_end; ++h) {
+        const std::size_t v = static_cast<std::size_t>(queue[h]);
+        for (const std::int32_t* w = graph.begin(v); w != graph.end(v); ++w) {
+          const std::size_t ws = static_cast<std::size_t>(*w);
+          if (seen[ws] == stamp) continue;
+          seen[ws] = stamp;
+          parent[ws] = static_cast<std::int32_t>(v);
+          if (degree[ws] == 0) {  // bridges run through points off the pattern only
+            queue.push_back(*w);
+            continue;
+          }
+          if (search.marked(*w)) continue;
+          const double d = (points.row(*w) - points.row(e)).squaredNorm();
+          if (target < 0 || d < best || (d == best && *w < target)) {
+            target = *w;
+            best = d;
+          }
+        }
+      }
+      ring_begin = ring_end;
+    }
+    if (target < 0) continue;
+    for (std::int32_t v = target; v != e; v = parent[static_cast<std::size_t>(v)]) {
+      const std::int32_t p = parent[static_cast<std::size_t>(v)];
+      search.add(v, p);
+      ++degree[static_cast<std::size_t>(v)];
+      ++degree[static_cast<std::size_t>(p)];
+      out.push_back({std::min(v, p), std::max(v, p)});
+    }
+  }
+  return out;
 }
 
 }  // namespace featline

@@ -28,6 +28,8 @@ struct ExtractOptions {
   double rho = 0.0;       ///< long-cycle allowance in edges; <= 0: sqrt(N)/2 (Sec. 3.2)
   DirectionalTerm directional = DirectionalTerm::Along;  ///< see edge_weights.h
   PruneOptions prune;     ///< pruning of both patterns (Sec. 3.3)
+  int bridge_hops = 2;    ///< bridge crease gaps of up to this many graph edges (spanning_graph.h; 0: off)
+  int border_bridge_hops = 3;  ///< the same for border loops (bridged after pruning, then pruned again)
   bool border = true;     ///< also extract the border pattern
   int threads = 0;        ///< 0: OpenMP's default; results do not depend on it
   /// Called with a stage name when the stage starts (for progress output).

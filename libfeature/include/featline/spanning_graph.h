@@ -21,4 +21,21 @@ namespace featline {
 std::vector<Edge> minimum_spanning_graph(std::size_t num_vertices,
                                          const std::vector<WeightedEdge>& edges, int rho);
 
+/// Bridges small gaps of a spanning graph (this project's addition to
+/// Sec. 3.2): a crease sampled sparsely for a sample or two has no edge
+/// under tau there, so its two pieces stay apart and pruning later cuts the
+/// shorter one off at the corner it leads to. From every end point
+/// (degree 1, ascending id) the neighbor graph is searched breadth-first up
+/// to `max_hops` edges for a pattern vertex more than rho pattern edges
+/// away (so the bridge closes no short cycle); the nearest one is joined
+/// through the graph path.
+/// @param[in] graph    neighbor graph
+/// @param[in] points   N x 3
+/// @param[in] pattern  spanning graph edges
+/// @param[in] rho      long-cycle allowance in edges
+/// @param[in] max_hops longest bridge in graph edges; 0 returns the input
+/// @return the pattern followed by the bridge edges.
+std::vector<Edge> bridge_gaps(const NeighborGraph& graph, const Points& points, const std::vector<Edge>& pattern,
+                              int rho, int max_hops);
+
 }  // namespace featline
