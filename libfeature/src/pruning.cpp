@@ -1,6 +1,7 @@
 #include "featline/pruning.h"
 
 #include <algorithm>
+#include <limits>
 #include <unordered_map>
 #include <vector>
 
@@ -39,6 +40,7 @@ class Pattern {
   /// search stops once the depth reaches `limit` (then `tree` is false).
   struct Branch {
     bool is_short = false;  // a tree shallower than limit
+    bool cyclic = false;    // holds a cycle or leads back to the root
     std::vector<std::int32_t> vertices;  // w first, breadth-first order
     std::int32_t deepest = -1;  // leaf of the longest path (ties: least weight)
     int depth = 0;
@@ -57,11 +59,15 @@ class Pattern {
       const std::int32_t x = b.vertices[head];
       for (std::int32_t y : adj_[static_cast<std::size_t>(x)]) {
         if (y == parent_[static_cast<std::size_t>(x)]) continue;
-        if (stamp_[static_cast<std::size_t>(y)] == current_) return b;  // cycle or back to v: long
+        if (stamp_[static_cast<std::size_t>(y)] == current_) {  // cycle or back to v: long
+          b.cyclic = true;
+          return b;
+        }
         const int d = depth_[static_cast<std::size_t>(x)] + 1;
         visit(y, x, d, cost_[static_cast<std::size_t>(x)] + weight(x, y));
         if (d >= limit) return b;
         b.vertices.push_back(y);
+        if (static_cast<double>(b.vertices.size()) > 8.0 * limit + 64) return b;  // a patch, not a spur
         if (d > b.depth || (d == b.depth && cost_[static_cast<std::size_t>(y)] < cost_[static_cast<std::size_t>(b.deepest)])) {
           b.depth = d;
           b.deepest = y;
@@ -197,6 +203,101 @@ class Pattern {
   std::uint32_t current_ = 0;
 };
 
+// Branch depths of every vertex by peeling leaves (linear time): a vertex
+// peeled off with parent p heads a tree branch of p; vertices never peeled
+// lie on or between cycles. In trees with no cycle at all, `up` is the
+// depth of the branch toward the parent, by rerooting.
+struct Peel {
+  static constexpr int kCyclic = std::numeric_limits<int>::max();
+  std::vector<std::int32_t> parent;  // -1: on a cycle, or the root of a tree
+  std::vector<char> peeled;
+  std::vector<int> down;  // height of the subtree below the vertex
+  std::vector<int> up;    // depth of the branch through the parent, kCyclic if it holds a cycle
+  std::vector<std::int32_t> size;  // vertices of the subtree
+  std::vector<std::int32_t> tree_size;  // vertices of the whole tree (for roots and their trees)
+
+  explicit Peel(const Pattern& p) {
+    const std::size_t n = p.size();
+    parent.assign(n, -1);
+    peeled.assign(n, 0);
+    down.assign(n, 0);
+    up.assign(n, kCyclic);
+    size.assign(n, 1);
+    std::vector<int> deg(n);
+    std::vector<int> best1(n, 0), best2(n, 0);
+    std::vector<std::int32_t> best_child(n, -1), order, queue;
+    for (std::size_t v = 0; v < n; ++v) {
+      deg[v] = p.degree(static_cast<std::int32_t>(v));
+      if (deg[v] == 1) queue.push_back(static_cast<std::int32_t>(v));
+    }
+    std::vector<std::int32_t> roots;
+    for (std::size_t h = 0; h < queue.size(); ++h) {
+      const std::int32_t v = queue[h];
+      const std::size_t vs = static_cast<std::size_t>(v);
+      if (peeled[vs]) continue;
+      peeled[vs] = 1;
+      order.push_back(v);
+      std::int32_t par = -1;
+      for (std::int32_t w : p.neighbors(v))
+        if (!peeled[static_cast<std::size_t>(w)]) par = w;
+      if (par < 0) {  // the last vertex of a tree
+        roots.push_back(v);
+        continue;
+      }
+      const std::size_t ps = static_cast<std::size_t>(par);
+      parent[vs] = par;
+      size[ps] += size[vs];
+      const int d = down[vs] + 1;
+      down[ps] = std::max(down[ps], d);
+      if (d > best1[ps]) {
+        best2[ps] = best1[ps];
+        best1[ps] = d;
+        best_child[ps] = v;
+      } else if (d > best2[ps]) {
+        best2[ps] = d;
+      }
+      if (--deg[ps] == 1) queue.push_back(par);
+      if (deg[ps] == 0) {
+        peeled[ps] = 1;
+        order.push_back(par);
+        roots.push_back(par);
+      }
+    }
+    // Rerooting in reverse peel order: parents before children.
+    tree_size.assign(n, 0);
+    for (std::int32_t r : roots) {
+      up[static_cast<std::size_t>(r)] = -1;
+      tree_size[static_cast<std::size_t>(r)] = size[static_cast<std::size_t>(r)];
+    }
+    for (auto it = order.rbegin(); it != order.rend(); ++it) {
+      const std::size_t vs = static_cast<std::size_t>(*it);
+      const std::int32_t par = parent[vs];
+      if (par < 0) continue;
+      const std::size_t ps = static_cast<std::size_t>(par);
+      tree_size[vs] = tree_size[ps];
+      if (up[ps] == kCyclic && tree_size[ps] == 0) continue;  // hangs off a cycle
+      const int sibling = best_child[ps] == *it ? best2[ps] : best1[ps];
+      up[vs] = 1 + std::max(std::max(up[ps], 0), sibling);
+    }
+  }
+
+  /// Depth of the branch at v through its neighbor w, kCyclic when it
+  /// holds a cycle or leads back to v; `vertices` gets its size.
+  int branch_depth(std::int32_t v, std::int32_t w, std::size_t& vertices) const {
+    const std::size_t vs = static_cast<std::size_t>(v), ws = static_cast<std::size_t>(w);
+    if (peeled[ws] && parent[ws] == v) {
+      vertices = static_cast<std::size_t>(size[ws]);
+      return down[ws] + 1;
+    }
+    if (peeled[vs] && parent[vs] == w && up[vs] != kCyclic) {
+      vertices = static_cast<std::size_t>(tree_size[vs] - size[vs]);
+      return up[vs];
+    }
+    vertices = 0;
+    return kCyclic;
+  }
+};
+
 // Better = deeper, then cheaper.
 bool better(const Pattern& p, const Pattern::Branch& x, const Pattern::Branch& y) {
   if (x.depth != y.depth) return x.depth > y.depth;
@@ -223,30 +324,40 @@ std::vector<Edge> prune_pattern(std::size_t num_vertices, const std::vector<Edge
   // Step 1: with two or more long branches, the short ones are spurs. A
   // long tree branch that runs beside the rest of the pattern all along
   // (a doubled strand of a crease band two samples wide) is a spur too.
+  // Pruning only shortens short branches, so the depths found before step
+  // 1 classify every branch as the live search would (see README).
   const std::size_t cap = static_cast<std::size_t>(4.0 * rho) + 16;
-  for (std::int32_t v : junctions) {
-    if (p.degree(v) <= 2) continue;
-    std::vector<Pattern::Branch> branches;
-    std::vector<std::int32_t> beside;
-    int long_count = 0;
-    for (std::int32_t w : p.neighbors(v)) {
-      branches.push_back(p.branch(v, w, limit));
-      if (branches.back().is_short) continue;
-      if (graph) {
-        const std::vector<std::int32_t> t = p.tree_branch(v, w, cap);
-        if (!t.empty() && p.runs_beside(t, v, *graph)) {
-          beside.push_back(w);
+  {
+    const Peel peel(p);
+    for (std::int32_t v : junctions) {
+      if (p.degree(v) <= 2) continue;
+      std::vector<std::int32_t> shorts, beside;
+      int long_count = 0;
+      for (std::int32_t w : p.neighbors(v)) {
+        std::size_t vertices = 0;
+        const int depth = peel.branch_depth(v, w, vertices);
+        if (depth < limit) {
+          shorts.push_back(w);
           continue;
         }
+        if (graph && depth != Peel::kCyclic && vertices <= cap) {
+          const std::vector<std::int32_t> t = p.tree_branch(v, w, cap);
+          if (!t.empty() && p.runs_beside(t, v, *graph)) {
+            beside.push_back(w);
+            continue;
+          }
+        }
+        ++long_count;
       }
-      ++long_count;
-    }
-    if (long_count < 2) continue;
-    for (const auto& b : branches)
-      if (b.is_short) p.remove_branch(v, b, {});
-    for (std::int32_t w : beside) {  // re-checked: an earlier removal may have made it a lone line
-      const std::vector<std::int32_t> t = p.tree_branch(v, w, cap);
-      if (!t.empty() && p.runs_beside(t, v, *graph)) p.remove_vertices(v, t);
+      if (long_count < 2) continue;
+      for (std::int32_t w : shorts) {
+        const std::vector<std::int32_t> t = p.tree_branch(v, w, cap);
+        if (!t.empty()) p.remove_vertices(v, t);
+      }
+      for (std::int32_t w : beside) {  // re-checked: an earlier removal may have made it a lone line
+        const std::vector<std::int32_t> t = p.tree_branch(v, w, cap);
+        if (!t.empty() && p.runs_beside(t, v, *graph)) p.remove_vertices(v, t);
+      }
     }
   }
 

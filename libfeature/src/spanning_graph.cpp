@@ -47,20 +47,18 @@ std::vector<Edge> bridge_gaps(const NeighborGraph& graph, const Points& points, 
 
   std::vector<std::uint32_t> seen(n, 0);
   std::vector<std::int32_t> parent(n, -1), queue;
+  std::vector<std::pair<double, std::int32_t>> found;
   std::uint32_t stamp = 0;
   for (const std::int32_t e : ends) {
     if (degree[static_cast<std::size_t>(e)] != 1) continue;  // bridged meanwhile
-    // Pattern vertices within rho edges of e: a bridge to them would close a
-    // short cycle (Sec. 3.2), so they are not targets.
-    search.mark_within(e, rho);
     ++stamp;
     queue.assign(1, e);
     seen[static_cast<std::size_t>(e)] = stamp;
     std::int32_t target = -1;
-    double best = 0.0;
     std::size_t ring_begin = 0;
     for (int hop = 1; hop <= max_hops && target < 0; ++hop) {
       const std::size_t ring_end = queue.size();
+      found.clear();
       for (std::size_t h = ring_begin; h < ring_end; ++h) {
         const std::size_t v = static_cast<std::size_t>(queue[h]);
         for (const std::int32_t* w = graph.begin(v); w != graph.end(v); ++w) {
@@ -68,18 +66,20 @@ std::vector<Edge> bridge_gaps(const NeighborGraph& graph, const Points& points, 
           if (seen[ws] == stamp) continue;
           seen[ws] = stamp;
           parent[ws] = static_cast<std::int32_t>(v);
-          if (degree[ws] == 0) {  // bridges run through points off the pattern only
-            queue.push_back(*w);
-            continue;
-          }
-          if (search.marked(*w)) continue;
-          const double d = (points.row(*w) - points.row(e)).squaredNorm();
-          if (target < 0 || d < best || (d == best && *w < target)) {
-            target = *w;
-            best = d;
-          }
+          if (degree[ws] == 0) queue.push_back(*w);  // bridges run through points off the pattern only
+          else found.push_back({(points.row(*w) - points.row(e)).squaredNorm(), *w});
         }
       }
+      // A vertex within rho pattern edges would close a short cycle
+      // (Sec. 3.2). Nearest first, and only a few: in a patch of noise
+      // every neighbor is on the pattern.
+      std::sort(found.begin(), found.end());
+      if (found.size() > 4) found.resize(4);
+      for (const auto& [d, w] : found)
+        if (search.path_longer(e, w, rho)) {
+          target = w;
+          break;
+        }
       ring_begin = ring_end;
     }
     if (target < 0) continue;

@@ -18,23 +18,21 @@ class PatternSearch {
     adj_[static_cast<std::size_t>(b)].push_back(a);
   }
 
-  /// Marks every vertex within `limit` edges of `from` (see marked()).
-  void mark_within(std::int32_t from, int limit) {
-    path_longer(from, -1, limit);
-    marked_stamp_ = current_;
-  }
-  /// Whether v was reached by the last mark_within().
-  bool marked(std::int32_t v) const { return stamp_[static_cast<std::size_t>(v)] == marked_stamp_; }
-
   /// True when no path of at most `limit` edges joins `from` and `to`
-  /// (pathLonger of Sec. 3.2).
+  /// (pathLonger of Sec. 3.2). A line-like pattern holds about 2 * limit
+  /// vertices within `limit` edges; once the search has visited
+  /// 8 * limit + 64 without meeting `to`, the pattern around `from` is a
+  /// patch, not a line, and the answer is false, which keeps patches (noise)
+  /// free of cycles and the search bounded.
   bool path_longer(std::int32_t from, std::int32_t to, int limit) {
     ++current_;
     queue_.clear();
     queue_.push_back(from);
     stamp_[static_cast<std::size_t>(from)] = current_;
     depth_[static_cast<std::size_t>(from)] = 0;
+    const std::size_t budget = 8 * static_cast<std::size_t>(limit) + 64;
     for (std::size_t head = 0; head < queue_.size(); ++head) {
+      if (queue_.size() > budget) return false;
       const std::int32_t v = queue_[head];
       const int d = depth_[static_cast<std::size_t>(v)];
       if (d >= limit) continue;
@@ -55,7 +53,6 @@ class PatternSearch {
   std::vector<int> depth_;
   std::vector<std::int32_t> queue_;
   std::uint32_t current_ = 0;
-  std::uint32_t marked_stamp_ = 0;
 };
 
 }  // namespace featline::detail
