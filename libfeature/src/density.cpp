@@ -1,15 +1,17 @@
 #include "featline/density.h"
 
+#include "detail/parallel.h"
+
 #include <algorithm>
 #include <vector>
 
 namespace featline {
 
-Eigen::VectorXd sampling_density(const Points& points, const NeighborGraph& graph) {
+Eigen::VectorXd sampling_density(const Points& points, const NeighborGraph& graph, int threads) {
   const std::size_t n = graph.num_vertices();
   FEATLINE_CHECK(static_cast<std::size_t>(points.rows()) == n, "points and graph differ in size");
   Eigen::VectorXd mu = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for num_threads(detail::resolve_threads(threads)) schedule(static)
   for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
     const int deg = graph.degree(static_cast<std::size_t>(i));
     if (deg == 0) continue;

@@ -1,5 +1,7 @@
 #include "detail/morton.h"
 
+#include "detail/parallel.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -19,7 +21,7 @@ std::uint64_t spread_bits(std::uint64_t v) {
 
 }  // namespace
 
-std::vector<std::int32_t> morton_order(const Points& points) {
+std::vector<std::int32_t> morton_order(const Points& points, int threads) {
   const Eigen::Index n = points.rows();
   std::vector<std::int32_t> order(static_cast<std::size_t>(n));
   if (n == 0) return order;
@@ -29,7 +31,7 @@ std::vector<std::int32_t> morton_order(const Points& points) {
   const double scale = extent > 0 ? double((1 << 21) - 1) / extent : 0.0;
 
   std::vector<std::pair<std::uint64_t, std::int32_t>> keys(static_cast<std::size_t>(n));
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for num_threads(resolve_threads(threads)) schedule(static)
   for (Eigen::Index i = 0; i < n; ++i) {
     std::uint64_t code = 0;
     for (int d = 0; d < 3; ++d) {

@@ -96,7 +96,7 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& op
   StageClock clock(result, opt);
 
   clock.start("spatial order");
-  const std::vector<std::int32_t> order = detail::morton_order(cloud.points);
+  const std::vector<std::int32_t> order = detail::morton_order(cloud.points, opt.threads);
   Points pts(N, 3);
   for (Eigen::Index i = 0; i < N; ++i) pts.row(i) = cloud.points.row(order[static_cast<std::size_t>(i)]);
 
@@ -105,7 +105,7 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& op
   result.graph_edges = graph.num_edges();
 
   clock.start("density");
-  const Eigen::VectorXd mu = sampling_density(pts, graph);
+  const Eigen::VectorXd mu = sampling_density(pts, graph, opt.threads);
   result.density = to_input_order(mu, order);
   result.mean_density = mu.mean();
 

@@ -12,7 +12,8 @@ namespace featline {
 /// if no mu is positive, all are 0.
 /// @param[in] points N x 3
 /// @param[in] graph  neighbor graph on N vertices
+/// @param[in] threads 0: OpenMP's default; the result does not depend on it
 /// @return N values in length units.
-Eigen::VectorXd sampling_density(const Points& points, const NeighborGraph& graph);
+Eigen::VectorXd sampling_density(const Points& points, const NeighborGraph& graph, int threads = 0);
 
 }  // namespace featline

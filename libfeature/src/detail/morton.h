@@ -11,6 +11,6 @@ namespace featline::detail {
 
 /// Permutation of 0..N-1 sorting the points along a 3D Morton curve over
 /// their bounding box (21 bits per axis; ties by input index).
-std::vector<std::int32_t> morton_order(const Points& points);
+std::vector<std::int32_t> morton_order(const Points& points, int threads = 0);
 
 }  // namespace featline::detail

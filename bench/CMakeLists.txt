@@ -1,0 +1,10 @@
+# Benchmarks (see bench/README.md). Plain executables: never registered
+# with add_test, so ctest does not run them. Time them in Release builds.
+add_executable(bench_extract bench_extract.cpp)
+target_link_libraries(bench_extract PRIVATE featline::feature featline_testing featline_warnings)
+target_compile_definitions(bench_extract PRIVATE
+  FEATLINE_DATA="${PROJECT_SOURCE_DIR}/data"
+  FEATLINE_BUILD_TYPE="$<IF:$<CONFIG:>,unset,$<CONFIG>>")
+
+add_executable(sample_mesh sample_mesh.cpp)
+target_link_libraries(sample_mesh PRIVATE featline::feature featline_testing featline_warnings)
