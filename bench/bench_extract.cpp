@@ -64,6 +64,10 @@ constexpr const char* kUsage =
     "  --threads      worker threads; 0: OpenMP's default (default: the CPUs available)\n"
     "  --reps         timed runs; stage times are their medians (default 1)\n"
     "  --k --rings --tau --alpha   ExtractOptions fields (defaults: the library's)\n"
+    "  --tau-border --bridge --border-bridge --min-component --curvature max|spacing\n"
+    "                              more ExtractOptions fields\n"
+    "  --paper                     the paper's settings: rings 1, tau 1, Eq. (4) with\n"
+    "                              kappa_max, printed directional term, no gap bridging\n"
     "  --seed         sampling seed (default 1)\n"
     "  --tol          quality tolerance in units of the mean density mu (default 1.5)\n"
     "  --mesh         mesh of --shape fandisk (default " FEATLINE_DATA "/fandisk.off)\n"
@@ -152,6 +156,28 @@ Config parse(int argc, char** argv) {
       c.opt.tau = to_double(a, value());
     } else if (a == "--alpha") {
       c.opt.alpha = to_double(a, value());
+    } else if (a == "--tau-border") {
+      c.opt.tau_border = to_double(a, value());
+    } else if (a == "--bridge") {
+      c.opt.bridge_hops = static_cast<int>(to_int(a, value()));
+    } else if (a == "--border-bridge") {
+      c.opt.border_bridge_hops = static_cast<int>(to_int(a, value()));
+    } else if (a == "--min-component") {
+      c.opt.prune.min_component_factor = to_double(a, value());
+    } else if (a == "--curvature") {
+      const std::string v = value();
+      if (v == "max") c.opt.curvature_scale = featline::CurvatureScale::Max;
+      else if (v == "spacing") c.opt.curvature_scale = featline::CurvatureScale::Spacing;
+      else usage_error("--curvature must be max or spacing");
+    } else if (a == "--paper") {  // the paper's settings, Sec. 3 as printed
+      c.opt.rings = 1;
+      c.opt.tau = 1.0;
+      c.opt.tau_border = 1.0;
+      c.opt.curvature_scale = featline::CurvatureScale::Max;
+      c.opt.directional = featline::DirectionalTerm::Printed;
+      c.directional = "printed";
+      c.opt.bridge_hops = 0;
+      c.opt.border_bridge_hops = 0;
     } else if (a == "--seed") {
       const long long s = to_int(a, value());
       if (s < 0) usage_error("--seed must be >= 0");

@@ -150,10 +150,8 @@ TEST(EndToEnd, PlaneWithHoleHasTwoBorderLoops) {
     SCOPED_TRACE(seed);
     const Shape s = testing::sample_plane_with_hole(20000, seed);
     const Outcome r = detect(seeded("plane with hole", seed), s);
-    // Known limitation: one loop may stay open by a single edge (1 loop and
-    // 1 strip instead of 2 loops); both borders are always found.
-    EXPECT_EQ(r.counts.border_loops + r.counts.border_strips, 2u);
-    EXPECT_GE(r.counts.border_loops, 1u);
+    EXPECT_EQ(r.counts.border_loops, 2u);
+    EXPECT_EQ(r.counts.border_strips, 0u);
     EXPECT_GE(r.quality.border.precision, 0.95);
     EXPECT_GE(r.quality.border.recall, 0.95);
     EXPECT_EQ(r.counts.crease_points, 0u) << "a flat sheet has no crease";

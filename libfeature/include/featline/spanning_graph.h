@@ -25,10 +25,11 @@ std::vector<Edge> minimum_spanning_graph(std::size_t num_vertices,
 /// Sec. 3.2): a crease sampled sparsely for a sample or two has no edge
 /// under tau there, so its two pieces stay apart and pruning later cuts the
 /// shorter one off at the corner it leads to. From every end point
-/// (degree 1, ascending id) the neighbor graph is searched breadth-first up
-/// to `max_hops` edges for a pattern vertex more than rho pattern edges
-/// away (so the bridge closes no short cycle); the nearest one is joined
-/// through the graph path.
+/// (degree 1, ascending id) the neighbor graph is searched ring by ring, up
+/// to `max_hops` edges and through points off the pattern only; in the
+/// first ring that holds one, the nearest of (at most four) pattern
+/// vertices that lie more than rho pattern edges away (so the bridge closes
+/// no short cycle) is joined through the graph path.
 /// @param[in] graph    neighbor graph
 /// @param[in] points   N x 3
 /// @param[in] pattern  spanning graph edges
