@@ -3,7 +3,6 @@
 // returns the function that runs it (exit code).
 
 #include <CLI/CLI.hpp>
-
 #include <functional>
 
 namespace featline::tools {

@@ -1,16 +1,14 @@
 // featline extract: point cloud in; labels, lines and a report out.
 
-#include "commands.h"
-
-#include "featline/io.h"
-#include "featline/pipeline.h"
-
-#include <nlohmann/json.hpp>
-
 #include <chrono>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <sstream>
+
+#include "commands.h"
+#include "featline/io.h"
+#include "featline/pipeline.h"
 
 namespace featline::tools {
 namespace {
@@ -68,8 +66,8 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
     std::cerr << "featline: warning: " << args.input << ": dropped " << info.dropped_invalid
               << " points with non-finite values\n";
   if (cloud.size() <= static_cast<std::size_t>(opt.k))
-    throw IoError(args.input + ": " + std::to_string(cloud.size()) + " points, need more than k = " +
-                  std::to_string(opt.k));
+    throw IoError(args.input + ": " + std::to_string(cloud.size()) +
+                  " points, need more than k = " + std::to_string(opt.k));
 
   const bool progress = !common.quiet && cloud.size() >= kProgressPoints;
   if (progress) {
@@ -137,37 +135,51 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
   app.add_option("--format", args->format, "input format, overriding the extension")
       ->check(CLI::IsMember({"ply", "off", "obj", "xyz", "pts", "txt"}, CLI::ignore_case));
   app.add_flag("--drop-invalid", args->drop_invalid, "drop points with NaN/Inf coordinates instead of failing");
-  app.add_option("--k", o.k, "neighbors per point of the kNN graph (Sec. 2.1)")->capture_default_str()
+  app.add_option("--k", o.k, "neighbors per point of the kNN graph (Sec. 2.1)")
+      ->capture_default_str()
       ->check(CLI::Range(1, 256));
   app.add_option("--rings", o.rings, "neighborhood radius in graph edges (Sec. 3.1; paper: 1 clean, 2-5 noisy)")
-      ->capture_default_str()->check(CLI::Range(1, 16));
+      ->capture_default_str()
+      ->check(CLI::Range(1, 16));
   app.add_option("--alpha", o.alpha, "crease weight: curvature share vs. direction (Sec. 3.2)")
-      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   app.add_option("--gamma", o.gamma, "border weight: angle-gap share vs. direction (Sec. 3.2)")
-      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   app.add_option("--tau", o.tau, "crease penalty tolerance: edges above it are dropped (Sec. 3.2)")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--tau-border", o.tau_border, "border penalty tolerance (Sec. 3.2)")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--rho", o.rho, "long-cycle allowance in edges; 0: sqrt(N)/2 (Sec. 3.2)")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--directional", args->directional,
                  "reading of the directional term of Sec. 3.2: along (favors edges along e2) or printed")
-      ->capture_default_str()->check(CLI::IsMember({"along", "printed"}));
+      ->capture_default_str()
+      ->check(CLI::IsMember({"along", "printed"}));
   app.add_option("--branch-factor", o.prune.branch_factor, "branches shallower than rho * this are pruned (Sec. 3.3)")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--min-component", o.prune.min_component_factor,
                  "components with fewer than rho * this edges are dropped (0 keeps all)")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--bridge", o.bridge_hops, "bridge crease gaps of up to this many graph edges (0: off)")
-      ->capture_default_str()->check(CLI::Range(0, 8));
+      ->capture_default_str()
+      ->check(CLI::Range(0, 8));
   app.add_option("--border-bridge", o.border_bridge_hops, "bridge border-loop gaps of up to this many graph edges")
-      ->capture_default_str()->check(CLI::Range(0, 8));
+      ->capture_default_str()
+      ->check(CLI::Range(0, 8));
   app.add_option("--curvature", args->curvature,
                  "curvature penalty (4): spacing (kappa*mu, scale-free) or max (divided by the largest kappa)")
-      ->capture_default_str()->check(CLI::IsMember({"spacing", "max"}));
+      ->capture_default_str()
+      ->check(CLI::IsMember({"spacing", "max"}));
   app.add_option("--kappa-ref", o.kappa_mu_ref, "spacing: kappa*mu that makes the curvature penalty 0")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_flag("!--no-border", o.border, "skip the border pattern");
   return [args, &common] { return run_extract(*args, common); };
 }

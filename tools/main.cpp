@@ -1,10 +1,9 @@
 // featline: feature extraction from point clouds (Gumhold, Wang, MacLeod 2001).
 
-#include "commands.h"
-
-#include "featline/types.h"
-
 #include <iostream>
+
+#include "commands.h"
+#include "featline/types.h"
 
 int main(int argc, char** argv) {
   using namespace featline::tools;

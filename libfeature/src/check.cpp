@@ -1,6 +1,6 @@
-#include "featline/types.h"
-
 #include <sstream>
+
+#include "featline/types.h"
 
 namespace featline::detail {
 

@@ -1,9 +1,9 @@
 #include "featline/density.h"
 
-#include "detail/parallel.h"
-
 #include <algorithm>
 #include <vector>
+
+#include "detail/parallel.h"
 
 namespace featline {
 
@@ -16,7 +16,8 @@ Eigen::VectorXd sampling_density(const Points& points, const NeighborGraph& grap
     const int deg = graph.degree(static_cast<std::size_t>(i));
     if (deg == 0) continue;
     double sum = 0.0;
-    for (const std::int32_t* j = graph.begin(static_cast<std::size_t>(i)); j != graph.end(static_cast<std::size_t>(i)); ++j)
+    for (const std::int32_t* j = graph.begin(static_cast<std::size_t>(i)); j != graph.end(static_cast<std::size_t>(i));
+         ++j)
       sum += (points.row(i) - points.row(*j)).norm();
     mu[i] = sum / deg;  // Sec. 2.2
   }

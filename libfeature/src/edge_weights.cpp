@@ -1,11 +1,10 @@
 #include "featline/edge_weights.h"
 
-#include "detail/parallel.h"
-
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <cmath>
+
+#include "detail/parallel.h"
 
 namespace featline {
 namespace {
@@ -40,9 +39,8 @@ void EdgeWeightOptions::validate() const {
   FEATLINE_CHECK(threads >= 0, "threads must be >= 0");
 }
 
-EdgeCandidates compute_edge_weights(const Points& points, const NeighborGraph& graph,
-                                    const Eigen::VectorXd& density, const PointPenalties& pen,
-                                    const EdgeWeightOptions& opt) {
+EdgeCandidates compute_edge_weights(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density,
+                                    const PointPenalties& pen, const EdgeWeightOptions& opt) {
   opt.validate();
   const std::int64_t n = static_cast<std::int64_t>(graph.num_vertices());
   FEATLINE_CHECK(points.rows() == n && density.size() == n && pen.crease.size() == n,
@@ -60,7 +58,8 @@ EdgeCandidates compute_edge_weights(const Points& points, const NeighborGraph& g
     for (std::int64_t i = blk * kBlock; i < end; ++i) {
       const Eigen::Vector3d p = points.row(i).transpose();
       const Eigen::Vector3d ep = pen.direction.row(i).transpose();
-      for (const std::int32_t* jt = graph.begin(static_cast<std::size_t>(i)); jt != graph.end(static_cast<std::size_t>(i)); ++jt) {
+      for (const std::int32_t* jt = graph.begin(static_cast<std::size_t>(i));
+           jt != graph.end(static_cast<std::size_t>(i)); ++jt) {
         const std::int64_t j = *jt;
         if (j <= i) continue;
         const Eigen::Vector3d d = points.row(j).transpose() - p;
@@ -80,10 +79,9 @@ EdgeCandidates compute_edge_weights(const Points& points, const NeighborGraph& g
                         static_cast<float>(crease_part + length_term)});
 
         // w_b(e), Sec. 3.2
-        const double border_part =
-            opt.gamma * (pen.border2[i] + pen.border2[j]) +
-            (1.0 - opt.gamma) * (directional(opt.directional, false, pen.border1[i], ep, u) +
-                                 directional(opt.directional, false, pen.border1[j], eq, u));
+        const double border_part = opt.gamma * (pen.border2[i] + pen.border2[j]) +
+                                   (1.0 - opt.gamma) * (directional(opt.directional, false, pen.border1[i], ep, u) +
+                                                        directional(opt.directional, false, pen.border1[j], eq, u));
         if (border_part <= opt.tau_border)
           bo.push_back({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j),
                         static_cast<float>(border_part + length_term)});

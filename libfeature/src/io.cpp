@@ -12,9 +12,10 @@
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
+#include <unistd.h>  // getpid
+
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
@@ -32,8 +33,6 @@
 #include <string_view>
 #include <system_error>
 #include <vector>
-
-#include <unistd.h>  // getpid
 
 namespace featline {
 namespace {
@@ -74,9 +73,7 @@ std::string lower(std::string s) {
 }
 
 /// Lower-case extension with its dot (".ply"), or "" when there is none.
-std::string extension_of(const std::string& path) {
-  return lower(std::filesystem::path(path).extension().string());
-}
+std::string extension_of(const std::string& path) { return lower(std::filesystem::path(path).extension().string()); }
 
 // ---------------------------------------------------------------------------
 // Buffered input
@@ -414,8 +411,7 @@ PointCloud read_xyz(const std::string& path, InputFile& in, const ReadOptions& o
       }
     }
     if (tok.size() != 3 && tok.size() != 6) {
-      fail_line(path, in.line(),
-                "expected 3 or 6 values (x y z [nx ny nz]), found " + std::to_string(tok.size()));
+      fail_line(path, in.line(), "expected 3 or 6 values (x y z [nx ny nz]), found " + std::to_string(tok.size()));
     }
     if (has_count && seen == declared) {
       fail_line(path, in.line(), "more points than the count line declares (" + std::to_string(declared) + ")");
@@ -429,8 +425,8 @@ PointCloud read_xyz(const std::string& path, InputFile& in, const ReadOptions& o
   if (!content) fail_line(path, 1, "empty file");
   if (has_count && seen < declared) {
     fail_line(path, in.line() + 1,
-              "unexpected end of file: the count line declares " + std::to_string(declared) +
-                  " points, found " + std::to_string(seen));
+              "unexpected end of file: the count line declares " + std::to_string(declared) + " points, found " +
+                  std::to_string(seen));
   }
   return sink.finish(info);
 }
@@ -467,8 +463,7 @@ PointCloud read_off(const std::string& path, InputFile& in, const ReadOptions& o
     fail_line(path, in.line(), "unsupported OFF variant " + quote(keyword) + " (only 3D OFF is read)");
   }
   if (rest != "OFF") {
-    fail_line(path, in.line(),
-              "not an OFF file: expected an OFF, COFF, NOFF or CNOFF header, found " + quote(keyword));
+    fail_line(path, in.line(), "not an OFF file: expected an OFF, COFF, NOFF or CNOFF header, found " + quote(keyword));
   }
   if (tok.size() > 1 && tok[1] == "BINARY") fail_line(path, in.line(), "binary OFF is not supported");
   // The counts usually have their own line but may follow the keyword.
@@ -491,13 +486,13 @@ PointCloud read_off(const std::string& path, InputFile& in, const ReadOptions& o
   for (std::uint64_t k = 0; k < num_vertices; ++k) {
     if (!next_tokens(in, tok)) {
       fail_line(path, in.line() + 1,
-                "unexpected end of file: the header declares " + std::to_string(num_vertices) +
-                    " vertices, found " + std::to_string(k));
+                "unexpected end of file: the header declares " + std::to_string(num_vertices) + " vertices, found " +
+                    std::to_string(k));
     }
     if (tok.size() < need) {
       fail_line(path, in.line(),
-                "too few values for vertex " + std::to_string(k) + ": expected at least " +
-                    std::to_string(need) + ", found " + std::to_string(tok.size()));
+                "too few values for vertex " + std::to_string(k) + ": expected at least " + std::to_string(need) +
+                    ", found " + std::to_string(tok.size()));
     }
     for (std::size_t i = 0; i < need; ++i) {
       if (!parse_double(tok[i], v[i])) fail_line(path, in.line(), non_numeric(tok[i]));
@@ -509,9 +504,9 @@ PointCloud read_off(const std::string& path, InputFile& in, const ReadOptions& o
   while (face_lines < num_faces && next_tokens(in, tok)) ++face_lines;
   if (face_lines < num_faces) {
     fail_line(path, in.line() + 1,
-              "unexpected end of file: the header declares " + std::to_string(num_vertices) +
-                  " vertices and " + std::to_string(num_faces) + " faces, found " +
-                  std::to_string(face_lines) + " face lines after the vertices");
+              "unexpected end of file: the header declares " + std::to_string(num_vertices) + " vertices and " +
+                  std::to_string(num_faces) + " faces, found " + std::to_string(face_lines) +
+                  " face lines after the vertices");
   }
   if (next_tokens(in, tok)) {
     fail_line(path, in.line(),
@@ -608,20 +603,24 @@ bool parse_ply_type(std::string_view s, PlyType& t) {
 std::size_t type_size(PlyType t) {
   switch (t) {
     case PlyType::Int8:
-    case PlyType::Uint8: return 1;
+    case PlyType::Uint8:
+      return 1;
     case PlyType::Int16:
-    case PlyType::Uint16: return 2;
+    case PlyType::Uint16:
+      return 2;
     case PlyType::Int32:
     case PlyType::Uint32:
-    case PlyType::Float32: return 4;
-    case PlyType::Float64: return 8;
+    case PlyType::Float32:
+      return 4;
+    case PlyType::Float64:
+      return 8;
   }
   return 0;
 }
 
 struct PlyProperty {
   std::string name;
-  PlyType type = PlyType::Float32;        ///< scalar type, or the item type of a list
+  PlyType type = PlyType::Float32;  ///< scalar type, or the item type of a list
   bool is_list = false;
   PlyType count_type = PlyType::Uint8;  ///< lists only
 };
@@ -654,14 +653,22 @@ inline T load(const char* p) {
 template <bool Swap>
 double load_as_double(const char* p, PlyType t) {
   switch (t) {
-    case PlyType::Int8: return load<std::int8_t, Swap>(p);
-    case PlyType::Uint8: return load<std::uint8_t, Swap>(p);
-    case PlyType::Int16: return load<std::int16_t, Swap>(p);
-    case PlyType::Uint16: return load<std::uint16_t, Swap>(p);
-    case PlyType::Int32: return load<std::int32_t, Swap>(p);
-    case PlyType::Uint32: return load<std::uint32_t, Swap>(p);
-    case PlyType::Float32: return static_cast<double>(load<float, Swap>(p));
-    case PlyType::Float64: return load<double, Swap>(p);
+    case PlyType::Int8:
+      return load<std::int8_t, Swap>(p);
+    case PlyType::Uint8:
+      return load<std::uint8_t, Swap>(p);
+    case PlyType::Int16:
+      return load<std::int16_t, Swap>(p);
+    case PlyType::Uint16:
+      return load<std::uint16_t, Swap>(p);
+    case PlyType::Int32:
+      return load<std::int32_t, Swap>(p);
+    case PlyType::Uint32:
+      return load<std::uint32_t, Swap>(p);
+    case PlyType::Float32:
+      return static_cast<double>(load<float, Swap>(p));
+    case PlyType::Float64:
+      return load<double, Swap>(p);
   }
   return 0.0;
 }
@@ -788,8 +795,8 @@ std::string declares(const PlyElement& e) {
   return "the header declares " + std::to_string(e.count) + " " + e.name + " elements";
 }
 
-void read_ply_ascii(const std::string& path, const PlyHeader& h, std::size_t vertex_element,
-                    const VertexLayout& layout, InputFile& lines, PointSink& sink) {
+void read_ply_ascii(const std::string& path, const PlyHeader& h, std::size_t vertex_element, const VertexLayout& layout,
+                    InputFile& lines, PointSink& sink) {
   std::string_view line;
   auto next_line = [&](const PlyElement& e, std::uint64_t k) {
     while (lines.next_line(line)) {
@@ -830,8 +837,8 @@ void read_ply_ascii(const std::string& path, const PlyHeader& h, std::size_t ver
     }
     if (t != tok.size()) {
       fail_line(path, lines.line(),
-                "too many values for vertex " + std::to_string(k) + ": expected " + std::to_string(t) +
-                    ", found " + std::to_string(tok.size()));
+                "too many values for vertex " + std::to_string(k) + ": expected " + std::to_string(t) + ", found " +
+                    std::to_string(tok.size()));
     }
     if (const char* bad = sink.add(v, layout.normals)) fail_line(path, lines.line(), bad);
   }
@@ -866,8 +873,7 @@ Walk walk_instance(const PlyElement& e, const char*& p, const char* end, const c
 
 [[noreturn]] void fail_walk(const std::string& path, const PlyElement& e, std::uint64_t k, Walk w) {
   fail_at(path, e.name + " " + std::to_string(k),
-          w == Walk::NegativeCount ? "negative list count"
-                                   : "unexpected end of data (" + declares(e) + ")");
+          w == Walk::NegativeCount ? "negative list count" : "unexpected end of data (" + declares(e) + ")");
 }
 
 bool has_lists(const PlyElement& e) {
@@ -883,8 +889,7 @@ std::size_t fixed_stride(const PlyElement& e) {
 /// Buffers instance k of an element with list properties and consumes it;
 /// the pointers left in at[] stay valid until the next read from `in`.
 template <bool Swap>
-void read_instance(const std::string& path, InputFile& in, const PlyElement& e, std::uint64_t k,
-                   const char** at) {
+void read_instance(const std::string& path, InputFile& in, const PlyElement& e, std::uint64_t k, const char** at) {
   for (;;) {
     const char* p = in.data();
     const Walk w = walk_instance<Swap>(e, p, p + in.available(), at);
@@ -900,8 +905,8 @@ void read_instance(const std::string& path, InputFile& in, const PlyElement& e, 
 /// Vertices [first, first + n) of a list-free vertex element at p, every
 /// used value of type T (float or double: the fast path).
 template <class T, bool Swap>
-void read_fixed(const std::string& path, const char* p, std::uint64_t first, std::uint64_t n,
-                std::size_t stride, const std::size_t* off, bool normals, PointSink& sink) {
+void read_fixed(const std::string& path, const char* p, std::uint64_t first, std::uint64_t n, std::size_t stride,
+                const std::size_t* off, bool normals, PointSink& sink) {
   double v[6] = {0, 0, 0, 0, 0, 0};
   const int m = normals ? 6 : 3;
   for (std::uint64_t i = 0; i < n; ++i, p += stride) {
@@ -912,9 +917,8 @@ void read_fixed(const std::string& path, const char* p, std::uint64_t first, std
 
 /// As read_fixed, for values of mixed or integer types.
 template <bool Swap>
-void read_fixed_any(const std::string& path, const char* p, std::uint64_t first, std::uint64_t n,
-                    std::size_t stride, const std::size_t* off, const PlyType* types, bool normals,
-                    PointSink& sink) {
+void read_fixed_any(const std::string& path, const char* p, std::uint64_t first, std::uint64_t n, std::size_t stride,
+                    const std::size_t* off, const PlyType* types, bool normals, PointSink& sink) {
   double v[6] = {0, 0, 0, 0, 0, 0};
   const int m = normals ? 6 : 3;
   for (std::uint64_t i = 0; i < n; ++i, p += stride) {
@@ -1045,8 +1049,7 @@ void append_number(std::string& s, std::size_t v) {
 /// Temporarily silences OpenMesh's log streams.
 class QuietOpenMesh {
  public:
-  QuietOpenMesh()
-      : err_(omerr().is_enabled()), log_(omlog().is_enabled()), out_(omout().is_enabled()) {
+  QuietOpenMesh() : err_(omerr().is_enabled()), log_(omlog().is_enabled()), out_(omout().is_enabled()) {
     omerr().disable();
     omlog().disable();
     omout().disable();
@@ -1096,7 +1099,8 @@ Format format_from_extension(const std::string& path) {
     }
   }
   if (f == Format::Auto) {
-    throw IoError(path + ": unknown format: " + (ext.empty() ? std::string("no file extension") : "extension " + quote(ext)) +
+    throw IoError(path +
+                  ": unknown format: " + (ext.empty() ? std::string("no file extension") : "extension " + quote(ext)) +
                   " (expected .ply, .off, .obj, .xyz, .pts or .txt)");
   }
   return f;
@@ -1110,11 +1114,16 @@ PointCloud read_point_cloud(const std::string& path, const ReadOptions& opt, Rea
   ReadInfo& out = info != nullptr ? *info : local;
   out = ReadInfo{};
   switch (format) {
-    case Format::Ply: return read_ply(path, in, opt, out);
-    case Format::Off: return read_off(path, in, opt, out);
-    case Format::Obj: return read_obj(path, in, opt, out);
-    case Format::Xyz: return read_xyz(path, in, opt, out);
-    case Format::Auto: break;
+    case Format::Ply:
+      return read_ply(path, in, opt, out);
+    case Format::Off:
+      return read_off(path, in, opt, out);
+    case Format::Obj:
+      return read_obj(path, in, opt, out);
+    case Format::Xyz:
+      return read_xyz(path, in, opt, out);
+    case Format::Auto:
+      break;
   }
   throw IoError(path + ": unknown format");
 }
@@ -1177,8 +1186,8 @@ TriangleMesh read_triangle_mesh(const std::string& path) {
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
   FEATLINE_CHECK(static_cast<bool>(write), "write_file_atomically: no writer given");
   static std::atomic<unsigned> counter{0};
-  const std::string tmp = path + ".tmp." + std::to_string(static_cast<long long>(::getpid())) + "." +
-                          std::to_string(counter.fetch_add(1));
+  const std::string tmp =
+      path + ".tmp." + std::to_string(static_cast<long long>(::getpid())) + "." + std::to_string(counter.fetch_add(1));
   errno = 0;
   std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
   if (!out) throw IoError(path + ": cannot write: " + errno_text(errno));
@@ -1216,9 +1225,12 @@ void write_labels_ply(const std::string& path, const PointCloud& cloud, const Fe
   const auto n = static_cast<Eigen::Index>(cloud.size());
   FEATLINE_CHECK(result.normals.rows() == n, "write_labels_ply: result.normals must have one row per point");
   FEATLINE_CHECK(result.curvature.size() == n, "write_labels_ply: result.curvature must have one value per point");
-  FEATLINE_CHECK(result.crease_penalty.size() == n, "write_labels_ply: result.crease_penalty must have one value per point");
-  FEATLINE_CHECK(result.border_penalty.size() == n, "write_labels_ply: result.border_penalty must have one value per point");
-  FEATLINE_CHECK(result.corner_penalty.size() == n, "write_labels_ply: result.corner_penalty must have one value per point");
+  FEATLINE_CHECK(result.crease_penalty.size() == n,
+                 "write_labels_ply: result.crease_penalty must have one value per point");
+  FEATLINE_CHECK(result.border_penalty.size() == n,
+                 "write_labels_ply: result.border_penalty must have one value per point");
+  FEATLINE_CHECK(result.corner_penalty.size() == n,
+                 "write_labels_ply: result.corner_penalty must have one value per point");
   FEATLINE_CHECK(result.labels.size() == cloud.size(), "write_labels_ply: result.labels must have one value per point");
 
   std::string header =
@@ -1254,7 +1266,8 @@ void write_labels_ply(const std::string& path, const PointCloud& cloud, const Fe
     p = put_f32(p, result.corner_penalty[i]);
     *p++ = static_cast<char>(result.labels[static_cast<std::size_t>(i)]);
   }
-  write_file_atomically(path, [&](std::ostream& os) { os.write(buf.data(), static_cast<std::streamsize>(buf.size())); });
+  write_file_atomically(path,
+                        [&](std::ostream& os) { os.write(buf.data(), static_cast<std::streamsize>(buf.size())); });
 }
 
 void write_lines(const std::string& path, const PointCloud& cloud, const FeatureResult& result) {
@@ -1348,7 +1361,8 @@ void write_lines(const std::string& path, const PointCloud& cloud, const Feature
       buf += '\n';
     }
   }
-  write_file_atomically(path, [&](std::ostream& os) { os.write(buf.data(), static_cast<std::streamsize>(buf.size())); });
+  write_file_atomically(path,
+                        [&](std::ostream& os) { os.write(buf.data(), static_cast<std::streamsize>(buf.size())); });
 }
 
 }  // namespace featline

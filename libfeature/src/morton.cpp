@@ -1,9 +1,9 @@
 #include "detail/morton.h"
 
-#include "detail/parallel.h"
-
 #include <algorithm>
 #include <cmath>
+
+#include "detail/parallel.h"
 
 namespace featline::detail {
 namespace {

@@ -1,12 +1,11 @@
 #include "featline/neighbor_graph.h"
 
-#include "detail/parallel.h"
-
-#include <nanoflann.hpp>
-
 #include <algorithm>
 #include <limits>
+#include <nanoflann.hpp>
 #include <numeric>
+
+#include "detail/parallel.h"
 
 namespace featline {
 namespace {
@@ -19,11 +18,13 @@ struct PointsAdaptor {
     return p(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(d));
   }
   template <class Box>
-  bool kdtree_get_bbox(Box&) const { return false; }
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
 };
 
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointsAdaptor>,
-                                                   PointsAdaptor, 3, std::int32_t>;
+using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointsAdaptor>, PointsAdaptor,
+                                                   3, std::int32_t>;
 
 }  // namespace
 
@@ -103,9 +104,14 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
     std::int64_t m = 0;
     while (a != a_end || b != b_end) {
       std::int32_t v;
-      if (b == b_end || (a != a_end && *a < *b)) v = *a++;
-      else if (a == a_end || *b < *a) v = *b++;
-      else { v = *a++; ++b; }
+      if (b == b_end || (a != a_end && *a < *b))
+        v = *a++;
+      else if (a == a_end || *b < *a)
+        v = *b++;
+      else {
+        v = *a++;
+        ++b;
+      }
       if (out) out[m] = v;
       ++m;
     }

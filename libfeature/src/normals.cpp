@@ -9,9 +9,7 @@ namespace {
 
 constexpr int kBuckets = 1024;
 
-int bucket_of(double w) {
-  return std::min(kBuckets - 1, std::max(0, static_cast<int>(w * kBuckets)));
-}
+int bucket_of(double w) { return std::min(kBuckets - 1, std::max(0, static_cast<int>(w * kBuckets))); }
 
 }  // namespace
 
@@ -28,9 +26,8 @@ Points orient_normals(const Points& points, const NeighborGraph& graph, const Po
   // Seeds in order of decreasing z so that every component starts at its top.
   std::vector<std::int32_t> seeds(n);
   for (std::size_t i = 0; i < n; ++i) seeds[i] = static_cast<std::int32_t>(i);
-  std::stable_sort(seeds.begin(), seeds.end(), [&](std::int32_t a, std::int32_t b) {
-    return points(a, 2) > points(b, 2);
-  });
+  std::stable_sort(seeds.begin(), seeds.end(),
+                   [&](std::int32_t a, std::int32_t b) { return points(a, 2) > points(b, 2); });
 
   for (std::int32_t seed : seeds) {
     if (done[static_cast<std::size_t>(seed)]) continue;

@@ -23,8 +23,7 @@ struct EdgeAdjacency {
       entries[static_cast<std::size_t>(fill[static_cast<std::size_t>(e.a)]++)] = {e.b, static_cast<std::int32_t>(id)};
       entries[static_cast<std::size_t>(fill[static_cast<std::size_t>(e.b)]++)] = {e.a, static_cast<std::int32_t>(id)};
     }
-    for (std::size_t i = 0; i < n; ++i)
-      std::sort(entries.begin() + offsets[i], entries.begin() + offsets[i + 1]);
+    for (std::size_t i = 0; i < n; ++i) std::sort(entries.begin() + offsets[i], entries.begin() + offsets[i + 1]);
   }
   int degree(std::int32_t v) const {
     return static_cast<int>(offsets[static_cast<std::size_t>(v) + 1] - offsets[static_cast<std::size_t>(v)]);

@@ -1,13 +1,11 @@
 #include "featline/penalties.h"
 
-#include "featline/neighborhoods.h"
-
-#include "detail/parallel.h"
-
 #include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <cmath>
+
+#include "detail/parallel.h"
+#include "featline/neighborhoods.h"
 
 namespace featline {
 namespace {
@@ -50,8 +48,8 @@ double pseudo_angle(double x, double y) {
 
 }  // namespace
 
-double largest_angular_gap(const Eigen::Vector3d& center, const Eigen::Vector3d& normal,
-                           const Points& points, const std::int32_t* neighbors, std::size_t count) {
+double largest_angular_gap(const Eigen::Vector3d& center, const Eigen::Vector3d& normal, const Points& points,
+                           const std::int32_t* neighbors, std::size_t count) {
   // Any orthonormal basis of the tangent plane.
   const Eigen::Vector3d n = normal.normalized();
   Eigen::Vector3d u = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
@@ -95,8 +93,8 @@ double largest_angular_gap(const Eigen::Vector3d& center, const Eigen::Vector3d&
   return gap;
 }
 
-PointPenalties compute_penalties(const Points& points, const NeighborGraph& graph,
-                                 const Eigen::VectorXd& density, const PenaltyOptions& opt) {
+PointPenalties compute_penalties(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density,
+                                 const PenaltyOptions& opt) {
   opt.validate();
   const std::size_t n = graph.num_vertices();
   FEATLINE_CHECK(static_cast<std::size_t>(points.rows()) == n && static_cast<std::size_t>(density.size()) == n,
@@ -140,15 +138,15 @@ PointPenalties compute_penalties(const Points& points, const NeighborGraph& grap
       pen.direction.row(i) = e.col(2).transpose();
 
       const double mu = density[i];
-      const double dist = std::abs(e.col(0).dot(-mean));       // |e0 . (p - c)|
+      const double dist = std::abs(e.col(0).dot(-mean));         // |e0 . (p - c)|
       pen.curvature[i] = mu > 0 ? 2.0 * dist / (mu * mu) : 0.0;  // Eq. (3)
       if (l2 > 0) {
         pen.crease[i] = clamp01(std::max(l1 - l0, std::abs(l2 - (l0 + l1))) / l2);  // Eq. (5)
         pen.border1[i] = clamp01(std::abs(l2 - 2.0 * l1) / l2);                     // Eq. (6)
-        pen.corner[i] = clamp01((l2 - l0) / l2);                                     // Eq. (8)
+        pen.corner[i] = clamp01((l2 - l0) / l2);                                    // Eq. (8)
         const double beta = largest_angular_gap(p, e.col(0), points, hood.data() + 1, hood.size() - 1);
         pen.border2[i] = clamp01(1.0 - beta / kTwoPi);  // Eq. (7)
-      } else {  // coincident neighborhood: nothing to detect
+      } else {                                          // coincident neighborhood: nothing to detect
         pen.crease[i] = pen.border1[i] = pen.border2[i] = pen.corner[i] = 1.0;
       }
     }

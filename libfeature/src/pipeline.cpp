@@ -1,15 +1,14 @@
 #include "featline/pipeline.h"
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "detail/morton.h"
 #include "featline/density.h"
 #include "featline/normals.h"
 #include "featline/patterns.h"
 #include "featline/spanning_graph.h"
-
-#include "detail/morton.h"
-
-#include <algorithm>
-#include <chrono>
-#include <cmath>
 
 namespace featline {
 namespace {
@@ -79,8 +78,10 @@ FeatureCounts count_features(const FeatureResult& result) {
     c.ends += (l & kLabelEnd) ? 1 : 0;
   }
   for (const Strip& s : result.strips) {
-    if (s.kind == FeatureKind::Crease) ++(s.closed ? c.crease_loops : c.crease_strips);
-    else ++(s.closed ? c.border_loops : c.border_strips);
+    if (s.kind == FeatureKind::Crease)
+      ++(s.closed ? c.crease_loops : c.crease_strips);
+    else
+      ++(s.closed ? c.border_loops : c.border_strips);
   }
   return c;
 }
@@ -110,7 +111,8 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& op
   result.mean_density = mu.mean();
 
   clock.start("penalties");
-  const PointPenalties pen = compute_penalties(pts, graph, mu, PenaltyOptions{opt.rings, opt.curvature_scale, opt.kappa_mu_ref, opt.threads});
+  const PointPenalties pen =
+      compute_penalties(pts, graph, mu, PenaltyOptions{opt.rings, opt.curvature_scale, opt.kappa_mu_ref, opt.threads});
   result.curvature = to_input_order(pen.curvature, order);
   result.crease_penalty = to_input_order(pen.crease, order);
   result.border_penalty = to_input_order(pen.border1.cwiseMin(pen.border2), order);
@@ -141,7 +143,8 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& op
 
   clock.start("edge weights");
   const EdgeCandidates cand = compute_edge_weights(
-      pts, graph, mu, pen, EdgeWeightOptions{opt.alpha, opt.gamma, opt.tau, opt.tau_border, opt.directional, opt.threads});
+      pts, graph, mu, pen,
+      EdgeWeightOptions{opt.alpha, opt.gamma, opt.tau, opt.tau_border, opt.directional, opt.threads});
   result.rho = opt.rho > 0 ? opt.rho : std::sqrt(static_cast<double>(n)) / 2.0;
   const int rho_edges = std::max(1, static_cast<int>(std::lround(result.rho)));
 
@@ -169,7 +172,6 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& op
     border = prune_pattern(n, bridge_gaps(graph, pts, border, rho_edges, opt.border_bridge_hops), cand.border,
                            result.rho, opt.prune, &graph);
   }
-
 
   clock.start("strips");
   result.crease_edges = to_input_ids(crease, order);

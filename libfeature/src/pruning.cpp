@@ -39,10 +39,10 @@ class Pattern {
   /// holds a cycle or leads back to v; depth counts edges from v; the
   /// search stops once the depth reaches `limit` (then `tree` is false).
   struct Branch {
-    bool is_short = false;  // a tree shallower than limit
-    bool cyclic = false;    // holds a cycle or leads back to the root
+    bool is_short = false;               // a tree shallower than limit
+    bool cyclic = false;                 // holds a cycle or leads back to the root
     std::vector<std::int32_t> vertices;  // w first, breadth-first order
-    std::int32_t deepest = -1;  // leaf of the longest path (ties: least weight)
+    std::int32_t deepest = -1;           // leaf of the longest path (ties: least weight)
     int depth = 0;
   };
 
@@ -68,7 +68,8 @@ class Pattern {
         if (d >= limit) return b;
         b.vertices.push_back(y);
         if (static_cast<double>(b.vertices.size()) > 8.0 * limit + 64) return b;  // a patch, not a spur
-        if (d > b.depth || (d == b.depth && cost_[static_cast<std::size_t>(y)] < cost_[static_cast<std::size_t>(b.deepest)])) {
+        if (d > b.depth ||
+            (d == b.depth && cost_[static_cast<std::size_t>(y)] < cost_[static_cast<std::size_t>(b.deepest)])) {
           b.depth = d;
           b.deepest = y;
         }
@@ -104,8 +105,10 @@ class Pattern {
   bool runs_beside(const std::vector<std::int32_t>& branch, std::int32_t root, const NeighborGraph& graph) const {
     for (std::int32_t x : branch) {
       bool beside = false;
-      for (const std::int32_t* y = graph.begin(static_cast<std::size_t>(x)); y != graph.end(static_cast<std::size_t>(x)) && !beside; ++y)
-        beside = !adj_[static_cast<std::size_t>(*y)].empty() && (*y == root || stamp_[static_cast<std::size_t>(*y)] != current_);
+      for (const std::int32_t* y = graph.begin(static_cast<std::size_t>(x));
+           y != graph.end(static_cast<std::size_t>(x)) && !beside; ++y)
+        beside = !adj_[static_cast<std::size_t>(*y)].empty() &&
+                 (*y == root || stamp_[static_cast<std::size_t>(*y)] != current_);
       if (!beside) return false;
     }
     return true;
@@ -211,9 +214,9 @@ struct Peel {
   static constexpr int kCyclic = std::numeric_limits<int>::max();
   std::vector<std::int32_t> parent;  // -1: on a cycle, or the root of a tree
   std::vector<char> peeled;
-  std::vector<int> down;  // height of the subtree below the vertex
-  std::vector<int> up;    // depth of the branch through the parent, kCyclic if it holds a cycle
-  std::vector<std::int32_t> size;  // vertices of the subtree
+  std::vector<int> down;                // height of the subtree below the vertex
+  std::vector<int> up;                  // depth of the branch through the parent, kCyclic if it holds a cycle
+  std::vector<std::int32_t> size;       // vertices of the subtree
   std::vector<std::int32_t> tree_size;  // vertices of the whole tree (for roots and their trees)
 
   explicit Peel(const Pattern& p) {
@@ -369,8 +372,10 @@ std::vector<Edge> prune_pattern(std::size_t num_vertices, const std::vector<Edge
     int long_count = 0;
     for (std::int32_t w : p.neighbors(v)) {
       Pattern::Branch b = p.branch(v, w, limit);
-      if (b.is_short) shorts.push_back(std::move(b));
-      else ++long_count;
+      if (b.is_short)
+        shorts.push_back(std::move(b));
+      else
+        ++long_count;
     }
     if (long_count >= 2 || shorts.empty()) continue;
     std::vector<std::size_t> order(shorts.size());

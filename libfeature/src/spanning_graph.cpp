@@ -1,14 +1,13 @@
 #include "featline/spanning_graph.h"
 
+#include <vector>
+
 #include "detail/disjoint_set.h"
 #include "detail/pattern_search.h"
 
-#include <vector>
-
 namespace featline {
 
-std::vector<Edge> minimum_spanning_graph(std::size_t num_vertices, const std::vector<WeightedEdge>& edges,
-                                         int rho) {
+std::vector<Edge> minimum_spanning_graph(std::size_t num_vertices, const std::vector<WeightedEdge>& edges, int rho) {
   FEATLINE_CHECK(rho >= 1, "rho must be >= 1");
   detail::DisjointSet sets(num_vertices);
   detail::PatternSearch search(num_vertices);
@@ -66,8 +65,10 @@ std::vector<Edge> bridge_gaps(const NeighborGraph& graph, const Points& points, 
           if (seen[ws] == stamp) continue;
           seen[ws] = stamp;
           parent[ws] = static_cast<std::int32_t>(v);
-          if (degree[ws] == 0) queue.push_back(*w);  // bridges run through points off the pattern only
-          else found.push_back({(points.row(*w) - points.row(e)).squaredNorm(), *w});
+          if (degree[ws] == 0)
+            queue.push_back(*w);  // bridges run through points off the pattern only
+          else
+            found.push_back({(points.row(*w) - points.row(e)).squaredNorm(), *w});
         }
       }
       // A vertex within rho pattern edges would close a short cycle

@@ -2,10 +2,10 @@
 /// @file edge_weights.h
 /// Crease and border edge weights of the neighbor graph (paper Sec. 3.2).
 
+#include <vector>
+
 #include "featline/penalties.h"
 #include "featline/types.h"
-
-#include <vector>
 
 namespace featline {
 
@@ -20,9 +20,9 @@ enum class DirectionalTerm {
 
 /// Options of the edge weights.
 struct EdgeWeightOptions {
-  double alpha = 0.5;  ///< crease: curvature vs. directional share (Sec. 3.2)
-  double gamma = 0.5;  ///< border: angle-gap vs. directional share (Sec. 3.2)
-  double tau = 1.1;    ///< drop crease edges whose penalty part exceeds tau (Sec. 3.2: 1; see README)
+  double alpha = 0.5;       ///< crease: curvature vs. directional share (Sec. 3.2)
+  double gamma = 0.5;       ///< border: angle-gap vs. directional share (Sec. 3.2)
+  double tau = 1.1;         ///< drop crease edges whose penalty part exceeds tau (Sec. 3.2: 1; see README)
   double tau_border = 0.9;  ///< the same for border edges (the paper uses tau; see README)
   DirectionalTerm directional = DirectionalTerm::Along;  ///< by the quality benchmark
   int threads = 0;
@@ -44,8 +44,7 @@ struct EdgeCandidates {
 
 /// Crease weight w_c(e) and border weight w_b(e) of every graph edge
 /// (Sec. 3.2); keeps the edges whose penalty part is at most tau.
-EdgeCandidates compute_edge_weights(const Points& points, const NeighborGraph& graph,
-                                    const Eigen::VectorXd& density, const PointPenalties& pen,
-                                    const EdgeWeightOptions& opt = {});
+EdgeCandidates compute_edge_weights(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density,
+                                    const PointPenalties& pen, const EdgeWeightOptions& opt = {});
 
 }  // namespace featline

@@ -3,11 +3,11 @@
 /// What feature detection returns: per-point penalties and labels, the
 /// pruned crease and border patterns, and their strips and loops.
 
-#include "featline/types.h"
-
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "featline/types.h"
 
 namespace featline {
 
@@ -47,21 +47,21 @@ struct FeatureResult {
   Status status = Status::Ok;
   std::string message;  ///< human-readable summary of a non-Ok status
 
-  Points normals;                ///< N x 3, e0 oriented consistently (or the input normals)
-  Eigen::VectorXd density;       ///< N, mu_i (Sec. 2.2), length units of the input
-  Eigen::VectorXd curvature;     ///< N, kappa_i, Eq. (3)
-  Eigen::VectorXd crease_penalty;  ///< N, scalar factor of Eq. (5), in [0, 1]
-  Eigen::VectorXd border_penalty;  ///< N, min of the scalar factors of Eq. (6) and (7)
-  Eigen::VectorXd corner_penalty;  ///< N, Eq. (8)
+  Points normals;                    ///< N x 3, e0 oriented consistently (or the input normals)
+  Eigen::VectorXd density;           ///< N, mu_i (Sec. 2.2), length units of the input
+  Eigen::VectorXd curvature;         ///< N, kappa_i, Eq. (3)
+  Eigen::VectorXd crease_penalty;    ///< N, scalar factor of Eq. (5), in [0, 1]
+  Eigen::VectorXd border_penalty;    ///< N, min of the scalar factors of Eq. (6) and (7)
+  Eigen::VectorXd corner_penalty;    ///< N, Eq. (8)
   std::vector<std::uint8_t> labels;  ///< N, LabelBits
 
   std::vector<Edge> crease_edges;  ///< pruned crease pattern
   std::vector<Edge> border_edges;  ///< pruned border pattern
   std::vector<Strip> strips;       ///< crease strips first, then border strips
 
-  std::size_t graph_edges = 0;  ///< undirected edges of the neighbor graph
-  double mean_density = 0.0;    ///< mean of mu over all points
-  double rho = 0.0;             ///< long-cycle allowance used (Sec. 3.2)
+  std::size_t graph_edges = 0;     ///< undirected edges of the neighbor graph
+  double mean_density = 0.0;       ///< mean of mu over all points
+  double rho = 0.0;                ///< long-cycle allowance used (Sec. 3.2)
   std::vector<StageTime> timings;  ///< stages in the order they ran
 
   std::size_t num_points() const { return labels.size(); }
@@ -69,9 +69,8 @@ struct FeatureResult {
 
 /// Counts that the report prints, derived from a result.
 struct FeatureCounts {
-  std::size_t points = 0, graph_edges = 0, crease_points = 0, border_points = 0,
-              junctions = 0, ends = 0, crease_strips = 0, crease_loops = 0,
-              border_strips = 0, border_loops = 0;
+  std::size_t points = 0, graph_edges = 0, crease_points = 0, border_points = 0, junctions = 0, ends = 0,
+              crease_strips = 0, crease_loops = 0, border_strips = 0, border_loops = 0;
 };
 
 /// Counts of a result (labels and strips).

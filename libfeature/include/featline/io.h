@@ -11,12 +11,12 @@
 /// - `path: cannot open: <strerror>`, `path: unknown format: ...`,
 ///   `path: cannot write: ...` otherwise.
 
-#include "featline/feature_result.h"
-#include "featline/types.h"
-
 #include <functional>
 #include <iosfwd>
 #include <string>
+
+#include "featline/feature_result.h"
+#include "featline/types.h"
 
 namespace featline {
 
@@ -39,8 +39,8 @@ struct ReadOptions {
 
 /// What the reader noticed besides the points (reset by every read).
 struct ReadInfo {
-  std::size_t dropped_invalid = 0;  ///< NaN/Inf points dropped (drop_invalid)
-  std::size_t ignored_elements = 0; ///< other PLY/OFF elements skipped (faces, ...)
+  std::size_t dropped_invalid = 0;   ///< NaN/Inf points dropped (drop_invalid)
+  std::size_t ignored_elements = 0;  ///< other PLY/OFF elements skipped (faces, ...)
 };
 
 /// Reads a point cloud; the format comes from opt.format or the extension.
@@ -65,13 +65,12 @@ struct ReadInfo {
 /// @param[out] info optional: dropped points and skipped elements
 /// @return N x 3 points and N x 3 (or 0 x 3) normals, in file order
 /// @throws IoError on a missing or empty file, unknown format or malformed content.
-PointCloud read_point_cloud(const std::string& path, const ReadOptions& opt = {},
-                            ReadInfo* info = nullptr);
+PointCloud read_point_cloud(const std::string& path, const ReadOptions& opt = {}, ReadInfo* info = nullptr);
 
 /// A triangle mesh: vertices and faces (polygons are fanned into triangles).
 struct TriangleMesh {
-  Points vertices;                                              ///< V x 3
-  Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> faces; ///< F x 3
+  Points vertices;                                               ///< V x 3
+  Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> faces;  ///< F x 3
 };
 
 /// Reads a triangle mesh (OFF, PLY, OBJ, STL) through OpenMesh; `#` comments
@@ -85,8 +84,7 @@ TriangleMesh read_triangle_mesh(const std::string& path);
 /// returned and the stream was flushed without error. On any failure the
 /// temporary is removed, an existing `path` is left untouched, and IoError
 /// (or the exception `write` threw) propagates.
-void write_file_atomically(const std::string& path,
-                           const std::function<void(std::ostream&)>& write);
+void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
 
 /// Writes LABELS.ply (binary little endian, `comment featline labels`), one
 /// 41-byte vertex per input point in input order: float x y z (cloud.points),
@@ -94,8 +92,7 @@ void write_file_atomically(const std::string& path,
 /// float border_penalty, float corner_penalty, uchar label.
 /// Precondition (FEATLINE_CHECK): every per-point array of result has
 /// cloud.size() entries.
-void write_labels_ply(const std::string& path, const PointCloud& cloud,
-                      const FeatureResult& result);
+void write_labels_ply(const std::string& path, const PointCloud& cloud, const FeatureResult& result);
 
 /// Writes the pruned patterns as polylines, by extension (case-insensitive):
 /// - .ply: binary little endian; `vertex` (float x y z) and `edge`
@@ -107,7 +104,6 @@ void write_labels_ply(const std::string& path, const PointCloud& cloud,
 /// Only points on an edge of result.crease_edges or result.border_edges are
 /// written as vertices, in ascending point id. The bytes are deterministic.
 /// @throws IoError for another extension or when writing fails.
-void write_lines(const std::string& path, const PointCloud& cloud,
-                 const FeatureResult& result);
+void write_lines(const std::string& path, const PointCloud& cloud, const FeatureResult& result);
 
 }  // namespace featline

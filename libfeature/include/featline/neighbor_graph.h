@@ -8,8 +8,8 @@ namespace featline {
 
 /// Options of knn_graph.
 struct KnnOptions {
-  int k = 13;        ///< neighbors per point (paper Sec. 2.1, Table 1: 10-16)
-  int threads = 0;   ///< 0: OpenMP's default
+  int k = 13;       ///< neighbors per point (paper Sec. 2.1, Table 1: 10-16)
+  int threads = 0;  ///< 0: OpenMP's default
   void validate() const;
 };
 

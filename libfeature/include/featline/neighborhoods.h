@@ -2,10 +2,10 @@
 /// @file neighborhoods.h
 /// r-ring neighborhoods in the neighbor graph (paper Sec. 3.1).
 
-#include "featline/types.h"
-
 #include <cstdint>
 #include <vector>
+
+#include "featline/types.h"
 
 namespace featline {
 
@@ -19,8 +19,7 @@ class RingCollector {
   /// Fills `out` with `center` first, then every vertex at graph distance
   /// 1..rings in breadth-first order (ascending id within a ring for
   /// rings = 1).
-  void collect(const NeighborGraph& graph, std::int32_t center, int rings,
-               std::vector<std::int32_t>& out);
+  void collect(const NeighborGraph& graph, std::int32_t center, int rings, std::vector<std::int32_t>& out);
 
  private:
   std::vector<std::uint32_t> stamp_;

@@ -3,10 +3,10 @@
 /// Classification of pattern vertices and the decomposition of a pattern
 /// into strips and loops (paper Sec. 3.3, 4.1).
 
+#include <vector>
+
 #include "featline/feature_result.h"
 #include "featline/types.h"
-
-#include <vector>
 
 namespace featline {
 
@@ -14,13 +14,11 @@ namespace featline {
 /// have degree 2, ending at vertices of degree 1 or >= 3, and closed loops
 /// of degree-2 vertices. Deterministic: strips start at the smallest vertex
 /// id and run toward its smallest unvisited neighbor.
-std::vector<Strip> decompose_strips(std::size_t num_vertices, const std::vector<Edge>& pattern,
-                                    FeatureKind kind);
+std::vector<Strip> decompose_strips(std::size_t num_vertices, const std::vector<Edge>& pattern, FeatureKind kind);
 
 /// Per-point labels from the crease and border patterns (LabelBits):
 /// degree 1 in the crease pattern is an end point, >= 3 a junction.
-std::vector<std::uint8_t> classify_points(std::size_t num_vertices,
-                                          const std::vector<Edge>& crease,
+std::vector<std::uint8_t> classify_points(std::size_t num_vertices, const std::vector<Edge>& crease,
                                           const std::vector<Edge>& border);
 
 }  // namespace featline

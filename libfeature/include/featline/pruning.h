@@ -2,10 +2,10 @@
 /// @file pruning.h
 /// Pruning of short branches of a pattern (paper Sec. 3.3).
 
+#include <vector>
+
 #include "featline/edge_weights.h"
 #include "featline/types.h"
-
-#include <vector>
 
 namespace featline {
 
@@ -33,7 +33,7 @@ struct PruneOptions {
 /// @param[in] graph   neighbor graph, or nullptr to skip the doubled-strand test
 /// @return the remaining edges, sorted by (a, b).
 std::vector<Edge> prune_pattern(std::size_t num_vertices, const std::vector<Edge>& pattern,
-                                const std::vector<WeightedEdge>& weights, double rho,
-                                const PruneOptions& opt = {}, const NeighborGraph* graph = nullptr);
+                                const std::vector<WeightedEdge>& weights, double rho, const PruneOptions& opt = {},
+                                const NeighborGraph* graph = nullptr);
 
 }  // namespace featline

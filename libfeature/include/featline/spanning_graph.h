@@ -2,10 +2,10 @@
 /// @file spanning_graph.h
 /// The minimum spanning graph (paper Sec. 3.2).
 
+#include <vector>
+
 #include "featline/edge_weights.h"
 #include "featline/types.h"
-
-#include <vector>
 
 namespace featline {
 
@@ -18,8 +18,7 @@ namespace featline {
 /// @param[in] edges sorted candidates
 /// @param[in] rho   long-cycle allowance in edges (Sec. 3.2: sqrt(N)/2)
 /// @return the pattern's edges, in the order they were added.
-std::vector<Edge> minimum_spanning_graph(std::size_t num_vertices,
-                                         const std::vector<WeightedEdge>& edges, int rho);
+std::vector<Edge> minimum_spanning_graph(std::size_t num_vertices, const std::vector<WeightedEdge>& edges, int rho);
 
 /// Bridges small gaps of a spanning graph (this project's addition to
 /// Sec. 3.2): a crease sampled sparsely for a sample or two has no edge

@@ -4,7 +4,6 @@
 /// error types and the stage-entry check macro.
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -68,7 +67,7 @@ namespace detail {
 }  // namespace featline
 
 /// Stage-entry precondition: throws std::invalid_argument with file:line.
-#define FEATLINE_CHECK(cond, msg)                                        \
-  do {                                                                   \
+#define FEATLINE_CHECK(cond, msg)                                             \
+  do {                                                                        \
     if (!(cond)) ::featline::detail::check_failed(__FILE__, __LINE__, (msg)); \
   } while (0)

@@ -2,10 +2,10 @@
 // Space-filling-curve order of a point set, for cache locality of the
 // neighbor queries and of every per-point loop after them.
 
-#include "featline/types.h"
-
 #include <cstdint>
 #include <vector>
+
+#include "featline/types.h"
 
 namespace featline::detail {
 
