@@ -7,11 +7,11 @@
 
 namespace featline::detail {
 
-// Adjacency of the growing pattern and a breadth-first search with visit
-// stamps, so no per-search reset is needed.
+// Adjacency of the growing pattern and a two-sided breadth-first search
+// with visit stamps, so no per-search reset is needed.
 class PatternSearch {
  public:
-  explicit PatternSearch(std::size_t n) : adj_(n), stamp_(n, 0), depth_(n, 0) {}
+  explicit PatternSearch(std::size_t n) : adj_(n), stamp_(n, 0), side_(n, 0), depth_(n, 0) {}
 
   void add(std::int32_t a, std::int32_t b) {
     adj_[static_cast<std::size_t>(a)].push_back(b);
@@ -19,39 +19,60 @@ class PatternSearch {
   }
 
   /// True when no path of at most `limit` edges joins `from` and `to`
-  /// (pathLonger of Sec. 3.2). A line-like pattern holds about 2 * limit
-  /// vertices within `limit` edges; once the search has visited
-  /// 8 * limit + 64 without meeting `to`, the pattern around `from` is a
+  /// (pathLonger of Sec. 3.2), by a breadth-first search from both ends
+  /// that always grows the smaller frontier by one layer. A line-like
+  /// pattern holds about 2 * limit vertices within `limit` edges and a few
+  /// per layer; once the searches have visited 8 * limit + 64, or one layer
+  /// holds more than kMaxLayer vertices, without meeting, the pattern is a
   /// patch, not a line, and the answer is false, which keeps patches (noise)
   /// free of cycles and the search bounded.
   bool path_longer(std::int32_t from, std::int32_t to, int limit) {
+    if (from == to) return false;
     ++current_;
-    queue_.clear();
-    queue_.push_back(from);
-    stamp_[static_cast<std::size_t>(from)] = current_;
-    depth_[static_cast<std::size_t>(from)] = 0;
     const std::size_t budget = 8 * static_cast<std::size_t>(limit) + 64;
-    for (std::size_t head = 0; head < queue_.size(); ++head) {
-      if (queue_.size() > budget) return false;
-      const std::int32_t v = queue_[head];
-      const int d = depth_[static_cast<std::size_t>(v)];
-      if (d >= limit) continue;
-      for (std::int32_t w : adj_[static_cast<std::size_t>(v)]) {
-        if (w == to) return false;
-        if (stamp_[static_cast<std::size_t>(w)] == current_) continue;
-        stamp_[static_cast<std::size_t>(w)] = current_;
-        depth_[static_cast<std::size_t>(w)] = d + 1;
-        queue_.push_back(w);
+    std::vector<std::int32_t>* layer[2] = {&front_[0], &front_[1]};
+    int reach[2] = {0, 0};  // depth of each side's current layer
+    const std::int32_t ends[2] = {from, to};
+    for (int side = 0; side < 2; ++side) {
+      layer[side]->assign(1, ends[side]);
+      stamp_[static_cast<std::size_t>(ends[side])] = current_;
+      side_[static_cast<std::size_t>(ends[side])] = static_cast<std::uint8_t>(side);
+      depth_[static_cast<std::size_t>(ends[side])] = 0;
+    }
+    std::size_t visited = 2;
+    while (reach[0] + reach[1] < limit) {
+      const int side = layer[0]->size() <= layer[1]->size() ? 0 : 1;
+      if (layer[side]->empty()) return true;  // its component is exhausted without meeting
+      next_.clear();
+      for (const std::int32_t v : *layer[side]) {
+        const int d = depth_[static_cast<std::size_t>(v)];
+        for (const std::int32_t w : adj_[static_cast<std::size_t>(v)]) {
+          const std::size_t ws = static_cast<std::size_t>(w);
+          if (stamp_[ws] == current_) {
+            if (side_[ws] != side && d + 1 + depth_[ws] <= limit) return false;
+            continue;
+          }
+          stamp_[ws] = current_;
+          side_[ws] = static_cast<std::uint8_t>(side);
+          depth_[ws] = d + 1;
+          next_.push_back(w);
+        }
       }
+      visited += next_.size();
+      if (visited > budget || next_.size() > kMaxLayer) return false;
+      layer[side]->swap(next_);
+      ++reach[side];
     }
     return true;
   }
 
  private:
+  static constexpr std::size_t kMaxLayer = 32;
   std::vector<std::vector<std::int32_t>> adj_;
   std::vector<std::uint32_t> stamp_;
+  std::vector<std::uint8_t> side_;
   std::vector<int> depth_;
-  std::vector<std::int32_t> queue_;
+  std::vector<std::int32_t> front_[2], next_;
   std::uint32_t current_ = 0;
 };
 
