@@ -622,11 +622,13 @@ TEST(ReadTriangleMesh, Failures) {
   const std::string missing = data("no_such_mesh.off");
   EXPECT_CONTAINS(io_error([&] { read_triangle_mesh(missing); }), missing + ": cannot open: ");
   const std::string broken = data("bad_magic.ply");
-  EXPECT_CONTAINS(io_error([&] { read_triangle_mesh(broken); }), broken + ": cannot read mesh");
+  EXPECT_CONTAINS(io_error([&] { read_triangle_mesh(broken); }), broken + ":1: not a PLY file");
   const std::string unknown = data("points.xyz");
   EXPECT_CONTAINS(io_error([&] { read_triangle_mesh(unknown); }), unknown + ": cannot read mesh");
   const std::string empty = data("missing_counts.off");
-  EXPECT_CONTAINS(io_error([&] { read_triangle_mesh(empty); }), empty + ": cannot read mesh");
+  // Checked before OpenMesh sees it: its OFF reader runs on uninitialized
+  // counts here (it hung now and then).
+  EXPECT_CONTAINS(io_error([&] { read_triangle_mesh(empty); }), empty + ":2: unexpected end of file: missing counts");
 }
 
 // ---------------------------------------------------------------------------

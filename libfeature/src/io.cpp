@@ -1129,6 +1129,11 @@ PointCloud read_point_cloud(const std::string& path, const ReadOptions& opt, Rea
 }
 
 TriangleMesh read_triangle_mesh(const std::string& path) {
+  // OpenMesh's readers run on uninitialized counts for some malformed
+  // files (an OFF without its counts line hangs now and then): check the
+  // file with our own reader first, which also gives the path:line message.
+  const std::string ext = extension_of(path);
+  if (ext == ".off" || ext == ".ply" || ext == ".obj") read_point_cloud(path);
   OmMesh mesh;
   bool ok = false;
   try {
