@@ -7,7 +7,7 @@ function(featline_add_test name)
   target_compile_definitions(${name} PRIVATE
     FEATLINE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
     FEATLINE_DATA="${PROJECT_SOURCE_DIR}/data")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 endfunction()
 
 featline_add_test(test_io)

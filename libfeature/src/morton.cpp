@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <parallel/algorithm>
 
 #include "detail/parallel.h"
 
@@ -40,7 +41,9 @@ std::vector<std::int32_t> morton_order(const Points& points, int threads) {
     }
     keys[static_cast<std::size_t>(i)] = {code, static_cast<std::int32_t>(i)};
   }
-  std::sort(keys.begin(), keys.end());
+  // Keys are unique (input index breaks ties), so the order is the same for
+  // any thread count.
+  __gnu_parallel::sort(keys.begin(), keys.end());
   for (std::size_t i = 0; i < keys.size(); ++i) order[i] = keys[i].second;
   return order;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <parallel/algorithm>
 #include <vector>
 
 namespace featline {
@@ -24,10 +25,12 @@ Points orient_normals(const Points& points, const NeighborGraph& graph, const Po
   std::vector<std::vector<std::int32_t>> buckets(kBuckets);
 
   // Seeds in order of decreasing z so that every component starts at its top.
+  std::vector<std::pair<double, std::int32_t>> by_height(n);
+  for (std::size_t i = 0; i < n; ++i)
+    by_height[i] = {-points(static_cast<Eigen::Index>(i), 2), static_cast<std::int32_t>(i)};
+  __gnu_parallel::sort(by_height.begin(), by_height.end());  // unique keys: one order for any thread count
   std::vector<std::int32_t> seeds(n);
-  for (std::size_t i = 0; i < n; ++i) seeds[i] = static_cast<std::int32_t>(i);
-  std::stable_sort(seeds.begin(), seeds.end(),
-                   [&](std::int32_t a, std::int32_t b) { return points(a, 2) > points(b, 2); });
+  for (std::size_t i = 0; i < n; ++i) seeds[i] = by_height[i].second;
 
   for (std::int32_t seed : seeds) {
     if (done[static_cast<std::size_t>(seed)]) continue;

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "detail/parallel.h"
 #include "featline/neighborhoods.h"
@@ -38,16 +39,6 @@ void eigen_symmetric3(const Eigen::Matrix3d& m, Eigen::Vector3d& values, Eigen::
   vectors = solver.eigenvectors();
 }
 
-namespace {
-
-// Monotone stand-in for atan2 on [0, 4): cheap to sort by.
-double pseudo_angle(double x, double y) {
-  const double t = y / (std::abs(x) + std::abs(y));
-  return x >= 0 ? (y >= 0 ? t : 4.0 + t) : 2.0 - t;
-}
-
-}  // namespace
-
 double largest_angular_gap(const Eigen::Vector3d& center, const Eigen::Vector3d& normal, const Points& points,
                            const std::int32_t* neighbors, std::size_t count) {
   // Any orthonormal basis of the tangent plane.
@@ -55,42 +46,50 @@ double largest_angular_gap(const Eigen::Vector3d& center, const Eigen::Vector3d&
   Eigen::Vector3d u = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   u = (u - n * n.dot(u)).normalized();
   const Eigen::Vector3d v = n.cross(u);
-  struct Dir {
-    double key, x, y;
-  };
-  Dir buf[512];
-  std::vector<Dir> heap;
-  Dir* dirs = buf;
-  if (count > 512) {
-    heap.resize(count);
-    dirs = heap.data();
+  constexpr std::size_t kStack = 512;
+  double angle_buf[kStack], lo_buf[kStack], hi_buf[kStack];
+  std::vector<double> heap;
+  double* angles = angle_buf;
+  double* lo = lo_buf;
+  double* hi = hi_buf;
+  if (count > kStack) {
+    heap.resize(3 * count);
+    angles = heap.data();
+    lo = angles + count;
+    hi = lo + count;
   }
   std::size_t m = 0;
   for (std::size_t j = 0; j < count; ++j) {
     const Eigen::Vector3d d = points.row(neighbors[j]).transpose() - center;
     const double x = d.dot(u), y = d.dot(v);
     if (x == 0.0 && y == 0.0) continue;
-    dirs[m++] = {pseudo_angle(x, y), x, y};
+    const double a = std::atan2(y, x);
+    angles[m++] = a < 0 ? a + kTwoPi : a;
   }
   if (m < 2) return kTwoPi;
-  std::sort(dirs, dirs + m, [](const Dir& a, const Dir& b) { return a.key < b.key; });
-  // The pseudo-angle distorts gaps by less than a factor 2, so only gaps at
-  // least half the largest pseudo-gap need their true angle.
-  auto pseudo_gap = [&](std::size_t j) {
-    return j == 0 ? dirs[0].key + 4.0 - dirs[m - 1].key : dirs[j].key - dirs[j - 1].key;
-  };
-  double largest_pseudo = 0.0;
-  for (std::size_t j = 0; j < m; ++j) largest_pseudo = std::max(largest_pseudo, pseudo_gap(j));
-  double gap = 0.0;
-  for (std::size_t j = 0; j < m; ++j) {
-    if (pseudo_gap(j) < 0.5 * largest_pseudo) continue;
-    const Dir& a = dirs[j == 0 ? m - 1 : j - 1];
-    const Dir& b = dirs[j];
-    double g = std::atan2(a.x * b.y - a.y * b.x, a.x * b.x + a.y * b.y);
-    if (g < 0 || (j == 0 && g == 0 && pseudo_gap(0) > 2.0)) g += kTwoPi;
-    gap = std::max(gap, g);
+  // Largest gap in linear time: with m buckets over the circle the largest
+  // gap is at least one bucket wide, so it lies between the largest angle of
+  // a non-empty bucket and the smallest of the next non-empty one.
+  const double width = kTwoPi / static_cast<double>(m);
+  for (std::size_t b = 0; b < m; ++b) {
+    lo[b] = std::numeric_limits<double>::infinity();
+    hi[b] = -std::numeric_limits<double>::infinity();
   }
-  return gap;
+  for (std::size_t j = 0; j < m; ++j) {
+    const std::size_t b = std::min(m - 1, static_cast<std::size_t>(angles[j] / width));
+    lo[b] = std::min(lo[b], angles[j]);
+    hi[b] = std::max(hi[b], angles[j]);
+  }
+  double gap = 0.0, first = -1.0, last = -1.0;
+  for (std::size_t b = 0; b < m; ++b) {
+    if (lo[b] > hi[b]) continue;  // empty
+    if (first < 0)
+      first = lo[b];
+    else
+      gap = std::max(gap, lo[b] - last);
+    last = hi[b];
+  }
+  return std::max(gap, first + kTwoPi - last);
 }
 
 PointPenalties compute_penalties(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density,

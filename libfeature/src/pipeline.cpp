@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "detail/morton.h"
+#include "detail/parallel.h"
 #include "featline/density.h"
 #include "featline/normals.h"
 #include "featline/patterns.h"
@@ -99,6 +100,7 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& op
   clock.start("spatial order");
   const std::vector<std::int32_t> order = detail::morton_order(cloud.points, opt.threads);
   Points pts(N, 3);
+#pragma omp parallel for num_threads(detail::resolve_threads(opt.threads)) schedule(static)
   for (Eigen::Index i = 0; i < N; ++i) pts.row(i) = cloud.points.row(order[static_cast<std::size_t>(i)]);
 
   clock.start("knn graph");
