@@ -1,5 +1,6 @@
 #include "featline/spanning_graph.h"
 
+#include <algorithm>
 #include <vector>
 
 #include "detail/disjoint_set.h"
@@ -50,6 +51,9 @@ std::vector<Edge> bridge_gaps(const NeighborGraph& graph, const Points& points, 
   std::uint32_t stamp = 0;
   for (const std::int32_t e : ends) {
     if (degree[static_cast<std::size_t>(e)] != 1) continue;  // bridged meanwhile
+    // Only the end of a line at least rho/2 long reaches out: fragments of
+    // noise stay apart and go with pruning.
+    if (!search.line_reaches(e, std::max(1, rho / 2), 16)) continue;
     ++stamp;
     queue.assign(1, e);
     seen[static_cast<std::size_t>(e)] = stamp;

@@ -24,7 +24,10 @@ std::vector<Edge> minimum_spanning_graph(std::size_t num_vertices, const std::ve
 /// Sec. 3.2): a crease sampled sparsely for a sample or two has no edge
 /// under tau there, so its two pieces stay apart and pruning later cuts the
 /// shorter one off at the corner it leads to. From every end point
-/// (degree 1, ascending id) the neighbor graph is searched ring by ring, up
+/// (degree 1, ascending id) of a line at least rho/2 edges long (a
+/// breadth-first search of the pattern reaches that depth with at most 16
+/// vertices per layer; fragments of noise do not) the neighbor graph is
+/// searched ring by ring, up
 /// to `max_hops` edges and through points off the pattern only; in the
 /// first ring that holds one, the nearest of (at most four) pattern
 /// vertices that lie more than rho pattern edges away (so the bridge closes

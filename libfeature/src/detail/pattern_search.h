@@ -66,6 +66,27 @@ class PatternSearch {
     return true;
   }
 
+  /// True when the pattern around `from` is a line at least `depth` edges
+  /// long: a breadth-first search reaches that depth with at most `width`
+  /// vertices in every layer.
+  bool line_reaches(std::int32_t from, int depth, std::size_t width) {
+    ++current_;
+    front_[0].assign(1, from);
+    stamp_[static_cast<std::size_t>(from)] = current_;
+    for (int d = 0; d < depth; ++d) {
+      next_.clear();
+      for (const std::int32_t v : front_[0])
+        for (const std::int32_t w : adj_[static_cast<std::size_t>(v)])
+          if (stamp_[static_cast<std::size_t>(w)] != current_) {
+            stamp_[static_cast<std::size_t>(w)] = current_;
+            next_.push_back(w);
+          }
+      if (next_.empty() || next_.size() > width) return false;
+      front_[0].swap(next_);
+    }
+    return true;
+  }
+
  private:
   static constexpr std::size_t kMaxLayer = 32;
   std::vector<std::vector<std::int32_t>> adj_;
