@@ -289,5 +289,59 @@ TEST(EndToEnd, RigidMotionGivesSameLabels) {
   expect_similar(a, b, "rigid motion");
 }
 
+
+bool all_finite(const FeatureResult& r) {
+  return r.normals.allFinite() && r.density.allFinite() && r.curvature.allFinite() &&
+         r.crease_penalty.allFinite() && r.border_penalty.allFinite() && r.corner_penalty.allFinite();
+}
+
+/// Exact duplicates and a coincident cluster change nothing essential and
+/// divide by nothing.
+TEST(EndToEnd, DuplicatesAndCoincidentClusters) {
+  Shape s = testing::sample_cube_surface(20000, 21);
+  const Eigen::Index n = s.cloud.points.rows();
+  Points pts(n + n / 10 + 40, 3);
+  pts.topRows(n) = s.cloud.points;
+  for (Eigen::Index i = 0; i < n / 10; ++i) pts.row(n + i) = s.cloud.points.row(10 * i);  // every 10th twice
+  for (Eigen::Index i = 0; i < 40; ++i) pts.row(n + n / 10 + i) = Eigen::RowVector3d(0.3, -0.2, 1.0);  // on a face
+  s.cloud.points = pts;
+  const Outcome r = detect("cube with duplicates", s);
+  EXPECT_TRUE(all_finite(r.result));
+  EXPECT_EQ(r.counts.junctions, 8u);
+  EXPECT_GE(r.quality.crease.precision, 0.95);
+  EXPECT_GE(r.quality.crease.recall, 0.95);
+}
+
+TEST(EndToEnd, AllPointsCoincide) {
+  PointCloud c;
+  c.points = Points::Constant(50, 3, 2.5);
+  const FeatureResult r = extract_features(c);
+  EXPECT_EQ(r.status, Status::Degenerate);
+  EXPECT_TRUE(all_finite(r));
+  EXPECT_EQ(count_features(r).crease_points + count_features(r).border_points, 0u);
+}
+
+/// Without input normals, e0 is oriented outward over a closed surface,
+/// across its creases too; given normals are passed through.
+TEST(EndToEnd, NormalsOrientedOrPassedThrough) {
+  testing::SampleOptions with_normals;
+  with_normals.normals = true;
+  for (const bool sphere : {true, false}) {
+    const Shape truth = sphere ? testing::sample_sphere(20000, 22, 0.0, 1.0, with_normals)
+                               : testing::sample_cube_surface(20000, 22, 0.0, 2.0, with_normals);
+    PointCloud bare = truth.cloud;
+    bare.normals.resize(0, 3);
+    const FeatureResult r = extract_features(bare);
+    std::size_t outward = 0;
+    for (Eigen::Index i = 0; i < r.normals.rows(); ++i) outward += r.normals.row(i).dot(truth.cloud.normals.row(i)) > 0;
+    std::cout << (sphere ? "sphere" : "cube") << ": " << outward << " of " << r.normals.rows() << " normals outward\n";
+    EXPECT_GE(outward, static_cast<std::size_t>(0.999 * static_cast<double>(r.normals.rows())));
+
+    const FeatureResult given = extract_features(truth.cloud);
+    EXPECT_LT((given.normals - truth.cloud.normals).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_EQ(given.labels, r.labels) << "normals only affect the output normals";
+  }
+}
+
 }  // namespace
 }  // namespace featline

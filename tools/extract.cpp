@@ -64,7 +64,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
   const double read_ms = ms_since(t_read);
   if (info.dropped_invalid > 0 && !common.quiet)
     std::cerr << "featline: warning: " << args.input << ": dropped " << info.dropped_invalid
-              << " points with non-finite values\n";
+              << " point(s) with non-finite values\n";
   if (cloud.size() <= static_cast<std::size_t>(opt.k))
     throw IoError(args.input + ": " + std::to_string(cloud.size()) +
                   " points, need more than k = " + std::to_string(opt.k));

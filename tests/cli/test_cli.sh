@@ -29,6 +29,15 @@ check "too few points" 3 extract "$tdata/cube.off" -o "$tmp/a.ply"
 [ -e "$tmp/a.ply" ] && { echo "FAIL: an output was written after an error"; fail=1; }
 ls "$tmp" | grep -q tmp && { echo "FAIL: a temporary file was left behind"; fail=1; }
 
+# Non-finite coordinates: rejected, or dropped with a warning and a count.
+printf '0 0 0\nnan 1 2\n' >"$tmp/nan.xyz"
+for i in $(seq 1 40); do echo "$((i % 7)) $((i / 7)) 0.$i"; done >>"$tmp/nan.xyz"
+check "nan rejected" 3 extract "$tmp/nan.xyz" -o "$tmp/n.ply"
+grep -q "nan.xyz:2:" "$tmp/err" || { echo "FAIL: NaN message lacks path:line"; fail=1; }
+check "nan dropped" 0 extract "$tmp/nan.xyz" -o "$tmp/n.ply" --report "$tmp/n.json" --drop-invalid
+grep -q "dropped 1 point" "$tmp/err" || { echo "FAIL: --drop-invalid gave no warning with a count"; fail=1; }
+grep -q '"dropped_invalid": 1' "$tmp/n.json" || { echo "FAIL: report lacks the dropped count"; fail=1; }
+
 # An existing output survives a failed run untouched.
 echo keep >"$tmp/keep.ply"
 check "failed run keeps old output" 3 extract "$tdata/bad_token.xyz" -o "$tmp/keep.ply"
