@@ -327,20 +327,22 @@ std::vector<Edge> prune_pattern(std::size_t num_vertices, const std::vector<Edge
   // Step 1: with two or more long branches, the short ones are spurs. A
   // long tree branch that runs beside the rest of the pattern all along
   // (a doubled strand of a crease band two samples wide) is a spur too.
-  // Pruning only shortens short branches, so the depths found before step
-  // 1 classify every branch as the live search would (see README).
+  // Depths are computed once: a removal at u needs a second long branch at
+  // u, which stays, so no removal turns a long branch short, and the
+  // precomputed depths classify every branch as a live search would.
   const std::size_t cap = static_cast<std::size_t>(4.0 * rho) + 16;
   {
     const Peel peel(p);
     for (std::int32_t v : junctions) {
       if (p.degree(v) <= 2) continue;
-      std::vector<std::int32_t> shorts, beside;
+      std::vector<std::pair<std::int32_t, std::size_t>> shorts;  // (neighbor, branch size)
+      std::vector<std::int32_t> beside;
       int long_count = 0;
       for (std::int32_t w : p.neighbors(v)) {
         std::size_t vertices = 0;
         const int depth = peel.branch_depth(v, w, vertices);
         if (depth < limit) {
-          shorts.push_back(w);
+          shorts.push_back({w, vertices});
           continue;
         }
         if (graph && depth != Peel::kCyclic && vertices <= cap) {
@@ -353,8 +355,8 @@ std::vector<Edge> prune_pattern(std::size_t num_vertices, const std::vector<Edge
         ++long_count;
       }
       if (long_count < 2) continue;
-      for (std::int32_t w : shorts) {
-        const std::vector<std::int32_t> t = p.tree_branch(v, w, cap);
+      for (const auto& [w, vertices] : shorts) {
+        const std::vector<std::int32_t> t = p.tree_branch(v, w, vertices + 1);
         if (!t.empty()) p.remove_vertices(v, t);
       }
       for (std::int32_t w : beside) {  // re-checked: an earlier removal may have made it a lone line
