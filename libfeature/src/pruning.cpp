@@ -102,13 +102,18 @@ class Pattern {
   /// True when every vertex of the branch just returned by tree_branch has
   /// a graph neighbor on the rest of the pattern: the branch runs beside
   /// another line instead of leading somewhere.
-  bool runs_beside(const std::vector<std::int32_t>& branch, std::int32_t root, const NeighborGraph& graph) const {
+  /// `global` maps pattern ids to graph ids, `local` graph ids to pattern
+  /// ids (-1 off the pattern).
+  bool runs_beside(const std::vector<std::int32_t>& branch, std::int32_t root, const NeighborGraph& graph,
+                   const std::vector<std::int32_t>& global, const std::vector<std::int32_t>& local) const {
     for (std::int32_t x : branch) {
+      const std::size_t gx = static_cast<std::size_t>(global[static_cast<std::size_t>(x)]);
       bool beside = false;
-      for (const std::int32_t* y = graph.begin(static_cast<std::size_t>(x));
-           y != graph.end(static_cast<std::size_t>(x)) && !beside; ++y)
-        beside = !adj_[static_cast<std::size_t>(*y)].empty() &&
-                 (*y == root || stamp_[static_cast<std::size_t>(*y)] != current_);
+      for (const std::int32_t* y = graph.begin(gx); y != graph.end(gx) && !beside; ++y) {
+        const std::int32_t ly = local[static_cast<std::size_t>(*y)];
+        beside = ly >= 0 && !adj_[static_cast<std::size_t>(ly)].empty() &&
+                 (ly == root || stamp_[static_cast<std::size_t>(ly)] != current_);
+      }
       if (!beside) return false;
     }
     return true;
@@ -318,10 +323,39 @@ std::vector<Edge> prune_pattern(std::size_t num_vertices, const std::vector<Edge
                                 const std::vector<WeightedEdge>& weights, double rho, const PruneOptions& opt,
                                 const NeighborGraph* graph) {
   opt.validate();
-  Pattern p(num_vertices, pattern, weights);
+  // Work on the pattern's own vertices, numbered in ascending id order, so
+  // that every array is as long as the pattern, not the cloud.
+  std::vector<std::int32_t> global;
+  global.reserve(2 * pattern.size());
+  for (const Edge& e : pattern) {
+    FEATLINE_CHECK(std::min(e.a, e.b) >= 0 && static_cast<std::size_t>(std::max(e.a, e.b)) < num_vertices,
+                   "edge end point out of range");
+    global.push_back(e.a);
+    global.push_back(e.b);
+  }
+  std::sort(global.begin(), global.end());
+  global.erase(std::unique(global.begin(), global.end()), global.end());
+  std::vector<std::int32_t> local(graph ? num_vertices : 0, -1);
+  auto to_local = [&](std::int32_t v) {
+    return static_cast<std::int32_t>(std::lower_bound(global.begin(), global.end(), v) - global.begin());
+  };
+  for (std::size_t i = 0; i < global.size() && graph; ++i)
+    local[static_cast<std::size_t>(global[i])] = static_cast<std::int32_t>(i);
+  std::vector<Edge> local_pattern;
+  local_pattern.reserve(pattern.size());
+  for (const Edge& e : pattern) local_pattern.push_back({to_local(e.a), to_local(e.b)});
+  std::vector<WeightedEdge> local_weights;
+  for (const WeightedEdge& e : weights) {
+    const auto a = std::lower_bound(global.begin(), global.end(), e.a);
+    const auto b = std::lower_bound(global.begin(), global.end(), e.b);
+    if (a == global.end() || *a != e.a || b == global.end() || *b != e.b) continue;
+    local_weights.push_back(
+        {static_cast<std::int32_t>(a - global.begin()), static_cast<std::int32_t>(b - global.begin()), e.weight});
+  }
+  Pattern p(global.size(), local_pattern, local_weights);
   const double limit = rho * opt.branch_factor;
   std::vector<std::int32_t> junctions;
-  for (std::size_t v = 0; v < num_vertices; ++v)
+  for (std::size_t v = 0; v < global.size(); ++v)
     if (p.degree(static_cast<std::int32_t>(v)) > 2) junctions.push_back(static_cast<std::int32_t>(v));
 
   // Step 1: with two or more long branches, the short ones are spurs. A
@@ -347,7 +381,7 @@ std::vector<Edge> prune_pattern(std::size_t num_vertices, const std::vector<Edge
         }
         if (graph && depth != Peel::kCyclic && vertices <= cap) {
           const std::vector<std::int32_t> t = p.tree_branch(v, w, cap);
-          if (!t.empty() && p.runs_beside(t, v, *graph)) {
+          if (!t.empty() && p.runs_beside(t, v, *graph, global, local)) {
             beside.push_back(w);
             continue;
           }
@@ -361,7 +395,7 @@ std::vector<Edge> prune_pattern(std::size_t num_vertices, const std::vector<Edge
       }
       for (std::int32_t w : beside) {  // re-checked: an earlier removal may have made it a lone line
         const std::vector<std::int32_t> t = p.tree_branch(v, w, cap);
-        if (!t.empty() && p.runs_beside(t, v, *graph)) p.remove_vertices(v, t);
+        if (!t.empty() && p.runs_beside(t, v, *graph, global, local)) p.remove_vertices(v, t);
       }
     }
   }
@@ -401,7 +435,10 @@ std::vector<Edge> prune_pattern(std::size_t num_vertices, const std::vector<Edge
     for (std::int32_t v : comp)
       for (std::int32_t y : std::vector<std::int32_t>(p.neighbors(v))) p.remove_edge(v, y);
   }
-  return p.edges();
+  std::vector<Edge> out = p.edges();
+  for (Edge& e : out) e = {global[static_cast<std::size_t>(e.a)], global[static_cast<std::size_t>(e.b)]};
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 }  // namespace featline
