@@ -40,7 +40,6 @@ class Pattern {
   /// search stops once the depth reaches `limit` (then `tree` is false).
   struct Branch {
     bool is_short = false;               // a tree shallower than limit
-    bool cyclic = false;                 // holds a cycle or leads back to the root
     std::vector<std::int32_t> vertices;  // w first, breadth-first order
     std::int32_t deepest = -1;           // leaf of the longest path (ties: least weight)
     int depth = 0;
@@ -59,10 +58,7 @@ class Pattern {
       const std::int32_t x = b.vertices[head];
       for (std::int32_t y : adj_[static_cast<std::size_t>(x)]) {
         if (y == parent_[static_cast<std::size_t>(x)]) continue;
-        if (stamp_[static_cast<std::size_t>(y)] == current_) {  // cycle or back to v: long
-          b.cyclic = true;
-          return b;
-        }
+        if (stamp_[static_cast<std::size_t>(y)] == current_) return b;  // cycle or back to v: long
         const int d = depth_[static_cast<std::size_t>(x)] + 1;
         visit(y, x, d, cost_[static_cast<std::size_t>(x)] + weight(x, y));
         if (d >= limit) return b;
