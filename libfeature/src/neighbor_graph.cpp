@@ -1,6 +1,7 @@
 #include "featline/neighbor_graph.h"
 
 #include <algorithm>
+#include <atomic>
 #include <limits>
 #include <nanoflann.hpp>
 #include <numeric>
@@ -45,6 +46,7 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
 
   // Directed lists: the k nearest other points of each point, sorted by id.
   std::vector<std::int32_t> directed(n * static_cast<std::size_t>(k));
+  std::vector<std::atomic<std::int32_t>> in_degree(n);
 #pragma omp parallel num_threads(threads)
   {
     const std::size_t want = static_cast<std::size_t>(k) + 2;  // self, k others, one to detect a tie
@@ -55,44 +57,59 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
 #pragma omp for schedule(dynamic, 1024)
     for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
       const double q[3] = {points(i, 0), points(i, 1), points(i, 2)};
+      // nanoflann returns the matches sorted by distance.
       const std::size_t found = tree.knnSearch(q, want, ids.data(), dists.data());
-      cand.clear();
-      for (std::size_t j = 0; j < found; ++j) cand.push_back({dists[j], ids[j]});
-      std::sort(cand.begin(), cand.end());
+      std::int32_t* out = directed.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(k);
       // Squared distance of the k-th other point: self, or a duplicate of
       // it at distance 0, is among the first k+1 entries.
-      const double kth = cand[static_cast<std::size_t>(k)].first;
-      if (found == want && cand.back().first <= kth) {
+      const double kth = dists[static_cast<std::size_t>(k)];
+      std::size_t m = 0;
+      if (found == want && dists[want - 1] <= kth) {
         // A tie at the k-th distance: take every point at most that far and
         // break the tie by id, so the graph does not depend on the tree.
         matches.clear();
         tree.radiusSearch(q, kth * (1.0 + 1e-9) + std::numeric_limits<double>::min(), matches,
                           nanoflann::SearchParams(32, 0, false));
         cand.clear();
-        for (const auto& m : matches)
-          if (m.second <= kth) cand.push_back({m.second, m.first});
+        for (const auto& match : matches)
+          if (match.second <= kth) cand.push_back({match.second, match.first});
         std::sort(cand.begin(), cand.end());
+        for (std::size_t j = 0; j < cand.size() && m < static_cast<std::size_t>(k); ++j)
+          if (cand[j].second != static_cast<std::int32_t>(i)) out[m++] = cand[j].second;
+      } else {
+        for (std::size_t j = 0; j < found && m < static_cast<std::size_t>(k); ++j)
+          if (ids[j] != static_cast<std::int32_t>(i)) out[m++] = ids[j];
       }
-      std::int32_t* out = directed.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(k);
-      std::size_t m = 0;
-      for (std::size_t j = 0; j < cand.size() && m < static_cast<std::size_t>(k); ++j)
-        if (cand[j].second != static_cast<std::int32_t>(i)) out[m++] = cand[j].second;
       std::sort(out, out + k);
+      for (int j = 0; j < k; ++j) in_degree[static_cast<std::size_t>(out[j])].fetch_add(1, std::memory_order_relaxed);
     }
   }
 
-  // Incoming lists, each sorted by source id because sources are visited in order.
+  // Incoming lists, filled in parallel in any order and then sorted by
+  // source id, so the result does not depend on the schedule.
   std::vector<std::int64_t> in_offsets(n + 1, 0);
-  for (std::int32_t t : directed) ++in_offsets[static_cast<std::size_t>(t) + 1];
-  std::partial_sum(in_offsets.begin(), in_offsets.end(), in_offsets.begin());
+  for (std::size_t i = 0; i < n; ++i) in_offsets[i + 1] = in_offsets[i] + in_degree[i].load(std::memory_order_relaxed);
   std::vector<std::int32_t> incoming(directed.size());
   {
-    std::vector<std::int64_t> fill(in_offsets.begin(), in_offsets.end() - 1);
-    for (std::size_t i = 0; i < n; ++i)
-      for (int j = 0; j < k; ++j) {
-        const std::int32_t t = directed[i * static_cast<std::size_t>(k) + static_cast<std::size_t>(j)];
-        incoming[static_cast<std::size_t>(fill[static_cast<std::size_t>(t)]++)] = static_cast<std::int32_t>(i);
-      }
+    std::vector<std::atomic<std::int64_t>> fill(n);
+#pragma omp parallel num_threads(threads)
+    {
+#pragma omp for schedule(static)
+      for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i)
+        fill[static_cast<std::size_t>(i)].store(in_offsets[static_cast<std::size_t>(i)], std::memory_order_relaxed);
+#pragma omp for schedule(static)
+      for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i)
+        for (int j = 0; j < k; ++j) {
+          const auto t = static_cast<std::size_t>(directed[static_cast<std::size_t>(i) * static_cast<std::size_t>(k) +
+                                                           static_cast<std::size_t>(j)]);
+          incoming[static_cast<std::size_t>(fill[t].fetch_add(1, std::memory_order_relaxed))] =
+              static_cast<std::int32_t>(i);
+        }
+#pragma omp for schedule(static)
+      for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i)
+        std::sort(incoming.begin() + in_offsets[static_cast<std::size_t>(i)],
+                  incoming.begin() + in_offsets[static_cast<std::size_t>(i) + 1]);
+    }
   }
 
   // Row i = sorted union of its outgoing and incoming lists.
