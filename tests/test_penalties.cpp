@@ -17,6 +17,8 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <numeric>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -174,6 +176,9 @@ double gap_of(const std::vector<double>& angles, const Eigen::Matrix3d& r, doubl
   return largest_angular_gap(Eigen::Vector3d::Zero(), r.col(2), p, ids.data(), ids.size());
 }
 
+// The gap comes from a polynomial arctangent accurate to 2e-6 rad.
+constexpr double kGapTol = 4e-6;
+
 TEST(LargestAngularGap, HandMadeConfigurations) {
   for (std::uint64_t seed = 0; seed < 5; ++seed) {
     SCOPED_TRACE(seed);
@@ -181,16 +186,41 @@ TEST(LargestAngularGap, HandMadeConfigurations) {
     std::vector<double> full, half;
     for (int j = 0; j < 12; ++j) full.push_back(2.0 * kPi * j / 12.0);
     for (int j = 0; j <= 6; ++j) half.push_back(kPi * j / 6.0);
-    EXPECT_NEAR(gap_of(full, r, 0.0, false), 2.0 * kPi / 12.0, 1e-9);
-    EXPECT_NEAR(gap_of(full, r, 0.3, true), 2.0 * kPi / 12.0, 1e-9);  // lifted, center listed
-    EXPECT_NEAR(gap_of(half, r, 0.0, false), kPi, 1e-9);
-    EXPECT_NEAR(gap_of(half, r, 0.5, true), kPi, 1e-9);
-    EXPECT_NEAR(gap_of({0.3, 0.3 + kPi}, r, 0.0, false), kPi, 1e-9);
-    EXPECT_NEAR(gap_of({0.0, 0.5 * kPi}, r, 0.0, false), 1.5 * kPi, 1e-9);
+    EXPECT_NEAR(gap_of(full, r, 0.0, false), 2.0 * kPi / 12.0, kGapTol);
+    EXPECT_NEAR(gap_of(full, r, 0.3, true), 2.0 * kPi / 12.0, kGapTol);  // lifted, center listed
+    EXPECT_NEAR(gap_of(half, r, 0.0, false), kPi, kGapTol);
+    EXPECT_NEAR(gap_of(half, r, 0.5, true), kPi, kGapTol);
+    EXPECT_NEAR(gap_of({0.3, 0.3 + kPi}, r, 0.0, false), kPi, kGapTol);
+    EXPECT_NEAR(gap_of({0.0, 0.5 * kPi}, r, 0.0, false), 1.5 * kPi, kGapTol);
     EXPECT_NEAR(gap_of({1.0}, r, 0.0, true), 2.0 * kPi, 1e-12);  // one direction
     EXPECT_NEAR(gap_of({}, r, 0.0, true), 2.0 * kPi, 1e-12);     // only the center
     // Unsorted input, a gap spanning the angle wrap-around.
-    EXPECT_NEAR(gap_of({0.5, -0.5, 0.2, -0.1}, r, 0.0, false), 2.0 * kPi - 1.0, 1e-9);
+    EXPECT_NEAR(gap_of({0.5, -0.5, 0.2, -0.1}, r, 0.0, false), 2.0 * kPi - 1.0, kGapTol);
+  }
+}
+
+TEST(LargestAngularGap, MatchesSortedAtan2OnRandomDirections) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const std::size_t m = 2 + static_cast<std::size_t>(trial % 60);
+    Points p(static_cast<Eigen::Index>(m), 3);
+    std::vector<double> angles;
+    // Directions clustered into a random arc so that large gaps occur too.
+    const double arc = 0.2 + 6.0 * (0.5 + 0.5 * uni(rng));
+    for (std::size_t j = 0; j < m; ++j) {
+      const double a = arc * (0.5 + 0.5 * uni(rng)), rad = 0.5 + 0.5 * (1.0 + uni(rng));
+      p.row(static_cast<Eigen::Index>(j)) << rad * std::cos(a), rad * std::sin(a), 0.1 * uni(rng);
+      angles.push_back(std::atan2(p(static_cast<Eigen::Index>(j), 1), p(static_cast<Eigen::Index>(j), 0)));
+    }
+    std::sort(angles.begin(), angles.end());
+    double expected = angles.front() + 2.0 * kPi - angles.back();
+    for (std::size_t j = 1; j < m; ++j) expected = std::max(expected, angles[j] - angles[j - 1]);
+    std::vector<std::int32_t> ids(m);
+    std::iota(ids.begin(), ids.end(), 0);
+    ASSERT_NEAR(largest_angular_gap(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), p, ids.data(), m), expected,
+                kGapTol)
+        << "trial " << trial;
   }
 }
 

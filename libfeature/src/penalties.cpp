@@ -15,6 +15,28 @@ constexpr double kTwoPi = 6.283185307179586476925;
 
 double clamp01(double v) { return std::min(1.0, std::max(0.0, v)); }
 
+// Polar angles in [0, 2 pi) of the points (x[j], y[j]), none at the
+// origin: an odd degree-11 polynomial for atan on [0, 1] (near-minimax,
+// |error| < 2e-6 rad) and octant folding, without branches so that the loop
+// vectorizes; several times faster than std::atan2.
+void polar_angles(const double* x, const double* y, std::size_t m, double* angle) {
+  constexpr double kHalfPi = 1.5707963267948966192, kPi = 3.1415926535897932385;
+  for (std::size_t j = 0; j < m; ++j) {
+    const double ax = std::abs(x[j]), ay = std::abs(y[j]);
+    const bool steep = ay > ax;
+    const double t = (steep ? ax : ay) / (steep ? ay : ax);
+    const double s = t * t;
+    double a = t * (0.99997721971882048 +
+                    s * (-0.33262283378005042 +
+                         s * (0.19354039031965467 +
+                              s * (-0.11642648839503954 + s * (0.052647340095616765 + s * -0.011719126877673184)))));
+    a = steep ? kHalfPi - a : a;
+    a = x[j] < 0 ? kPi - a : a;
+    a = y[j] < 0 ? kTwoPi - a : a;
+    angle[j] = a >= kTwoPi ? 0.0 : a;
+  }
+}
+
 }  // namespace
 
 void PenaltyOptions::validate() const {
@@ -39,44 +61,43 @@ void eigen_symmetric3(const Eigen::Matrix3d& m, Eigen::Vector3d& values, Eigen::
   vectors = solver.eigenvectors();
 }
 
-double largest_angular_gap(const Eigen::Vector3d& center, const Eigen::Vector3d& normal, const Points& points,
-                           const std::int32_t* neighbors, std::size_t count) {
+namespace {
+
+// Eq. (7)'s beta from the offsets d_j = q_j - p (rows of `offsets`, any
+// stride); `scratch` holds 5 * count doubles.
+double angular_gap_of_offsets(const double* offsets, std::size_t stride, std::size_t count,
+                              const Eigen::Vector3d& normal, double* scratch) {
   // Any orthonormal basis of the tangent plane.
   const Eigen::Vector3d n = normal.normalized();
   Eigen::Vector3d u = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   u = (u - n * n.dot(u)).normalized();
   const Eigen::Vector3d v = n.cross(u);
-  constexpr std::size_t kStack = 512;
-  double angle_buf[kStack], lo_buf[kStack], hi_buf[kStack];
-  std::vector<double> heap;
-  double* angles = angle_buf;
-  double* lo = lo_buf;
-  double* hi = hi_buf;
-  if (count > kStack) {
-    heap.resize(3 * count);
-    angles = heap.data();
-    lo = angles + count;
-    hi = lo + count;
-  }
+  double* xs = scratch;
+  double* ys = xs + count;
+  double* angles = ys + count;
+  double* lo = angles + count;
+  double* hi = lo + count;
   std::size_t m = 0;
   for (std::size_t j = 0; j < count; ++j) {
-    const Eigen::Vector3d d = points.row(neighbors[j]).transpose() - center;
-    const double x = d.dot(u), y = d.dot(v);
-    if (x == 0.0 && y == 0.0) continue;
-    const double a = std::atan2(y, x);
-    angles[m++] = a < 0 ? a + kTwoPi : a;
+    const double* d = offsets + j * stride;
+    const double x = d[0] * u.x() + d[1] * u.y() + d[2] * u.z();
+    const double y = d[0] * v.x() + d[1] * v.y() + d[2] * v.z();
+    xs[m] = x;
+    ys[m] = y;
+    m += (x != 0.0 || y != 0.0) ? 1 : 0;
   }
   if (m < 2) return kTwoPi;
+  polar_angles(xs, ys, m, angles);
   // Largest gap in linear time: with m buckets over the circle the largest
   // gap is at least one bucket wide, so it lies between the largest angle of
   // a non-empty bucket and the smallest of the next non-empty one.
-  const double width = kTwoPi / static_cast<double>(m);
+  const double buckets_per_radian = static_cast<double>(m) / kTwoPi;
   for (std::size_t b = 0; b < m; ++b) {
     lo[b] = std::numeric_limits<double>::infinity();
     hi[b] = -std::numeric_limits<double>::infinity();
   }
   for (std::size_t j = 0; j < m; ++j) {
-    const std::size_t b = std::min(m - 1, static_cast<std::size_t>(angles[j] / width));
+    const std::size_t b = std::min(m - 1, static_cast<std::size_t>(angles[j] * buckets_per_radian));
     lo[b] = std::min(lo[b], angles[j]);
     hi[b] = std::max(hi[b], angles[j]);
   }
@@ -90,6 +111,16 @@ double largest_angular_gap(const Eigen::Vector3d& center, const Eigen::Vector3d&
     last = hi[b];
   }
   return std::max(gap, first + kTwoPi - last);
+}
+
+}  // namespace
+
+double largest_angular_gap(const Eigen::Vector3d& center, const Eigen::Vector3d& normal, const Points& points,
+                           const std::int32_t* neighbors, std::size_t count) {
+  std::vector<double> offsets(3 * count), scratch(5 * count);
+  for (std::size_t j = 0; j < count; ++j)
+    for (int c = 0; c < 3; ++c) offsets[3 * j + static_cast<std::size_t>(c)] = points(neighbors[j], c) - center[c];
+  return angular_gap_of_offsets(offsets.data(), 3, count, normal, scratch.data());
 }
 
 PointPenalties compute_penalties(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density,
@@ -114,20 +145,44 @@ PointPenalties compute_penalties(const Points& points, const NeighborGraph& grap
   {
     RingCollector rings(n);
     std::vector<std::int32_t> hood;
+    std::vector<double> offsets, scratch;  // offsets: one row of x y z per neighbor
 #pragma omp for schedule(dynamic, 512)
     for (Eigen::Index i = 0; i < N; ++i) {
       rings.collect(graph, static_cast<std::int32_t>(i), opt.rings, hood);
-      const Eigen::Vector3d p = points.row(i).transpose();
-      // Eq. (1), (2), about p for precision far from the origin.
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (std::int32_t q : hood) mean += points.row(q).transpose() - p;
-      mean /= static_cast<double>(hood.size());
-      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-      for (std::int32_t q : hood) {
-        const Eigen::Vector3d d = points.row(q).transpose() - p - mean;
-        cov.noalias() += d * d.transpose();
+      const std::size_t count = hood.size();
+      if (offsets.size() < 3 * count) {
+        offsets.resize(3 * count);
+        scratch.resize(5 * count);
       }
-      cov /= static_cast<double>(hood.size());
+      // Eq. (1), (2), about p for precision far from the origin.
+      const double px = points(i, 0), py = points(i, 1), pz = points(i, 2);
+      double sx = 0, sy = 0, sz = 0;
+      for (std::size_t j = 0; j < count; ++j) {
+        const auto q = static_cast<Eigen::Index>(hood[j]);
+        double* d = offsets.data() + 3 * j;
+        d[0] = points(q, 0) - px;
+        d[1] = points(q, 1) - py;
+        d[2] = points(q, 2) - pz;
+        sx += d[0];
+        sy += d[1];
+        sz += d[2];
+      }
+      const double inv = 1.0 / static_cast<double>(count);
+      const Eigen::Vector3d mean(sx * inv, sy * inv, sz * inv);
+      double cxx = 0, cxy = 0, cxz = 0, cyy = 0, cyz = 0, czz = 0;
+      for (std::size_t j = 0; j < count; ++j) {
+        const double* d = offsets.data() + 3 * j;
+        const double x = d[0] - mean.x(), y = d[1] - mean.y(), z = d[2] - mean.z();
+        cxx += x * x;
+        cxy += x * y;
+        cxz += x * z;
+        cyy += y * y;
+        cyz += y * z;
+        czz += z * z;
+      }
+      Eigen::Matrix3d cov;
+      cov << cxx, cxy, cxz, cxy, cyy, cyz, cxz, cyz, czz;
+      cov *= inv;
 
       Eigen::Vector3d lambda;
       Eigen::Matrix3d e;
@@ -143,7 +198,7 @@ PointPenalties compute_penalties(const Points& points, const NeighborGraph& grap
         pen.crease[i] = clamp01(std::max(l1 - l0, std::abs(l2 - (l0 + l1))) / l2);  // Eq. (5)
         pen.border1[i] = clamp01(std::abs(l2 - 2.0 * l1) / l2);                     // Eq. (6)
         pen.corner[i] = clamp01((l2 - l0) / l2);                                    // Eq. (8)
-        const double beta = largest_angular_gap(p, e.col(0), points, hood.data() + 1, hood.size() - 1);
+        const double beta = angular_gap_of_offsets(offsets.data() + 3, 3, count - 1, e.col(0), scratch.data());
         pen.border2[i] = clamp01(1.0 - beta / kTwoPi);  // Eq. (7)
       } else {                                          // coincident neighborhood: nothing to detect
         pen.crease[i] = pen.border1[i] = pen.border2[i] = pen.corner[i] = 1.0;
