@@ -20,6 +20,7 @@
 #include "metrics.h"
 #include "shapes.h"
 
+#include <malloc.h>
 #include <sched.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -399,6 +400,10 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The same allocator settings as the featline command (tools/main.cpp);
+  // run_bench.sh also sets its huge-page tunable.
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   try {
     return run(argc, argv);
   } catch (const featline::IoError& e) {
