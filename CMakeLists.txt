@@ -22,6 +22,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMesh REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(nanoflann REQUIRED)  # cmake/Findnanoflann.cmake: Debian ships no config
+find_package(Ceres 2 REQUIRED)
 
 add_library(featline_warnings INTERFACE)
 target_compile_options(featline_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion

@@ -12,6 +12,10 @@ add_library(feature
   src/pruning.cpp
   src/patterns.cpp
   src/pipeline.cpp
+  src/recovery/splines.cpp
+  src/recovery/wedges.cpp
+  src/recovery/corners.cpp
+  src/recovery/refine.cpp
 )
 add_library(featline::feature ALIAS feature)
 set_target_properties(feature PROPERTIES OUTPUT_NAME featline_feature EXPORT_NAME feature
@@ -22,7 +26,7 @@ target_include_directories(feature PUBLIC
 target_compile_features(feature PUBLIC cxx_std_17)
 target_link_libraries(feature
   PUBLIC Eigen3::Eigen
-  PRIVATE OpenMP::OpenMP_CXX $<BUILD_INTERFACE:nanoflann::nanoflann> OpenMeshCore $<BUILD_INTERFACE:featline_warnings>)
+  PRIVATE OpenMP::OpenMP_CXX $<BUILD_INTERFACE:nanoflann::nanoflann> OpenMeshCore Ceres::ceres $<BUILD_INTERFACE:featline_warnings>)
 
 install(TARGETS feature EXPORT featlineTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

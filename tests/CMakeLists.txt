@@ -17,6 +17,10 @@ featline_add_test(test_spanning_graph)
 featline_add_test(test_pruning)
 featline_add_test(test_patterns)
 featline_add_test(test_end_to_end)
+featline_add_test(test_splines)
+featline_add_test(test_wedges)
+featline_add_test(test_corners)
+featline_add_test(test_refine)
 
 if(TARGET featline)
   add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:featline>
