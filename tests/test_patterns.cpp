@@ -1,9 +1,6 @@
 /// @file test_patterns.cpp
 /// Strips and loops of a pattern, and the per-point labels (paper Sec. 3.3).
 
-#include "featline/patterns.h"
-#include "shapes.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +10,9 @@
 #include <utility>
 #include <vector>
 
+#include "featline/patterns.h"
+#include "shapes.h"
+
 namespace featline {
 /// Readable Edge values in failure messages.
 inline void PrintTo(const Edge& e, std::ostream* os) { *os << '(' << e.a << ", " << e.b << ')'; }
@@ -21,9 +21,7 @@ inline void PrintTo(const Edge& e, std::ostream* os) { *os << '(' << e.a << ", "
 namespace featline {
 namespace {
 
-Edge ed(int a, int b) {
-  return {static_cast<std::int32_t>(std::min(a, b)), static_cast<std::int32_t>(std::max(a, b))};
-}
+Edge ed(int a, int b) { return {static_cast<std::int32_t>(std::min(a, b)), static_cast<std::int32_t>(std::max(a, b))}; }
 
 std::vector<Edge> path_edges(const std::vector<int>& v, bool closed) {
   std::vector<Edge> e;
@@ -196,6 +194,94 @@ TEST(ClassifyPoints, LabelBits) {
   const std::vector<Edge> star = {ed(0, 1), ed(0, 2), ed(0, 3)};
   const std::vector<std::uint8_t> m = classify_points(4, {}, star);
   for (const std::uint8_t v : m) EXPECT_EQ(v, B);
+}
+
+}  // namespace
+}  // namespace featline
+
+// ---------------------------------------------------------------- merge_junctions
+
+namespace featline {
+namespace {
+
+/// Points 0..m-1 along `dir` from `from`, spacing 1, appended to `pts`;
+/// returns their ids.
+std::vector<int> arm(std::vector<Eigen::Vector3d>& pts, Eigen::Vector3d from, const Eigen::Vector3d& dir, int m) {
+  std::vector<int> ids;
+  for (int i = 1; i <= m; ++i) {
+    ids.push_back(static_cast<int>(pts.size()));
+    pts.push_back(from + static_cast<double>(i) * dir);
+  }
+  return ids;
+}
+
+Points to_points(const std::vector<Eigen::Vector3d>& v) {
+  Points p(static_cast<Eigen::Index>(v.size()), 3);
+  for (std::size_t i = 0; i < v.size(); ++i) p.row(static_cast<Eigen::Index>(i)) = v[i].transpose();
+  return p;
+}
+
+std::vector<int> chain(int head, const std::vector<int>& rest) {
+  std::vector<int> v{head};
+  v.insert(v.end(), rest.begin(), rest.end());
+  return v;
+}
+
+TEST(MergeJunctions, TwoJunctionsJoinedByAShortStripBecomeOne) {
+  // A corner whose three arms meet in two junctions one unit apart:
+  // 0 at the origin (arms x and y), 1 at z = 1 (arm z).
+  std::vector<Eigen::Vector3d> pts = {Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 1)};
+  const std::vector<int> ax = arm(pts, pts[0], Eigen::Vector3d::UnitX(), 10);
+  const std::vector<int> ay = arm(pts, pts[0], Eigen::Vector3d::UnitY(), 10);
+  const std::vector<int> az = arm(pts, pts[1], Eigen::Vector3d::UnitZ(), 10);
+  const std::vector<int> ax2 = arm(pts, pts[1], Eigen::Vector3d(-1, -1, 0).normalized(), 10);
+  std::vector<Edge> pattern = {ed(0, 1)};
+  for (const auto& a : {chain(0, ax), chain(0, ay), chain(1, az), chain(1, ax2)})
+    for (const Edge& e : path_edges(a, false)) pattern.push_back(e);
+  std::sort(pattern.begin(), pattern.end());
+  const Points p = to_points(pts);
+  Eigen::VectorXd corner = Eigen::VectorXd::Ones(p.rows());
+  corner[1] = 0.1;  // point 1 looks more like a corner: it represents the cluster
+  const std::vector<Edge> merged = merge_junctions(p, pattern, corner, 2.0);
+  const std::vector<std::uint8_t> labels = classify_points(pts.size(), merged, {});
+  EXPECT_FALSE(labels[0] & kLabelCrease);  // the other member left the pattern
+  EXPECT_TRUE(labels[1] & kLabelJunction);
+  EXPECT_EQ(decompose_strips(pts.size(), merged, FeatureKind::Crease).size(), 4u);
+  // The arms that ended at 0 now end at 1.
+  EXPECT_TRUE(std::binary_search(merged.begin(), merged.end(), ed(1, ax.front())));
+  EXPECT_TRUE(std::binary_search(merged.begin(), merged.end(), ed(1, ay.front())));
+  // A shorter allowance leaves the pattern alone.
+  EXPECT_EQ(merge_junctions(p, pattern, corner, 0.5), pattern);
+}
+
+TEST(MergeJunctions, DoubledStrandLosesItsLongerCopy) {
+  // Junctions 0 and 1 ten units apart, joined by a straight strip and by a
+  // bent copy beside it; each has one more arm.
+  std::vector<Eigen::Vector3d> pts = {Eigen::Vector3d::Zero(), Eigen::Vector3d(10, 0, 0)};
+  const std::vector<int> straight = arm(pts, pts[0], Eigen::Vector3d::UnitX(), 9);
+  std::vector<int> bent;
+  for (int i = 1; i <= 9; ++i) {
+    bent.push_back(static_cast<int>(pts.size()));
+    pts.push_back(Eigen::Vector3d(i, i <= 5 ? 0.1 * i : 0.1 * (10 - i), 0));
+  }
+  const std::vector<int> left = arm(pts, pts[0], -Eigen::Vector3d::UnitX(), 5);
+  const std::vector<int> right = arm(pts, pts[1], Eigen::Vector3d::UnitX(), 5);
+  std::vector<Edge> pattern;
+  std::vector<int> s1 = chain(0, straight), s2 = chain(0, bent);
+  s1.push_back(1);
+  s2.push_back(1);
+  for (const auto& a : {s1, s2, chain(0, left), chain(1, right)})
+    for (const Edge& e : path_edges(a, false)) pattern.push_back(e);
+  std::sort(pattern.begin(), pattern.end());
+  const Points p = to_points(pts);
+  const Eigen::VectorXd corner = Eigen::VectorXd::Ones(p.rows());
+  const std::vector<Edge> merged = merge_junctions(p, pattern, corner, 1.0);
+  const std::vector<Strip> strips = decompose_strips(pts.size(), merged, FeatureKind::Crease);
+  ASSERT_EQ(strips.size(), 1u);  // left arm, straight copy, right arm
+  EXPECT_EQ(strips[0].vertices.size(), 2u + 9u + 5u + 5u);
+  for (int v : bent) EXPECT_EQ(std::count(strips[0].vertices.begin(), strips[0].vertices.end(), v), 0);
+  // Too far apart to be one strand: both stay.
+  EXPECT_EQ(merge_junctions(p, pattern, corner, 0.2), pattern);
 }
 
 }  // namespace

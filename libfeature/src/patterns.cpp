@@ -1,6 +1,11 @@
 #include "featline/patterns.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
+#include <tuple>
+
+#include "detail/disjoint_set.h"
 
 namespace featline {
 namespace {
@@ -105,6 +110,126 @@ std::vector<std::uint8_t> classify_points(std::size_t num_vertices, const std::v
     labels[static_cast<std::size_t>(e.b)] |= kLabelBorder;
   }
   return labels;
+}
+
+namespace {
+
+// Edges of strips, a < b, sorted and unique.
+std::vector<Edge> edges_of(const std::vector<Strip>& strips) {
+  std::vector<Edge> out;
+  for (const Strip& s : strips) {
+    const std::size_t m = s.vertices.size();
+    for (std::size_t i = 0; i + 1 < m + (s.closed ? 1 : 0); ++i) {
+      const std::int32_t a = s.vertices[i], b = s.vertices[(i + 1) % m];
+      if (a != b) out.push_back({std::min(a, b), std::max(a, b)});
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+// Removes doubled strands: of two open strips joining the same two
+// junctions, the longer one goes when each of its vertices lies within
+// `max_dist` of the other strip's vertices.
+std::vector<Edge> drop_parallel_strips(const Points& points, const std::vector<Edge>& pattern, double max_dist) {
+  const auto n = static_cast<std::size_t>(points.rows());
+  std::vector<Strip> strips = decompose_strips(n, pattern, FeatureKind::Crease);
+  std::vector<std::tuple<std::int32_t, std::int32_t, double, std::size_t>> ends;  // (a, b, length, strip)
+  for (std::size_t i = 0; i < strips.size(); ++i) {
+    const Strip& s = strips[i];
+    if (s.closed || s.vertices.size() < 2 || s.vertices.front() == s.vertices.back()) continue;
+    double len = 0;
+    for (std::size_t j = 1; j < s.vertices.size(); ++j)
+      len += (points.row(s.vertices[j]) - points.row(s.vertices[j - 1])).norm();
+    ends.emplace_back(std::min(s.vertices.front(), s.vertices.back()), std::max(s.vertices.front(), s.vertices.back()),
+                      len, i);
+  }
+  std::sort(ends.begin(), ends.end());
+  std::vector<bool> dropped(strips.size(), false);
+  bool any = false;
+  for (std::size_t i = 0; i < ends.size(); ++i) {
+    const std::size_t keep = std::get<3>(ends[i]);
+    if (dropped[keep]) continue;
+    for (std::size_t j = i + 1; j < ends.size() && std::get<0>(ends[j]) == std::get<0>(ends[i]) &&
+                                std::get<1>(ends[j]) == std::get<1>(ends[i]);
+         ++j) {
+      const std::size_t other = std::get<3>(ends[j]);  // not shorter than `keep`
+      if (dropped[other]) continue;
+      bool beside = true;
+      for (const std::int32_t v : strips[other].vertices) {
+        double best = std::numeric_limits<double>::infinity();
+        for (const std::int32_t w : strips[keep].vertices)
+          best = std::min(best, (points.row(v) - points.row(w)).norm());
+        if (best > max_dist) {
+          beside = false;
+          break;
+        }
+      }
+      if (beside) dropped[other] = any = true;
+    }
+  }
+  if (!any) return pattern;
+  std::vector<Strip> kept;
+  for (std::size_t i = 0; i < strips.size(); ++i)
+    if (!dropped[i]) kept.push_back(std::move(strips[i]));
+  return edges_of(kept);
+}
+
+}  // namespace
+
+std::vector<Edge> merge_junctions(const Points& points, const std::vector<Edge>& input_pattern,
+                                  const Eigen::VectorXd& corner_penalty, double max_length) {
+  const auto n = static_cast<std::size_t>(points.rows());
+  FEATLINE_CHECK(static_cast<std::size_t>(corner_penalty.size()) == n, "points and corner_penalty differ in size");
+  FEATLINE_CHECK(max_length >= 0 && std::isfinite(max_length), "max_length must be finite and >= 0");
+  const std::vector<Edge> pattern = drop_parallel_strips(points, input_pattern, max_length);
+  std::vector<Strip> strips = decompose_strips(n, pattern, FeatureKind::Crease);
+  std::vector<int> degree(n, 0);
+  for (const Edge& e : pattern) {
+    ++degree[static_cast<std::size_t>(e.a)];
+    ++degree[static_cast<std::size_t>(e.b)];
+  }
+  const auto is_junction = [&](std::int32_t v) { return degree[static_cast<std::size_t>(v)] >= 3; };
+  const auto length = [&](const Strip& s) {
+    double len = 0;
+    for (std::size_t i = 1; i < s.vertices.size(); ++i)
+      len += (points.row(s.vertices[i]) - points.row(s.vertices[i - 1])).norm();
+    return len;
+  };
+  detail::DisjointSet clusters(n);
+  bool any = false;
+  for (const Strip& s : strips) {
+    if (s.closed || s.vertices.size() < 2) continue;
+    const std::int32_t a = s.vertices.front(), b = s.vertices.back();
+    if (a != b && is_junction(a) && is_junction(b) && length(s) <= max_length) {
+      clusters.unite(a, b);
+      any = true;
+    }
+  }
+  if (!any) return pattern;  // after the doubled strands are gone
+  // Representative of each cluster: least corner penalty, then least id.
+  std::vector<std::int32_t> rep(n, -1);
+  for (std::size_t v = 0; v < n; ++v) {
+    if (degree[v] < 3) continue;
+    std::int32_t& r = rep[static_cast<std::size_t>(clusters.find(static_cast<std::int32_t>(v)))];
+    if (r < 0 || corner_penalty[static_cast<Eigen::Index>(v)] < corner_penalty[r]) r = static_cast<std::int32_t>(v);
+  }
+  const auto rep_of = [&](std::int32_t v) {
+    return is_junction(v) ? rep[static_cast<std::size_t>(clusters.find(v))] : v;
+  };
+  std::vector<Strip> out;
+  for (Strip& s : strips) {
+    if (!s.closed && s.vertices.size() >= 2) {
+      const std::int32_t ra = rep_of(s.vertices.front()), rb = rep_of(s.vertices.back());
+      const bool inside = is_junction(s.vertices.front()) && is_junction(s.vertices.back()) && ra == rb;
+      if (inside && length(s) <= 2.0 * max_length) continue;  // inside a cluster
+      s.vertices.front() = ra;
+      s.vertices.back() = rb;
+    }
+    out.push_back(std::move(s));
+  }
+  return edges_of(out);
 }
 
 }  // namespace featline
