@@ -8,3 +8,7 @@ target_compile_definitions(bench_extract PRIVATE
 
 add_executable(sample_mesh sample_mesh.cpp)
 target_link_libraries(sample_mesh PRIVATE featline::feature featline_testing featline_warnings)
+
+add_executable(bench_recovery bench_recovery.cpp)
+target_link_libraries(bench_recovery PRIVATE featline::feature featline_testing featline_warnings)
+target_compile_definitions(bench_recovery PRIVATE FEATLINE_DATA="${PROJECT_SOURCE_DIR}/data")

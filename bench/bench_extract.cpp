@@ -15,11 +15,6 @@
 // --tsv prints one line of tab-separated key=value fields instead of the
 // text report; --about prints the machine, compiler and build only.
 
-#include "featline/io.h"
-#include "featline/pipeline.h"
-#include "metrics.h"
-#include "shapes.h"
-
 #include <malloc.h>
 #include <sched.h>
 #include <sys/resource.h>
@@ -39,6 +34,11 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "featline/io.h"
+#include "featline/pipeline.h"
+#include "metrics.h"
+#include "shapes.h"
 
 #ifndef FEATLINE_DATA
 #define FEATLINE_DATA "data"
@@ -71,7 +71,8 @@ constexpr const char* kUsage =
     "                              kappa_max, printed directional term, no gap bridging\n"
     "  --seed         sampling seed (default 1)\n"
     "  --tol          quality tolerance in units of the mean density mu (default 1.5)\n"
-    "  --mesh         mesh of --shape fandisk (default " FEATLINE_DATA "/fandisk.off)\n"
+    "  --mesh         mesh of --shape fandisk (default " FEATLINE_DATA
+    "/fandisk.off)\n"
     "  --commit       commit to print (default unknown)\n"
     "  --tsv          one line of tab-separated key=value fields\n"
     "  --about        print machine, compiler and build, then exit\n";
@@ -113,6 +114,7 @@ long long to_int(const std::string& name, const std::string& s) {
 
 Config parse(int argc, char** argv) {
   Config c;
+  c.opt.recover = false;  // detection only; bench_recovery measures recovery
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -138,9 +140,12 @@ Config parse(int argc, char** argv) {
       if (c.noise < 0) usage_error("--noise must be >= 0");
     } else if (a == "--directional") {
       c.directional = value();
-      if (c.directional == "along") c.opt.directional = featline::DirectionalTerm::Along;
-      else if (c.directional == "printed") c.opt.directional = featline::DirectionalTerm::Printed;
-      else usage_error("--directional must be along or printed");
+      if (c.directional == "along")
+        c.opt.directional = featline::DirectionalTerm::Along;
+      else if (c.directional == "printed")
+        c.opt.directional = featline::DirectionalTerm::Printed;
+      else
+        usage_error("--directional must be along or printed");
     } else if (a == "--threads") {
       const long long t = to_int(a, value());
       if (t < 0 || t > 1024) usage_error("--threads must lie in [0, 1024]");
@@ -167,9 +172,12 @@ Config parse(int argc, char** argv) {
       c.opt.prune.min_component_factor = to_double(a, value());
     } else if (a == "--curvature") {
       const std::string v = value();
-      if (v == "max") c.opt.curvature_scale = featline::CurvatureScale::Max;
-      else if (v == "spacing") c.opt.curvature_scale = featline::CurvatureScale::Spacing;
-      else usage_error("--curvature must be max or spacing");
+      if (v == "max")
+        c.opt.curvature_scale = featline::CurvatureScale::Max;
+      else if (v == "spacing")
+        c.opt.curvature_scale = featline::CurvatureScale::Spacing;
+      else
+        usage_error("--curvature must be max or spacing");
     } else if (a == "--paper") {  // the paper's settings, Sec. 3 as printed
       c.opt.rings = 1;
       c.opt.tau = 1.0;

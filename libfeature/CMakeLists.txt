@@ -11,11 +11,13 @@ add_library(feature
   src/spanning_graph.cpp
   src/pruning.cpp
   src/patterns.cpp
+  src/noise.cpp
   src/pipeline.cpp
   src/recovery/splines.cpp
   src/recovery/wedges.cpp
   src/recovery/corners.cpp
   src/recovery/refine.cpp
+  src/recovery.cpp
 )
 add_library(featline::feature ALIAS feature)
 set_target_properties(feature PROPERTIES OUTPUT_NAME featline_feature EXPORT_NAME feature

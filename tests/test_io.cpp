@@ -2,9 +2,8 @@
 // generated binary PLY files, the error messages of broken inputs, the
 // writers and atomic output.
 
-#include "featline/io.h"
-
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -22,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
+#include "featline/io.h"
 
 namespace featline {
 namespace {
@@ -192,9 +191,10 @@ TEST(ReadPly, AsciiElementBeforeVertexAndListInVertex) {
 
 TEST(ReadPly, AsciiCrlfAndUpperCaseExtension) {
   TempDir dir;
-  const std::string path = dir.write(
-      "CLOUD.PLY", "ply\r\nformat ascii 1.0\r\nelement vertex 2\r\nproperty double x\r\nproperty double y\r\n"
-                   "property double z\r\nend_header\r\n1 2 3\r\n-1e-3 0.5 7\r\n");
+  const std::string path =
+      dir.write("CLOUD.PLY",
+                "ply\r\nformat ascii 1.0\r\nelement vertex 2\r\nproperty double x\r\nproperty double y\r\n"
+                "property double z\r\nend_header\r\n1 2 3\r\n-1e-3 0.5 7\r\n");
   const PointCloud c = read_point_cloud(path);
   ASSERT_EQ(c.size(), 2u);
   expect_row(c.points, 0, 1, 2, 3);
@@ -204,11 +204,13 @@ TEST(ReadPly, AsciiCrlfAndUpperCaseExtension) {
 TEST(ReadPly, BinaryLittleEndianFloatWithNormals) {
   TempDir dir;
   Bytes b(false);
-  const float v[3][6] = {{0.5f, -1.25f, 2.f, 0.f, 0.f, 1.f}, {3.f, 4.f, 5.f, 1.f, 0.f, 0.f}, {-7.f, 0.f, 1e-3f, 0.f, 1.f, 0.f}};
+  const float v[3][6] = {
+      {0.5f, -1.25f, 2.f, 0.f, 0.f, 1.f}, {3.f, 4.f, 5.f, 1.f, 0.f, 0.f}, {-7.f, 0.f, 1e-3f, 0.f, 1.f, 0.f}};
   for (const auto& row : v) {
     for (float x : row) b.put(x);
   }
-  const std::string path = dir.write("le.ply", ply_header("binary_little_endian", "element vertex 3\n" + kXyzFloat + kNormalsFloat) + b.str());
+  const std::string path = dir.write(
+      "le.ply", ply_header("binary_little_endian", "element vertex 3\n" + kXyzFloat + kNormalsFloat) + b.str());
   const PointCloud c = read_point_cloud(path);
   ASSERT_EQ(c.size(), 3u);
   ASSERT_TRUE(c.has_normals());
@@ -223,7 +225,9 @@ TEST(ReadPly, BinaryBigEndianDouble) {
   Bytes b(true);
   b.put(0.1).put(-2.5).put(1e10).put(3.0).put(4.0).put(-5.0);
   const std::string path = dir.write(
-      "be.ply", ply_header("binary_big_endian", "element vertex 2\nproperty double x\nproperty double y\nproperty double z\n") + b.str());
+      "be.ply",
+      ply_header("binary_big_endian", "element vertex 2\nproperty double x\nproperty double y\nproperty double z\n") +
+          b.str());
   const PointCloud c = read_point_cloud(path);
   ASSERT_EQ(c.size(), 2u);
   expect_row(c.points, 0, 0.1, -2.5, 1e10);
@@ -237,8 +241,24 @@ TEST(ReadPly, BinaryExtraPropertiesAndFaces) {
   for (const bool big : {false, true}) {
     TempDir dir;
     Bytes b(big);
-    b.put(1.f).put(std::uint8_t{255}).put(2.f).put(std::uint8_t{1}).put(std::uint8_t{2}).put(3.f).put(0.f).put(0.f).put(1.f);
-    b.put(4.f).put(std::uint8_t{0}).put(5.f).put(std::uint8_t{3}).put(std::uint8_t{4}).put(6.f).put(0.f).put(1.f).put(0.f);
+    b.put(1.f)
+        .put(std::uint8_t{255})
+        .put(2.f)
+        .put(std::uint8_t{1})
+        .put(std::uint8_t{2})
+        .put(3.f)
+        .put(0.f)
+        .put(0.f)
+        .put(1.f);
+    b.put(4.f)
+        .put(std::uint8_t{0})
+        .put(5.f)
+        .put(std::uint8_t{3})
+        .put(std::uint8_t{4})
+        .put(6.f)
+        .put(0.f)
+        .put(1.f)
+        .put(0.f);
     b.put(std::uint8_t{3}).put(std::int32_t{0}).put(std::int32_t{1}).put(std::int32_t{0});
     const std::string header = ply_header(
         big ? "binary_big_endian" : "binary_little_endian",
@@ -262,14 +282,14 @@ TEST(ReadPly, BinaryExtraPropertiesAndFaces) {
 TEST(ReadPly, BinaryEveryScalarTypeAndLists) {
   for (const bool big : {false, true}) {
     TempDir dir;
-    const std::string header = ply_header(
-        big ? "binary_big_endian" : "binary_little_endian",
-        "element material 2\nproperty list ushort float params\nproperty int8 id\n"
-        "element vertex 2\nproperty char x\nproperty ushort y\nproperty uint z\n"
-        "property uint8 a\nproperty int16 b\nproperty uint16 c\nproperty int32 d\nproperty uint32 e\n"
-        "property float32 f\nproperty float64 g\nproperty uchar h\nproperty short i\nproperty int j\n"
-        "property list int uint32 tags\nproperty float k\nproperty double l\n"
-        "element face 1\nproperty list uchar int vertex_indices\n");
+    const std::string header =
+        ply_header(big ? "binary_big_endian" : "binary_little_endian",
+                   "element material 2\nproperty list ushort float params\nproperty int8 id\n"
+                   "element vertex 2\nproperty char x\nproperty ushort y\nproperty uint z\n"
+                   "property uint8 a\nproperty int16 b\nproperty uint16 c\nproperty int32 d\nproperty uint32 e\n"
+                   "property float32 f\nproperty float64 g\nproperty uchar h\nproperty short i\nproperty int j\n"
+                   "property list int uint32 tags\nproperty float k\nproperty double l\n"
+                   "element face 1\nproperty list uchar int vertex_indices\n");
     Bytes b(big);
     b.put(std::uint16_t{2}).put(1.f).put(2.f).put(std::int8_t{-1});
     b.put(std::uint16_t{0}).put(std::int8_t{2});
@@ -297,11 +317,11 @@ TEST(ReadPly, BinaryMixedCoordinateTypes) {
   TempDir dir;
   Bytes b(false);
   b.put(1.5f).put(-2.25).put(std::int16_t{-300}).put(std::uint8_t{1}).put(0.f).put(0.0);
-  const std::string path = dir.write(
-      "mixed.ply", ply_header("binary_little_endian",
-                              "element vertex 1\nproperty float x\nproperty double y\nproperty short z\n"
-                              "property uchar nx\nproperty float ny\nproperty double nz\n") +
-                       b.str());
+  const std::string path =
+      dir.write("mixed.ply", ply_header("binary_little_endian",
+                                        "element vertex 1\nproperty float x\nproperty double y\nproperty short z\n"
+                                        "property uchar nx\nproperty float ny\nproperty double nz\n") +
+                                 b.str());
   const PointCloud c = read_point_cloud(path);
   ASSERT_EQ(c.size(), 1u);
   expect_row(c.points, 0, 1.5, -2.25, -300);
@@ -313,7 +333,8 @@ TEST(ReadPly, BinaryTruncatedNamesTheVertex) {
   TempDir dir;
   Bytes b(false);
   for (int i = 0; i < 7; ++i) b.put(static_cast<float>(i));  // 2 vertices and a third of one
-  const std::string path = dir.write("trunc.ply", ply_header("binary_little_endian", "element vertex 5\n" + kXyzFloat) + b.str());
+  const std::string path =
+      dir.write("trunc.ply", ply_header("binary_little_endian", "element vertex 5\n" + kXyzFloat) + b.str());
   const std::string msg = read_error(path);
   EXPECT_CONTAINS(msg, path + ": vertex 2: unexpected end of data");
   EXPECT_CONTAINS(msg, "5");
@@ -335,21 +356,26 @@ TEST(ReadPly, BinaryTruncatedElementBeforeVertices) {
   Bytes b(false);
   b.put(std::uint8_t{3}).put(std::int32_t{0}).put(std::int32_t{1}).put(std::int32_t{2});
   b.put(std::uint8_t{3}).put(std::int32_t{0});
-  const std::string path = dir.write(
-      "trunc_face.ply",
-      ply_header("binary_little_endian", "element face 2\nproperty list uchar int vertex_indices\nelement vertex 1\n" + kXyzFloat) + b.str());
+  const std::string path =
+      dir.write("trunc_face.ply",
+                ply_header("binary_little_endian",
+                           "element face 2\nproperty list uchar int vertex_indices\nelement vertex 1\n" + kXyzFloat) +
+                    b.str());
   EXPECT_CONTAINS(read_error(path), path + ": face 1: unexpected end of data");
 
   Bytes fixed(false);
   fixed.put(1.0).put(2.0).put(3.0);
   const std::string path2 = dir.write(
-      "trunc_fixed.ply", ply_header("binary_little_endian", "element extra 4\nproperty double w\nelement vertex 1\n" + kXyzFloat) + fixed.str());
+      "trunc_fixed.ply",
+      ply_header("binary_little_endian", "element extra 4\nproperty double w\nelement vertex 1\n" + kXyzFloat) +
+          fixed.str());
   EXPECT_CONTAINS(read_error(path2), path2 + ": extra 3: unexpected end of data");
 }
 
 TEST(ReadPly, BinaryEmptyBodyAndHugeCount) {
   TempDir dir;
-  const std::string path = dir.write("nobody.ply", ply_header("binary_little_endian", "element vertex 1000000000000\n" + kXyzFloat));
+  const std::string path =
+      dir.write("nobody.ply", ply_header("binary_little_endian", "element vertex 1000000000000\n" + kXyzFloat));
   EXPECT_CONTAINS(read_error(path), path + ": vertex 0: unexpected end of data");
 }
 
@@ -362,7 +388,8 @@ TEST(ReadPly, BinaryNonFinite) {
   b.put(inf).put(0.f).put(0.f).put(0.f).put(0.f).put(1.f);
   b.put(1.f).put(1.f).put(1.f).put(0.f).put(nan).put(1.f);
   b.put(2.f).put(2.f).put(2.f).put(0.f).put(0.f).put(1.f);
-  const std::string path = dir.write("inf.ply", ply_header("binary_little_endian", "element vertex 4\n" + kXyzFloat + kNormalsFloat) + b.str());
+  const std::string path = dir.write(
+      "inf.ply", ply_header("binary_little_endian", "element vertex 4\n" + kXyzFloat + kNormalsFloat) + b.str());
   EXPECT_CONTAINS(read_error(path), path + ": vertex 1: non-finite coordinate");
 
   ReadOptions opt;
@@ -384,12 +411,15 @@ TEST(ReadPly, BrokenHeaders) {
   EXPECT_CONTAINS(read_error(data("no_z.ply")), "no_z.ply: header: the vertex element has no property 'z'");
   EXPECT_CONTAINS(read_error(data("no_end_header.ply")), "no_end_header.ply: header: no end_header");
   TempDir dir;
-  EXPECT_CONTAINS(read_error(dir.write("noformat.ply", "ply\nelement vertex 1\n")), "noformat.ply:2: missing format line");
-  EXPECT_CONTAINS(read_error(dir.write("list_x.ply", ply_header("ascii", "element vertex 1\nproperty list uchar float x\n"
-                                                                         "property float y\nproperty float z\n"))),
+  EXPECT_CONTAINS(read_error(dir.write("noformat.ply", "ply\nelement vertex 1\n")),
+                  "noformat.ply:2: missing format line");
+  EXPECT_CONTAINS(read_error(dir.write("list_x.ply", ply_header("ascii",
+                                                                "element vertex 1\nproperty list uchar float x\n"
+                                                                "property float y\nproperty float z\n"))),
                   "list_x.ply: header: vertex property 'x' is a list");
-  EXPECT_CONTAINS(read_error(dir.write("float_count.ply", ply_header("ascii", "element face 1\nproperty list float int v\n"))),
-                  "float_count.ply:4: list count type");
+  EXPECT_CONTAINS(
+      read_error(dir.write("float_count.ply", ply_header("ascii", "element face 1\nproperty list float int v\n"))),
+      "float_count.ply:4: list count type");
   EXPECT_CONTAINS(read_error(dir.write("bad_element.ply", ply_header("ascii", "element vertex many\n"))),
                   "bad_element.ply:3: bad element line");
   EXPECT_CONTAINS(read_error(dir.write("keyword.ply", ply_header("ascii", "elephant vertex 1\n"))),
@@ -439,15 +469,18 @@ TEST(ReadOff, NormalsAndColors) {
 }
 
 TEST(ReadOff, Broken) {
-  EXPECT_CONTAINS(read_error(data("short.off")), "short.off:6: unexpected end of file: the header declares 4 vertices, found 3");
+  EXPECT_CONTAINS(read_error(data("short.off")),
+                  "short.off:6: unexpected end of file: the header declares 4 vertices, found 3");
   EXPECT_CONTAINS(read_error(data("short_faces.off")), "short_faces.off:8: unexpected end of file");
   EXPECT_CONTAINS(read_error(data("no_counts.off")), "no_counts.off:2: bad counts line '0.5 0.5 0.5'");
-  EXPECT_CONTAINS(read_error(data("missing_counts.off")), "missing_counts.off:2: unexpected end of file: missing counts line");
+  EXPECT_CONTAINS(read_error(data("missing_counts.off")),
+                  "missing_counts.off:2: unexpected end of file: missing counts line");
   EXPECT_CONTAINS(read_error(data("bad_header.off")), "bad_header.off:1: not an OFF file");
   EXPECT_CONTAINS(read_error(data("bad_token.off")), "bad_token.off:4: non-numeric token 'x'");
   EXPECT_CONTAINS(read_error(data("extra_lines.off")), "extra_lines.off:4: more lines than the header declares");
   TempDir dir;
-  EXPECT_CONTAINS(read_error(dir.write("nfew.off", "NOFF\n1 0 0\n0 0 0 1\n")), "nfew.off:3: too few values for vertex 0");
+  EXPECT_CONTAINS(read_error(dir.write("nfew.off", "NOFF\n1 0 0\n0 0 0 1\n")),
+                  "nfew.off:3: too few values for vertex 0");
   EXPECT_CONTAINS(read_error(dir.write("bin.off", "OFF BINARY\n")), "bin.off:1: binary OFF is not supported");
   EXPECT_CONTAINS(read_error(dir.write("4d.off", "4OFF\n1 0 0\n0 0 0 0\n")), "4d.off:1: unsupported OFF variant");
   EXPECT_CONTAINS(read_error(dir.write("comments.off", "# only a comment\n")), "comments.off:1: empty file");
@@ -718,7 +751,8 @@ TEST(WriteLabelsPly, HeaderSizeAndRoundTrip) {
   TempDir dir;
   PointCloud cloud;
   cloud.points.resize(5, 3);
-  for (Eigen::Index i = 0; i < 5; ++i) cloud.points.row(i) << 0.5 * static_cast<double>(i), -1.0, 2.0 + static_cast<double>(i);
+  for (Eigen::Index i = 0; i < 5; ++i)
+    cloud.points.row(i) << 0.5 * static_cast<double>(i), -1.0, 2.0 + static_cast<double>(i);
   const FeatureResult r = labels_result(cloud);
   const std::string path = dir.file("LABELS.ply");
   write_labels_ply(path, cloud, r);
@@ -748,6 +782,57 @@ TEST(WriteLabelsPly, HeaderSizeAndRoundTrip) {
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"LABELS.ply"});
 }
 
+TEST(WriteLabelsPly, RecoveredPositionsAndSides) {
+  TempDir dir;
+  PointCloud cloud;
+  cloud.points.resize(4, 3);
+  for (Eigen::Index i = 0; i < 4; ++i) cloud.points.row(i) << static_cast<double>(i), 0.0, 1.0;
+  FeatureResult r = labels_result(cloud);
+  r.recovered = true;
+  r.recovery.positions = cloud.points;
+  r.recovery.positions(2, 1) = 0.5;  // point 2 moved
+  r.recovery.side = {-1, 0, 3, 7};
+  const std::string path = dir.file("LABELS.ply");
+  write_labels_ply(path, cloud, r);
+  const std::string bytes = slurp(path);
+  const std::size_t header = bytes.find("end_header\n") + 11;
+  EXPECT_NE(bytes.find("property float rx\nproperty float ry\nproperty float rz\nproperty int side\n"),
+            std::string::npos);
+  ASSERT_EQ(bytes.size(), header + 57 * 4);
+  const char* rec2 = bytes.data() + header + 57 * 2;
+  float ry = 0;
+  std::int32_t side = 0;
+  std::memcpy(&ry, rec2 + 45, 4);
+  std::memcpy(&side, rec2 + 53, 4);
+  EXPECT_EQ(ry, 0.5f);
+  EXPECT_EQ(side, 3);
+  std::memcpy(&side, bytes.data() + header + 53, 4);
+  EXPECT_EQ(side, -1);
+  r.recovery.side.pop_back();
+  EXPECT_THROW(write_labels_ply(dir.file("B.ply"), cloud, r), std::invalid_argument);
+}
+
+TEST(WritePolylines, ObjAndPlyLayouts) {
+  TempDir dir;
+  Points a(3, 3), b(4, 3);
+  a << 0, 0, 0, 1, 0, 0, 2, 0, 0;
+  b << 0, 1, 0, 1, 1, 0, 1, 2, 0, 0, 2, 0;
+  const std::vector<Points> lines = {a, b};
+  write_polylines(dir.file("L.obj"), lines, {false, true}, {FeatureKind::Crease, FeatureKind::Border});
+  const std::string obj = slurp(dir.file("L.obj"));
+  EXPECT_NE(obj.find("o crease_0\nl 1 2 3\n"), std::string::npos);
+  EXPECT_NE(obj.find("o border_0\nl 4 5 6 7 4\n"), std::string::npos);
+  write_polylines(dir.file("L.ply"), lines, {false, true}, {FeatureKind::Crease, FeatureKind::Border});
+  const std::string ply = slurp(dir.file("L.ply"));
+  EXPECT_NE(ply.find("element vertex 7\n"), std::string::npos);
+  EXPECT_NE(ply.find("element edge 6\n"), std::string::npos);  // 2 + 4 (closed)
+  const std::size_t header = ply.find("end_header\n") + 11;
+  EXPECT_EQ(ply.size(), header + 12 * 7 + 9 * 6);
+  EXPECT_THROW(write_polylines(dir.file("L.txt"), lines, {false, true}, {FeatureKind::Crease, FeatureKind::Border}),
+               IoError);
+  EXPECT_THROW(write_polylines(dir.file("M.obj"), lines, {false}, {FeatureKind::Crease}), std::invalid_argument);
+}
+
 TEST(WriteLabelsPly, SizeMismatchIsAnInvalidCall) {
   TempDir dir;
   PointCloud cloud;
@@ -767,7 +852,8 @@ struct LinesFixture {
   FeatureResult result;
   LinesFixture() {
     cloud.points.resize(10, 3);
-    for (Eigen::Index i = 0; i < 10; ++i) cloud.points.row(i) << 0.1 * static_cast<double>(i), static_cast<double>(i), -0.5;
+    for (Eigen::Index i = 0; i < 10; ++i)
+      cloud.points.row(i) << 0.1 * static_cast<double>(i), static_cast<double>(i), -0.5;
     result.crease_edges = {{1, 2}, {2, 4}, {8, 9}};
     result.border_edges = {{3, 5}, {5, 6}, {3, 6}};
     result.strips.push_back({FeatureKind::Crease, false, {1, 2, 4}});
@@ -789,7 +875,8 @@ TEST(WriteLines, Ply) {
   EXPECT_EQ(info.ignored_elements, 6u);
   for (std::size_t k = 0; k < used.size(); ++k) {
     for (int c = 0; c < 3; ++c) {
-      EXPECT_EQ(back.points(static_cast<Eigen::Index>(k), c), static_cast<double>(static_cast<float>(f.cloud.points(used[k], c))));
+      EXPECT_EQ(back.points(static_cast<Eigen::Index>(k), c),
+                static_cast<double>(static_cast<float>(f.cloud.points(used[k], c))));
     }
   }
 

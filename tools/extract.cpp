@@ -17,12 +17,37 @@ namespace {
 constexpr std::size_t kProgressPoints = 50000;
 
 struct ExtractArgs {
-  std::string input, labels, lines, report, format;
+  std::string input, labels, lines, report, format, splines, spline_lines;
   bool drop_invalid = false;
+  bool no_auto = false;
   std::string directional = "along";
   std::string curvature = "spacing";
+  std::string refine = "ceres";
+  std::string loss = "huber";
   ExtractOptions opt;
 };
+
+// Every spline of the recovery, for --splines.
+nlohmann::ordered_json splines_json(const FeatureResult& r) {
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (std::size_t s = 0; s < r.recovery.splines.size(); ++s) {
+    const Spline& sp = r.recovery.splines[s];
+    nlohmann::ordered_json control = nlohmann::ordered_json::array();
+    for (Eigen::Index i = 0; i < sp.control.rows(); ++i)
+      control.push_back({sp.control(i, 0), sp.control(i, 1), sp.control(i, 2)});
+    list.push_back({{"strip", s},
+                    {"kind", r.strips[s].kind == FeatureKind::Crease ? "crease" : "border"},
+                    {"closed", sp.closed},
+                    {"degree", sp.degree},
+                    {"t_begin", sp.t_begin},
+                    {"t_end", sp.t_end},
+                    {"knots", sp.knots},
+                    {"control", control}});
+  }
+  return {{"format", "featline splines 1"},
+          {"note", "uniform B-splines, chord-length parameters; closed: periodic, control point j mod m"},
+          {"splines", list}};
+}
 
 double ms_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
@@ -41,10 +66,19 @@ nlohmann::ordered_json options_json(const ExtractArgs& a) {
           {"curvature", a.curvature},
           {"kappa_ref", o.kappa_mu_ref},
           {"bridge", o.bridge_hops},
+          {"merge_junctions", o.merge_junctions},
+          {"auto", !a.no_auto},
           {"border_bridge", o.border_bridge_hops},
           {"branch_factor", o.prune.branch_factor},
           {"min_component_factor", o.prune.min_component_factor},
           {"border", o.border},
+          {"recover", o.recover},
+          {"refine", a.refine},
+          {"loss", a.loss},
+          {"loss_scale", o.recovery.refine_options.scale},
+          {"recovery_rings", o.recovery.rings},
+          {"junction_rings", o.recovery.junction_rings},
+          {"knot_spacing", o.recovery.spline.knot_spacing},
           {"threads", o.threads}};
 }
 
@@ -54,6 +88,20 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
   opt.threads = common.threads;
   opt.directional = args.directional == "printed" ? DirectionalTerm::Printed : DirectionalTerm::Along;
   opt.curvature_scale = args.curvature == "max" ? CurvatureScale::Max : CurvatureScale::Spacing;
+  if (args.no_auto) {  // the clean-data values wherever no value was given
+    const AutoParameters clean;
+    if (opt.rings <= 0) opt.rings = clean.rings;
+    if (opt.alpha < 0) opt.alpha = clean.alpha;
+    if (opt.tau <= 0) opt.tau = clean.tau;
+    if (opt.bridge_hops < 0) opt.bridge_hops = clean.bridge_hops;
+    if (opt.recovery.rings <= 0) opt.recovery.rings = clean.recovery_rings;
+    if (opt.recovery.junction_rings <= 0) opt.recovery.junction_rings = clean.junction_rings;
+    if (opt.recovery.refine_options.scale <= 0) opt.recovery.refine_options.scale = clean.loss_scale;
+  }
+  opt.recovery.refine = args.refine == "none" ? RefineMethod::None : RefineMethod::Ceres;
+  opt.recovery.refine_options.loss = args.loss == "cauchy" ? RobustLoss::Cauchy : RobustLoss::Huber;
+  if ((!args.splines.empty() || !args.spline_lines.empty()) && !opt.recover)
+    throw std::invalid_argument("--splines and --spline-lines need the recovery (drop --no-recover)");
 
   ReadOptions ropt;
   ropt.drop_invalid = args.drop_invalid;
@@ -80,6 +128,19 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
   if (progress) std::cerr << "featline: writing outputs...\n";
   if (!args.labels.empty()) write_labels_ply(args.labels, cloud, result);
   if (!args.lines.empty()) write_lines(args.lines, cloud, result);
+  if (!args.splines.empty())
+    write_file_atomically(args.splines, [&](std::ostream& os) { os << splines_json(result).dump(1) << '\n'; });
+  if (!args.spline_lines.empty()) {
+    std::vector<Points> samples;
+    std::vector<bool> closed;
+    std::vector<FeatureKind> kinds;
+    for (std::size_t s = 0; s < result.recovery.splines.size(); ++s) {
+      samples.push_back(sample_spline(result.recovery.splines[s], 0.5 * result.mean_density));
+      closed.push_back(result.recovery.splines[s].closed);
+      kinds.push_back(result.strips[s].kind);
+    }
+    write_polylines(args.spline_lines, samples, closed, kinds);
+  }
   const double write_ms = ms_since(t_write);
 
   const FeatureCounts c = count_features(result);
@@ -100,8 +161,32 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
                         {"border_strips", c.border_strips},
                         {"border_loops", c.border_loops}};
     report["mean_density"] = result.mean_density;
+    const AutoParameters& used = result.parameters;
+    report["noise"] = {{"estimate", result.noise.sigma}, {"samples", result.noise.samples}};
+    report["parameters"] = {{"regime", args.no_auto ? std::string("fixed (--no-auto)") : used.regime},
+                            {"rings", used.rings},
+                            {"alpha", used.alpha},
+                            {"tau", used.tau},
+                            {"bridge", used.bridge_hops},
+                            {"recovery_rings", used.recovery_rings},
+                            {"junction_rings", used.junction_rings},
+                            {"loss_scale", used.loss_scale}};
     report["rho"] = result.rho;
     report["options"] = options_json(args);
+    if (result.recovered) {
+      const RecoveryStats& st = result.recovery.stats;
+      report["recovery"] = {{"splines", st.splines},
+                            {"spline_rms", st.spline_rms},
+                            {"wedges", st.wedges},
+                            {"wedges_failed", st.wedges_failed},
+                            {"corners", st.corners},
+                            {"corners_failed", st.corners_failed},
+                            {"junction_rounds_max", st.junction_rounds_max},
+                            {"refined", st.refined},
+                            {"refine_changed", st.refine_changed},
+                            {"refine_initial_cost", st.refine_initial_cost},
+                            {"refine_final_cost", st.refine_final_cost}};
+    }
     nlohmann::ordered_json times;
     times["read"] = read_ms;
     for (const StageTime& t : result.timings) times[t.name] = t.ms;
@@ -112,7 +197,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
   }
 
   if (!common.quiet) {
-    for (const std::string* path : {&args.labels, &args.lines, &args.report})
+    for (const std::string* path : {&args.labels, &args.lines, &args.splines, &args.spline_lines, &args.report})
       if (!path->empty()) std::cout << "wrote " << *path << '\n';
     std::cout << args.input << ": " << c.points << " points, " << c.crease_points << " crease points in "
               << c.crease_strips << " strips and " << c.crease_loops << " loops, " << c.junctions << " junctions, "
@@ -138,17 +223,19 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
   app.add_option("--k", o.k, "neighbors per point of the kNN graph (Sec. 2.1)")
       ->capture_default_str()
       ->check(CLI::Range(1, 256));
-  app.add_option("--rings", o.rings, "neighborhood radius in graph edges (Sec. 3.1; paper: 1 clean, 2-5 noisy)")
-      ->capture_default_str()
+  app.add_flag("--no-auto", args->no_auto,
+               "do not choose rings, alpha, tau, bridge and the recovery neighborhoods from the estimated noise; "
+               "use the clean-data values (2, 0.5, 1.1, 2, 3, 4) where none is given");
+  app.add_option("--rings", o.rings,
+                 "neighborhood radius in graph edges (Sec. 3.1; paper: 1 clean, 2-5 noisy) [auto: 2, 3 or 4]")
       ->check(CLI::Range(1, 16));
-  app.add_option("--alpha", o.alpha, "crease weight: curvature share vs. direction (Sec. 3.2)")
-      ->capture_default_str()
+  app.add_option("--alpha", o.alpha, "crease weight: curvature share vs. direction (Sec. 3.2) [auto: 0.5]")
       ->check(CLI::Range(0.0, 1.0));
   app.add_option("--gamma", o.gamma, "border weight: angle-gap share vs. direction (Sec. 3.2)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
-  app.add_option("--tau", o.tau, "crease penalty tolerance: edges above it are dropped (Sec. 3.2)")
-      ->capture_default_str()
+  app.add_option("--tau", o.tau,
+                 "crease penalty tolerance: edges above it are dropped (Sec. 3.2) [auto: 1.1, 0.9 or 0.75]")
       ->check(CLI::PositiveNumber);
   app.add_option("--tau-border", o.tau_border, "border penalty tolerance (Sec. 3.2)")
       ->capture_default_str()
@@ -167,8 +254,8 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
                  "components with fewer than rho * this edges are dropped (0 keeps all)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--bridge", o.bridge_hops, "bridge crease gaps of up to this many graph edges (0: off)")
-      ->capture_default_str()
+  app.add_option("--bridge", o.bridge_hops,
+                 "bridge crease gaps of up to this many graph edges (0: off) [auto: 2 clean, 0 noisy]")
       ->check(CLI::Range(0, 8));
   app.add_option("--border-bridge", o.border_bridge_hops, "bridge border-loop gaps of up to this many graph edges")
       ->capture_default_str()
@@ -181,6 +268,31 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.add_flag("!--no-border", o.border, "skip the border pattern");
+  app.add_flag("!--no-recover", o.recover, "skip feature recovery (Sec. 4): lines at the detected points");
+  app.add_option("--splines", args->splines, "SPLINES.json: the smoothing spline of every strip (Sec. 4.1)");
+  app.add_option("--spline-lines", args->spline_lines, "LINES.ply or .obj: the splines sampled every mu/2");
+  app.add_option("--refine", args->refine, "refinement of the wedge and corner fits: ceres (robust) or none")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"ceres", "none"}));
+  app.add_option("--loss", args->loss, "robust loss of the refinement")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"huber", "cauchy"}));
+  app.add_option("--loss-scale", o.recovery.refine_options.scale,
+                 "distance where the loss turns robust, in mu [auto: max(0.5, 3 x noise estimate)]")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--recovery-rings", o.recovery.rings,
+                 "neighborhood of a wedge fit in graph edges (Table 1 dist) [auto: 3, 4 or 6]")
+      ->check(CLI::Range(1, 16));
+  app.add_option("--junction-rings", o.recovery.junction_rings,
+                 "neighborhood of a corner fit in graph edges [auto: 4, 6 or 9]")
+      ->check(CLI::Range(1, 16));
+  app.add_option("--merge-junctions", o.merge_junctions,
+                 "merge junctions joined by strips shorter than this x rings x mu (0: off)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--knot-spacing", o.recovery.spline.knot_spacing, "knot spacing of the splines, in mu")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   return [args, &common] { return run_extract(*args, common); };
 }
 

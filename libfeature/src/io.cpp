@@ -1237,6 +1237,9 @@ void write_labels_ply(const std::string& path, const PointCloud& cloud, const Fe
   FEATLINE_CHECK(result.corner_penalty.size() == n,
                  "write_labels_ply: result.corner_penalty must have one value per point");
   FEATLINE_CHECK(result.labels.size() == cloud.size(), "write_labels_ply: result.labels must have one value per point");
+  const bool rec = result.recovered;
+  FEATLINE_CHECK(!rec || (result.recovery.positions.rows() == n && result.recovery.side.size() == cloud.size()),
+                 "write_labels_ply: result.recovery must have one position and side per point");
 
   std::string header =
       "ply\n"
@@ -1256,9 +1259,15 @@ void write_labels_ply(const std::string& path, const PointCloud& cloud, const Fe
       "property float crease_penalty\n"
       "property float border_penalty\n"
       "property float corner_penalty\n"
-      "property uchar label\n"
-      "end_header\n";
-  constexpr std::size_t kRecord = 10 * 4 + 1;
+      "property uchar label\n";
+  if (rec)
+    header +=
+        "property float rx\n"
+        "property float ry\n"
+        "property float rz\n"
+        "property int side\n";
+  header += "end_header\n";
+  const std::size_t kRecord = 10 * 4 + 1 + (rec ? 16 : 0);
   std::string buf(header.size() + kRecord * cloud.size(), '\0');
   std::memcpy(buf.data(), header.data(), header.size());
   char* p = buf.data() + header.size();
@@ -1270,6 +1279,10 @@ void write_labels_ply(const std::string& path, const PointCloud& cloud, const Fe
     p = put_f32(p, result.border_penalty[i]);
     p = put_f32(p, result.corner_penalty[i]);
     *p++ = static_cast<char>(result.labels[static_cast<std::size_t>(i)]);
+    if (rec) {
+      for (int c = 0; c < 3; ++c) p = put_f32(p, result.recovery.positions(i, c));
+      p = put_i32(p, result.recovery.side[static_cast<std::size_t>(i)]);
+    }
   }
   write_file_atomically(path,
                         [&](std::ostream& os) { os.write(buf.data(), static_cast<std::streamsize>(buf.size())); });
@@ -1281,6 +1294,9 @@ void write_lines(const std::string& path, const PointCloud& cloud, const Feature
     throw IoError(path + ": unknown lines format: extension " + quote(ext) + " (expected .ply or .obj)");
   }
   const std::size_t n = cloud.size();
+  const Points& xyz = result.recovered ? result.recovery.positions : cloud.points;
+  FEATLINE_CHECK(static_cast<std::size_t>(xyz.rows()) == n,
+                 "write_lines: result.recovery.positions must have one row per point");
   // New vertex ids: the points on a pattern, in ascending point id.
   std::vector<std::int32_t> index(n, -1);
   auto mark = [&](const std::vector<Edge>& edges) {
@@ -1327,7 +1343,7 @@ void write_lines(const std::string& path, const PointCloud& cloud, const Feature
     buf.resize(header + 12 * used.size() + 9 * num_edges);
     char* p = buf.data() + header;
     for (const std::int32_t i : used) {
-      for (int c = 0; c < 3; ++c) p = put_f32(p, cloud.points(i, c));
+      for (int c = 0; c < 3; ++c) p = put_f32(p, xyz(i, c));
     }
     auto put_edges = [&](const std::vector<Edge>& edges, FeatureKind kind) {
       for (const Edge& e : edges) {
@@ -1345,7 +1361,7 @@ void write_lines(const std::string& path, const PointCloud& cloud, const Feature
       buf += 'v';
       for (int c = 0; c < 3; ++c) {
         buf += ' ';
-        append_number(buf, cloud.points(i, c));
+        append_number(buf, xyz(i, c));
       }
       buf += '\n';
     }
@@ -1364,6 +1380,95 @@ void write_lines(const std::string& path, const PointCloud& cloud, const Feature
       for (const std::int32_t v : s.vertices) put(v);
       if (s.closed && !s.vertices.empty()) put(s.vertices.front());
       buf += '\n';
+    }
+  }
+  write_file_atomically(path,
+                        [&](std::ostream& os) { os.write(buf.data(), static_cast<std::streamsize>(buf.size())); });
+}
+
+void write_polylines(const std::string& path, const std::vector<Points>& lines, const std::vector<bool>& closed,
+                     const std::vector<FeatureKind>& kinds) {
+  const std::string ext = extension_of(path);
+  if (ext != ".ply" && ext != ".obj") {
+    throw IoError(path + ": unknown lines format: extension " + quote(ext) + " (expected .ply or .obj)");
+  }
+  FEATLINE_CHECK(closed.size() == lines.size() && kinds.size() == lines.size(),
+                 "write_polylines: lines, closed and kinds differ in size");
+  std::size_t num_vertices = 0, num_edges = 0;
+  for (std::size_t l = 0; l < lines.size(); ++l) {
+    const auto m = static_cast<std::size_t>(lines[l].rows());
+    num_vertices += m;
+    num_edges += m < 2 ? 0 : (closed[l] && m > 2 ? m : m - 1);
+  }
+  std::string buf;
+  if (ext == ".ply") {
+    buf =
+        "ply\n"
+        "format binary_little_endian 1.0\n"
+        "comment featline lines\n"
+        "element vertex ";
+    append_number(buf, num_vertices);
+    buf +=
+        "\n"
+        "property float x\n"
+        "property float y\n"
+        "property float z\n"
+        "element edge ";
+    append_number(buf, num_edges);
+    buf +=
+        "\n"
+        "property int vertex1\n"
+        "property int vertex2\n"
+        "property uchar kind\n"
+        "end_header\n";
+    const std::size_t header = buf.size();
+    buf.resize(header + 12 * num_vertices + 9 * num_edges);
+    char* p = buf.data() + header;
+    for (const Points& line : lines)
+      for (Eigen::Index i = 0; i < line.rows(); ++i)
+        for (int c = 0; c < 3; ++c) p = put_f32(p, line(i, c));
+    std::int32_t first = 0;
+    for (std::size_t l = 0; l < lines.size(); ++l) {
+      const auto m = static_cast<std::int32_t>(lines[l].rows());
+      const std::int32_t count = m < 2 ? 0 : (closed[l] && m > 2 ? m : m - 1);
+      for (std::int32_t e = 0; e < count; ++e) {
+        p = put_i32(p, first + e);
+        p = put_i32(p, first + (e + 1) % m);
+        *p++ = static_cast<char>(kinds[l]);
+      }
+      first += m;
+    }
+  } else {
+    buf = "# featline lines\n";
+    for (const Points& line : lines)
+      for (Eigen::Index i = 0; i < line.rows(); ++i) {
+        buf += 'v';
+        for (int c = 0; c < 3; ++c) {
+          buf += ' ';
+          append_number(buf, line(i, c));
+        }
+        buf += '\n';
+      }
+    std::size_t first = 1, creases = 0, borders = 0;
+    for (std::size_t l = 0; l < lines.size(); ++l) {
+      const auto m = static_cast<std::size_t>(lines[l].rows());
+      const bool crease = kinds[l] == FeatureKind::Crease;
+      buf += crease ? "o crease_" : "o border_";
+      append_number(buf, crease ? creases++ : borders++);
+      buf += '\n';
+      if (m >= 2) {
+        buf += 'l';
+        for (std::size_t i = 0; i < m; ++i) {
+          buf += ' ';
+          append_number(buf, first + i);
+        }
+        if (closed[l] && m > 2) {
+          buf += ' ';
+          append_number(buf, first);
+        }
+        buf += '\n';
+      }
+      first += m;
     }
   }
   write_file_atomically(path,

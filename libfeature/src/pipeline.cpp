@@ -58,13 +58,36 @@ Eigen::VectorXd to_input_order(const Eigen::VectorXd& v, const std::vector<std::
 
 }  // namespace
 
+namespace {
+
+// Options with every "auto" field replaced by the choice `p`.
+ExtractOptions resolve(const ExtractOptions& opt, const AutoParameters& p) {
+  ExtractOptions r = opt;
+  if (r.rings <= 0) r.rings = p.rings;
+  if (r.alpha < 0) r.alpha = p.alpha;
+  if (r.tau <= 0) r.tau = p.tau;
+  if (r.bridge_hops < 0) r.bridge_hops = p.bridge_hops;
+  if (r.recovery.rings <= 0) r.recovery.rings = p.recovery_rings;
+  if (r.recovery.junction_rings <= 0) r.recovery.junction_rings = p.junction_rings;
+  if (r.recovery.refine_options.scale <= 0) r.recovery.refine_options.scale = p.loss_scale;
+  return r;
+}
+
+}  // namespace
+
 void ExtractOptions::validate() const {
-  KnnOptions{k, threads}.validate();
-  PenaltyOptions{rings, curvature_scale, kappa_mu_ref, threads}.validate();
-  EdgeWeightOptions{alpha, gamma, tau, tau_border, directional, threads}.validate();
-  prune.validate();
+  const ExtractOptions r = resolve(*this, AutoParameters{});
+  FEATLINE_CHECK(rings >= 0 && tau >= 0 && recovery.rings >= 0 && recovery.junction_rings >= 0 &&
+                     recovery.refine_options.scale >= 0,
+                 "rings, tau, the recovery rings and the loss scale must be >= 0 (0: auto)");
+  KnnOptions{r.k, r.threads}.validate();
+  PenaltyOptions{r.rings, r.curvature_scale, r.kappa_mu_ref, r.threads}.validate();
+  EdgeWeightOptions{r.alpha, r.gamma, r.tau, r.tau_border, r.directional, r.threads}.validate();
+  r.prune.validate();
+  if (r.recover) r.recovery.validate();
   FEATLINE_CHECK(std::isfinite(rho), "rho must be finite");
-  FEATLINE_CHECK(bridge_hops >= 0 && bridge_hops <= 8 && border_bridge_hops >= 0 && border_bridge_hops <= 8,
+  FEATLINE_CHECK(merge_junctions >= 0 && std::isfinite(merge_junctions), "merge_junctions must be >= 0");
+  FEATLINE_CHECK(r.bridge_hops <= 8 && border_bridge_hops >= 0 && border_bridge_hops <= 8,
                  "bridge_hops and border_bridge_hops must lie in [0, 8]");
 }
 
@@ -87,30 +110,49 @@ FeatureCounts count_features(const FeatureResult& result) {
   return c;
 }
 
-FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& opt) {
-  opt.validate();
+FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& given) {
+  given.validate();
   const std::size_t n = cloud.size();
-  FEATLINE_CHECK(n > static_cast<std::size_t>(opt.k), "extract_features needs more than k points");
+  FEATLINE_CHECK(n > static_cast<std::size_t>(given.k), "extract_features needs more than k points");
   FEATLINE_CHECK(cloud.normals.rows() == 0 || cloud.has_normals(), "normals must be given for every point or none");
   const auto N = static_cast<Eigen::Index>(n);
 
   FeatureResult result;
-  StageClock clock(result, opt);
+  StageClock clock(result, given);
 
   clock.start("spatial order");
-  const std::vector<std::int32_t> order = detail::morton_order(cloud.points, opt.threads);
+  const std::vector<std::int32_t> order = detail::morton_order(cloud.points, given.threads);
   Points pts(N, 3);
-#pragma omp parallel for num_threads(detail::resolve_threads(opt.threads)) schedule(static)
+#pragma omp parallel for num_threads(detail::resolve_threads(given.threads)) schedule(static)
   for (Eigen::Index i = 0; i < N; ++i) pts.row(i) = cloud.points.row(order[static_cast<std::size_t>(i)]);
 
   clock.start("knn graph");
-  const NeighborGraph graph = knn_graph(pts, KnnOptions{opt.k, opt.threads});
+  const NeighborGraph graph = knn_graph(pts, KnnOptions{given.k, given.threads});
   result.graph_edges = graph.num_edges();
 
   clock.start("density");
-  const Eigen::VectorXd mu = sampling_density(pts, graph, opt.threads);
+  const Eigen::VectorXd mu = sampling_density(pts, graph, given.threads);
   result.density = to_input_order(mu, order);
   result.mean_density = mu.mean();
+
+  clock.start("noise estimate");
+  result.noise = estimate_noise(pts, graph, mu, 8, given.threads);
+  const AutoParameters chosen = choose_parameters(result.noise);
+  const ExtractOptions opt = resolve(given, chosen);
+  result.parameters = chosen;
+  result.parameters.regime =
+      (opt.rings == chosen.rings && opt.alpha == chosen.alpha && opt.tau == chosen.tau &&
+       opt.bridge_hops == chosen.bridge_hops && opt.recovery.rings == chosen.recovery_rings &&
+       opt.recovery.junction_rings == chosen.junction_rings && opt.recovery.refine_options.scale == chosen.loss_scale)
+          ? chosen.regime
+          : chosen.regime + " (some values given)";
+  result.parameters.rings = opt.rings;
+  result.parameters.alpha = opt.alpha;
+  result.parameters.tau = opt.tau;
+  result.parameters.bridge_hops = opt.bridge_hops;
+  result.parameters.recovery_rings = opt.recovery.rings;
+  result.parameters.junction_rings = opt.recovery.junction_rings;
+  result.parameters.loss_scale = opt.recovery.refine_options.scale;
 
   clock.start("penalties");
   const PointPenalties pen =
@@ -124,10 +166,10 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& op
   result.normals.resize(N, 3);
   if (cloud.has_normals()) {
     for (Eigen::Index i = 0; i < N; ++i) {
-      const Eigen::RowVector3d given = cloud.normals.row(order[static_cast<std::size_t>(i)]);
-      const double len = given.norm();
+      const Eigen::RowVector3d input_normal = cloud.normals.row(order[static_cast<std::size_t>(i)]);
+      const double len = input_normal.norm();
       Eigen::RowVector3d e0 = pen.normal.row(i);
-      if (len > 0 && std::isfinite(len)) e0 = given / len;  // the input's normals win
+      if (len > 0 && std::isfinite(len)) e0 = input_normal / len;  // the input's normals win
       result.normals.row(order[static_cast<std::size_t>(i)]) = e0;
     }
   } else {
@@ -175,6 +217,16 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& op
                            result.rho, opt.prune, &graph);
   }
 
+  if (opt.merge_junctions > 0 && !crease.empty()) {
+    clock.start("junction merging");
+    for (int round = 0; round < 3; ++round) {  // a merge can make strands parallel, and back
+      std::vector<Edge> merged =
+          merge_junctions(pts, crease, pen.corner, opt.merge_junctions * opt.rings * result.mean_density);
+      if (merged == crease) break;
+      crease = std::move(merged);
+    }
+  }
+
   clock.start("strips");
   result.crease_edges = to_input_ids(crease, order);
   result.border_edges = to_input_ids(border, order);
@@ -182,6 +234,38 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& op
   result.strips = decompose_strips(n, result.crease_edges, FeatureKind::Crease);
   for (Strip& s : decompose_strips(n, result.border_edges, FeatureKind::Border)) result.strips.push_back(std::move(s));
   clock.stop();
+
+  if (opt.recover) {
+    if (opt.progress) opt.progress("recovery");
+    std::vector<std::int32_t> rank(n);  // input id -> Morton id
+    for (std::size_t i = 0; i < n; ++i) rank[static_cast<std::size_t>(order[i])] = static_cast<std::int32_t>(i);
+    std::vector<Strip> strips = result.strips;
+    for (Strip& s : strips)
+      for (std::int32_t& v : s.vertices) v = rank[static_cast<std::size_t>(v)];
+    std::vector<std::uint8_t> labels(n);
+    for (std::size_t i = 0; i < n; ++i) labels[i] = result.labels[static_cast<std::size_t>(order[i])];
+    RecoveryOptions ropt = opt.recovery;
+    ropt.threads = opt.threads;
+    RecoveryResult rec = recover_features(pts, graph, mu, strips, labels, ropt);
+    RecoveryResult& out = result.recovery;
+    out.positions.resize(N, 3);
+    out.side.assign(n, -1);
+    for (std::size_t i = 0; i < n; ++i) {
+      out.positions.row(order[i]) = rec.positions.row(static_cast<Eigen::Index>(i));
+      out.side[static_cast<std::size_t>(order[i])] = rec.side[i];
+    }
+    out.sector_base = std::move(rec.sector_base);
+    out.splines = std::move(rec.splines);
+    out.lines = std::move(rec.lines);
+    out.smoothed = std::move(rec.smoothed);
+    for (std::int32_t j : rec.junctions) out.junctions.push_back(order[static_cast<std::size_t>(j)]);
+    out.corners = std::move(rec.corners);
+    out.corner_planes = std::move(rec.corner_planes);
+    out.stats = rec.stats;
+    out.timings = rec.timings;
+    for (const auto& [name, ms] : rec.timings) result.timings.push_back({name, ms});
+    result.recovered = true;
+  }
   return result;
 }
 

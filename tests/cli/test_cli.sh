@@ -57,5 +57,24 @@ head -c 200 "$tmp/x.ply" | grep -q "element edge" || { echo "FAIL: LINES.ply lac
 check "summary" 0 extract "$data/fandisk.off"
 grep -q "6475 points" "$tmp/out" || { echo "FAIL: no one-line summary"; fail=1; }
 
+# Recovery: recovered positions and sides in LABELS.ply, splines, options.
+check "recovery outputs" 0 extract "$data/fandisk.off" -q -o "$tmp/rl.ply" --splines "$tmp/s.json" \
+  --spline-lines "$tmp/sl.obj" --report "$tmp/rr.json"
+head -c 600 "$tmp/rl.ply" | grep -q "property int side" || { echo "FAIL: LABELS.ply lacks the recovery"; fail=1; }
+grep -q '"control"' "$tmp/s.json" || { echo "FAIL: splines JSON lacks control points"; fail=1; }
+grep -q '^l ' "$tmp/sl.obj" || { echo "FAIL: spline lines lack polylines"; fail=1; }
+for key in '"recovery"' '"wedges"' '"refine_changed"' '"noise"' '"regime"' '"splines"'; do
+  grep -q "$key" "$tmp/rr.json" || { echo "FAIL: report lacks $key"; fail=1; }
+done
+check "no recovery" 0 extract "$data/fandisk.off" -q -o "$tmp/nr.ply" --no-recover
+head -c 600 "$tmp/nr.ply" | grep -q "property int side" && { echo "FAIL: --no-recover still wrote sides"; fail=1; }
+check "splines need recovery" 2 extract "$data/fandisk.off" -q --no-recover --splines "$tmp/t.json"
+[ -e "$tmp/t.json" ] && { echo "FAIL: splines written without recovery"; fail=1; }
+check "refine none" 0 extract "$data/fandisk.off" -q -o "$tmp/rn.ply" --refine none
+check "usage: bad refine" 2 extract "$data/fandisk.off" --refine lbfgs
+check "recovery 2 threads" 0 extract "$data/fandisk.off" -q -o "$tmp/rl2.ply" --threads 2
+check "recovery 1 thread" 0 extract "$data/fandisk.off" -q -o "$tmp/rl1.ply" --threads 1
+cmp -s "$tmp/rl1.ply" "$tmp/rl2.ply" || { echo "FAIL: recovered labels differ between 1 and 2 threads"; fail=1; }
+
 [ $fail -eq 0 ] && echo "cli: all checks passed"
 exit $fail

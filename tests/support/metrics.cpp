@@ -1,10 +1,9 @@
 #include "metrics.h"
 
-#include <nanoflann.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <nanoflann.hpp>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -27,8 +26,8 @@ struct PointsAdaptor {
   }
 };
 
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointsAdaptor>,
-                                                   PointsAdaptor, 3, std::size_t>;
+using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointsAdaptor>, PointsAdaptor,
+                                                   3, std::size_t>;
 
 /// Hash of an integer cell; collisions only add candidates, never lose any.
 std::uint64_t cell_key(std::int64_t x, std::int64_t y, std::int64_t z) {
@@ -85,8 +84,7 @@ class SegmentGrid {
 };
 
 void finish(LineQuality& q) {
-  q.precision = q.detected == 0 ? 1.0
-                                : static_cast<double>(q.detected_near) / static_cast<double>(q.detected);
+  q.precision = q.detected == 0 ? 1.0 : static_cast<double>(q.detected_near) / static_cast<double>(q.detected);
   q.recall = q.true_length > 0.0 ? q.covered_length / q.true_length : 1.0;
   const double s = q.precision + q.recall;
   q.f1 = s > 0.0 ? 2.0 * q.precision * q.recall / s : 0.0;
@@ -102,8 +100,8 @@ double point_segment_distance(const Eigen::Vector3d& p, const Segment& s) {
   return (p - (s.a + t * d)).norm();
 }
 
-LineQuality line_quality(const Points& points, const std::vector<bool>& detected,
-                         const std::vector<Segment>& truth, double tol) {
+LineQuality line_quality(const Points& points, const std::vector<bool>& detected, const std::vector<Segment>& truth,
+                         double tol) {
   if (!(tol > 0.0)) throw std::invalid_argument("line_quality: tol must be positive");
   if (detected.size() != static_cast<std::size_t>(points.rows()))
     throw std::invalid_argument("line_quality: detected and points differ in size");
@@ -151,15 +149,14 @@ LineQuality line_quality(const Points& points, const std::vector<bool>& detected
   return q;
 }
 
-LineQuality line_quality(const Points& points, const std::vector<std::uint8_t>& labels,
-                         std::uint8_t mask, const std::vector<Segment>& truth, double tol) {
+LineQuality line_quality(const Points& points, const std::vector<std::uint8_t>& labels, std::uint8_t mask,
+                         const std::vector<Segment>& truth, double tol) {
   std::vector<bool> detected(labels.size());
   for (std::size_t i = 0; i < labels.size(); ++i) detected[i] = (labels[i] & mask) != 0;
   return line_quality(points, detected, truth, tol);
 }
 
-FeatureQuality feature_quality(const Shape& shape, const std::vector<std::uint8_t>& labels,
-                               double tol) {
+FeatureQuality feature_quality(const Shape& shape, const std::vector<std::uint8_t>& labels, double tol) {
   FeatureQuality f;
   f.crease = line_quality(shape.cloud.points, labels, kLabelCrease, shape.creases, tol);
   f.border = line_quality(shape.cloud.points, labels, kLabelBorder, shape.borders, tol);
@@ -187,6 +184,62 @@ CornerQuality corner_quality(const Points& points, const std::vector<std::uint8_
     if (near) ++q.junctions_near;
   }
   q.found = static_cast<std::size_t>(std::count(found.begin(), found.end(), true));
+  return q;
+}
+
+RecoveryQuality recovery_quality(const Shape& shape, const FeatureResult& result, double tol) {
+  RecoveryQuality q;
+  if (!result.recovered) throw std::invalid_argument("recovery_quality: the result has no recovery");
+  const SegmentGrid grid(shape.creases, tol);
+  double sd = 0, ss = 0, sr = 0;
+  const auto dist = [&](const Vec3& p) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const Segment& s : shape.creases) best = std::min(best, point_segment_distance(p, s));
+    return best;
+  };
+  for (std::size_t s = 0; s < result.strips.size(); ++s) {
+    const Strip& strip = result.strips[s];
+    if (strip.kind != FeatureKind::Crease) continue;
+    for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
+      const std::int32_t v = strip.vertices[i];
+      if (result.labels[static_cast<std::size_t>(v)] & kLabelJunction) continue;
+      ++q.vertices;
+      const Vec3 p = shape.cloud.points.row(v).transpose();
+      if (!std::isfinite(grid.nearest(p, tol))) continue;
+      ++q.measured;
+      const double d = dist(p);
+      const double ds = dist(result.recovery.smoothed[s].row(static_cast<Eigen::Index>(i)).transpose());
+      const double dr = dist(result.recovery.positions.row(v).transpose());
+      sd += d * d;
+      ss += ds * ds;
+      sr += dr * dr;
+    }
+  }
+  if (q.measured > 0) {
+    const double m = static_cast<double>(q.measured);
+    q.rms_detected = std::sqrt(sd / m);
+    q.rms_smoothed = std::sqrt(ss / m);
+    q.rms_recovered = std::sqrt(sr / m);
+  }
+  double cd = 0, cr = 0;
+  for (std::size_t j = 0; j < result.recovery.junctions.size(); ++j) {
+    const Vec3 p = shape.cloud.points.row(result.recovery.junctions[j]).transpose();
+    double best = std::numeric_limits<double>::infinity();
+    Vec3 truth = Vec3::Zero();
+    for (const Vec3& c : shape.corners)
+      if ((c - p).norm() < best) {
+        best = (c - p).norm();
+        truth = c;
+      }
+    if (best > 3.0 * tol) continue;
+    ++q.corners;
+    cd += best * best;
+    cr += (result.recovery.corners[j] - truth).squaredNorm();
+  }
+  if (q.corners > 0) {
+    q.corner_detected = std::sqrt(cd / static_cast<double>(q.corners));
+    q.corner_recovered = std::sqrt(cr / static_cast<double>(q.corners));
+  }
   return q;
 }
 

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "featline/noise.h"
+#include "featline/recovery_result.h"
 #include "featline/types.h"
 
 namespace featline {
@@ -59,6 +61,11 @@ struct FeatureResult {
   std::vector<Edge> border_edges;  ///< pruned border pattern
   std::vector<Strip> strips;       ///< crease strips first, then border strips
 
+  bool recovered = false;   ///< the recovery stage ran (Sec. 4)
+  RecoveryResult recovery;  ///< its result, point ids in input order; empty when it did not run
+
+  NoiseEstimate noise;             ///< the cloud's estimated noise (noise.h)
+  AutoParameters parameters;       ///< the rings, alpha, tau, ... used: the given ones or the auto choice
   std::size_t graph_edges = 0;     ///< undirected edges of the neighbor graph
   double mean_density = 0.0;       ///< mean of mu over all points
   double rho = 0.0;                ///< long-cycle allowance used (Sec. 3.2)

@@ -89,7 +89,9 @@ void write_file_atomically(const std::string& path, const std::function<void(std
 /// Writes LABELS.ply (binary little endian, `comment featline labels`), one
 /// 41-byte vertex per input point in input order: float x y z (cloud.points),
 /// float nx ny nz (result.normals), float curvature, float crease_penalty,
-/// float border_penalty, float corner_penalty, uchar label.
+/// float border_penalty, float corner_penalty, uchar label; when
+/// result.recovered also float rx ry rz (result.recovery.positions) and int
+/// side (result.recovery.side), 57 bytes per vertex.
 /// Precondition (FEATLINE_CHECK): every per-point array of result has
 /// cloud.size() entries.
 void write_labels_ply(const std::string& path, const PointCloud& cloud, const FeatureResult& result);
@@ -102,8 +104,17 @@ void write_labels_ply(const std::string& path, const PointCloud& cloud, const Fe
 ///   `o crease_N` / `o border_N` (N counted per kind from 0) and one `l`
 ///   line (1-based; a loop repeats its first vertex at the end).
 /// Only points on an edge of result.crease_edges or result.border_edges are
-/// written as vertices, in ascending point id. The bytes are deterministic.
+/// written as vertices, in ascending point id, at their recovered positions
+/// when result.recovered (junctions at the recovered corners), else at
+/// cloud.points. The bytes are deterministic.
 /// @throws IoError for another extension or when writing fails.
 void write_lines(const std::string& path, const PointCloud& cloud, const FeatureResult& result);
+
+/// Writes polylines in the formats of write_lines: line l has lines[l].rows()
+/// vertices, joins its last vertex to its first when closed[l] (and it has
+/// more than 2), and is of kind kinds[l]. Vertices are numbered line by line.
+/// @throws IoError for another extension than .ply/.obj or when writing fails.
+void write_polylines(const std::string& path, const std::vector<Points>& lines, const std::vector<bool>& closed,
+                     const std::vector<FeatureKind>& kinds);
 
 }  // namespace featline

@@ -9,29 +9,51 @@
 #include "featline/edge_weights.h"
 #include "featline/feature_result.h"
 #include "featline/neighbor_graph.h"
+#include "featline/noise.h"
 #include "featline/penalties.h"
 #include "featline/pruning.h"
+#include "featline/recovery.h"
 #include "featline/types.h"
 
 namespace featline {
 
-/// All options of extract_features; the defaults are the paper's.
+/// RecoveryOptions with rings, junction_rings and the loss scale left to
+/// the noise estimate (0).
+inline RecoveryOptions auto_recovery_options() {
+  RecoveryOptions r;
+  r.rings = 0;
+  r.junction_rings = 0;
+  r.refine_options.scale = 0;
+  return r;
+}
+
+/// All options of extract_features; the defaults are the paper's, except
+/// that rings, alpha, tau, bridge_hops and the recovery's rings and
+/// junction_rings default to "auto": chosen from the cloud's estimated
+/// noise (noise.h). Give a value to fix one.
 struct ExtractOptions {
   int k = 13;     ///< kNN graph (Sec. 2.1)
-  int rings = 2;  ///< neighborhood radius (Sec. 3.1: 1 for clean data; see README)
+  int rings = 0;  ///< neighborhood radius (Sec. 3.1: 1 clean, 2-5 noisy); 0: auto
   CurvatureScale curvature_scale = CurvatureScale::Spacing;  ///< see penalties.h
   double kappa_mu_ref = 0.75;                                ///< see penalties.h
-  double alpha = 0.5;                                        ///< crease weight mix (Sec. 3.2)
+  double alpha = -1.0;                                       ///< crease weight mix (Sec. 3.2); < 0: auto
   double gamma = 0.5;                                        ///< border weight mix (Sec. 3.2)
-  double tau = 1.1;                                          ///< crease penalty tolerance (Sec. 3.2: 1; see README)
+  double tau = 0.0;                                          ///< crease penalty tolerance (Sec. 3.2: 1); 0: auto
   double tau_border = 0.9;                               ///< border penalty tolerance (Sec. 3.2 uses tau; see README)
   double rho = 0.0;                                      ///< long-cycle allowance in edges; <= 0: sqrt(N)/2 (Sec. 3.2)
   DirectionalTerm directional = DirectionalTerm::Along;  ///< see edge_weights.h
   PruneOptions prune;                                    ///< pruning of both patterns (Sec. 3.3)
-  int bridge_hops = 2;         ///< bridge crease gaps of up to this many graph edges (spanning_graph.h; 0: off)
+  int bridge_hops = -1;        ///< bridge crease gaps of up to this many graph edges (0: off; < 0: auto)
   int border_bridge_hops = 3;  ///< the same for border loops (bridged after pruning, then pruned again)
-  bool border = true;          ///< also extract the border pattern
-  int threads = 0;             ///< 0: OpenMP's default; results do not depend on it
+  /// Merge junctions joined by crease strips shorter than this many times
+  /// rings * mean mu (patterns.h merge_junctions; 0: off).
+  double merge_junctions = 2.5;
+  bool border = true;   ///< also extract the border pattern
+  bool recover = true;  ///< run feature recovery (Sec. 4) after detection
+  /// Its options (`threads` is taken from here; rings, junction_rings and
+  /// refine_options.scale 0: auto).
+  RecoveryOptions recovery = auto_recovery_options();
+  int threads = 0;  ///< 0: OpenMP's default; results do not depend on it
   /// Called with a stage name when the stage starts (for progress output).
   std::function<void(const std::string&)> progress;
   void validate() const;

@@ -1,0 +1,55 @@
+#pragma once
+// Feature recovery (Sec. 4): spline smoothing of every strip, the simplified
+// wedge fit along creases, corner fits at junctions, and the robust
+// refinement of both with Ceres.
+
+#include <cstdint>
+#include <vector>
+
+#include "featline/feature_result.h"
+#include "featline/recovery/refine.h"
+#include "featline/recovery/splines.h"
+#include "featline/recovery_result.h"
+#include "featline/types.h"
+
+namespace featline {
+
+/// How the linear wedge and corner fits are refined.
+enum class RefineMethod {
+  None,   ///< keep the linear fits
+  Ceres,  ///< robust nonlinear least squares (refine.h)
+};
+
+struct RecoveryOptions {
+  SplineOptions spline;  ///< spline smoothing of the strips (Sec. 4.1); knot spacing in units of mu
+  int rings = 3;         ///< neighborhood of a wedge fit, in graph edges (Table 1 "dist": 2-4)
+  /// A neighbor keeps its vote's group only when |vote| is at least this
+  /// share of the votes' total weight (Sec. 4.1 "near-zero votes are left out").
+  double vote_margin = 0.2;
+  /// After the vote, regroup each fit's neighbors by their nearer plane and
+  /// refit, this many times (the votes split about the spline point, which
+  /// lies off the true crease).
+  int regroup_passes = 2;
+  int junction_rounds = 3;  ///< cap on the voting rounds at a junction (Sec. 4.2: 2-3 suffice)
+  int junction_rings = 4;   ///< neighborhood of a junction, in graph edges
+  /// A crease point is not moved farther than this, in units of mu (a fit
+  /// that would is left out and the point keeps its spline position).
+  double max_move = 3.0;
+  RefineMethod refine = RefineMethod::Ceres;
+  RefineOptions refine_options;  ///< loss and scale of the Ceres refinement
+  int threads = 0;               ///< 0: OpenMP's default; results do not depend on it
+  void validate() const;
+};
+
+/// Recovers the features of a detection result (Sec. 4).
+/// @param points    N x 3
+/// @param graph     the neighbor graph of the detection (N vertices)
+/// @param density   N, mu_i (Sec. 2.2)
+/// @param strips    crease and border strips over the same ids
+/// @param labels    N LabelBits
+/// @throws std::invalid_argument for invalid options or mismatched sizes.
+RecoveryResult recover_features(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density,
+                                const std::vector<Strip>& strips, const std::vector<std::uint8_t>& labels,
+                                const RecoveryOptions& opt = {});
+
+}  // namespace featline

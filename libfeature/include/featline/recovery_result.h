@@ -1,0 +1,57 @@
+#pragma once
+// What feature recovery (Sec. 4) returns; part of FeatureResult.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "featline/recovery/plane.h"
+#include "featline/recovery/splines.h"
+#include "featline/types.h"
+
+namespace featline {
+
+/// Counters of a recovery run, in the manner of a solver summary.
+struct RecoveryStats {
+  std::size_t splines = 0;         ///< strips and loops smoothed
+  std::size_t wedges = 0;          ///< crease points with a two-plane fit
+  std::size_t wedges_failed = 0;   ///< crease points left at their spline position
+  std::size_t corners = 0;         ///< junctions with a corner fit
+  std::size_t corners_failed = 0;  ///< junctions left at their detected position
+  std::size_t refined = 0;         ///< Ceres refinements that were usable
+  std::size_t refine_changed = 0;  ///< ... of which moved the feature by more than the change tolerance
+  double refine_initial_cost = 0;  ///< sum of the robust costs at the linear fits
+  double refine_final_cost = 0;    ///< ... and after the refinement
+  int junction_rounds_max = 0;     ///< most voting rounds any junction needed
+  double spline_rms = 0;           ///< RMS distance of strip vertices to their splines, length units
+};
+
+/// Result of recover_features. Point arrays are in the index space of the
+/// inputs (N points).
+struct RecoveryResult {
+  /// N x 3: recovered positions; equal to the input position where a point
+  /// was not moved (points off the features).
+  Points positions;
+  /// N: which side of which feature a point near a feature lies on, -1 for
+  /// none. Crease strip s: 2 s (group A) or 2 s + 1 (group B), A and B as
+  /// in fit_wedge_2d with the strip's direction as the frame's z axis.
+  /// Junction j: sector_base[j] + t for its sector t (0 .. degree - 1, in
+  /// counterclockwise order about the corner's axis); sector_base[0] =
+  /// 2 * (number of strips). Points near a junction get its sector.
+  std::vector<std::int32_t> side;
+  std::vector<std::int32_t> sector_base;  ///< per junction
+  std::vector<Spline> splines;            ///< per strip of the input, in the same order
+  /// Per strip: the recovered polyline, one row per strip vertex; ends at a
+  /// junction lie on its recovered corner.
+  std::vector<Points> lines;
+  /// Per strip: the spline positions s(t_p) of its vertices (before the wedge fits).
+  std::vector<Points> smoothed;
+  std::vector<std::int32_t> junctions;            ///< point id of each junction (degree >= 3)
+  std::vector<Eigen::Vector3d> corners;           ///< recovered corner of each junction
+  std::vector<std::vector<Plane>> corner_planes;  ///< the planes of each junction's sectors
+  RecoveryStats stats;
+  /// Wall time of each recovery stage, ms, in the order they ran.
+  std::vector<std::pair<std::string, double>> timings;
+};
+
+}  // namespace featline

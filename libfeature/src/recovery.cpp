@@ -1,0 +1,668 @@
+#include "featline/recovery.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <tuple>
+#include <unordered_map>
+
+#include "detail/parallel.h"
+#include "featline/neighborhoods.h"
+#include "featline/recovery/corners.h"
+#include "featline/recovery/wedges.h"
+
+namespace featline {
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586476925;
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+Eigen::Vector3d row(const Points& p, std::int32_t i) { return p.row(static_cast<Eigen::Index>(i)).transpose(); }
+
+Eigen::Vector3d any_orthogonal(const Eigen::Vector3d& z) {
+  const Eigen::Vector3d a = std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  return (a - z * z.dot(a)).normalized();
+}
+
+// Weight of a neighbor's vote, decreasing with its distance from the apex (Sec. 4.1).
+double vote_weight(double dist, double mu) {
+  const double r = dist / mu;
+  return 1.0 / (1.0 + r * r);
+}
+
+Eigen::Vector3d project_onto_line(const Eigen::Vector3d& x, const Eigen::Vector3d& point, const Eigen::Vector3d& dir) {
+  return point + dir * dir.dot(x - point);
+}
+
+// Index of the plane nearest to x among `k`, or -1 when the two nearest
+// are within `margin` of each other.
+int nearest_plane(const Eigen::Vector3d& x, const Plane* planes, std::size_t k, double margin) {
+  int best = -1;
+  double d0 = std::numeric_limits<double>::infinity(), d1 = d0;
+  for (std::size_t t = 0; t < k; ++t) {
+    const double d = std::abs(planes[t].signed_distance(x));
+    if (d < d0) {
+      d1 = d0;
+      d0 = d;
+      best = static_cast<int>(t);
+    } else if (d < d1) {
+      d1 = d;
+    }
+  }
+  return d1 - d0 >= margin ? best : -1;
+}
+
+// Assigns each point of `hood` to the nearest of `k` planes (k-plane
+// regrouping); points within `margin` of being equally near two planes
+// stay out. groups[0..k) are cleared and refilled.
+void regroup(const Points& points, const std::vector<std::int32_t>& hood, const Plane* planes, std::size_t k,
+             double margin, std::vector<std::int32_t>* groups) {
+  for (std::size_t t = 0; t < k; ++t) groups[t].clear();
+  for (std::int32_t q : hood) {
+    const int g = nearest_plane(row(points, q), planes, k, margin);
+    if (g >= 0) groups[g].push_back(q);
+  }
+}
+
+// Per-vertex state of a crease strip.
+struct CreaseVertex {
+  Eigen::Vector3d smooth = Eigen::Vector3d::Zero();    // p_s
+  Eigen::Vector3d tangent = Eigen::Vector3d::UnitZ();  // d_s
+  Eigen::Vector3d frame_x = Eigen::Vector3d::UnitX();
+  std::vector<std::int32_t> hood;
+  std::array<Plane, 2> planes;
+  bool fitted = false;         // linear two-plane fit succeeded
+  bool near_junction = false;  // inside a junction's neighborhood: the junction decides
+};
+
+struct StripWork {
+  bool crease = false;
+  SplineFit fit;
+  std::vector<CreaseVertex> v;
+  // Final groups of the neighbors: (point, group 0/1, |vote|), sorted by point.
+  std::vector<std::tuple<std::int32_t, std::uint8_t, double>> groups;
+  std::vector<Eigen::Vector3d> recovered;
+  std::vector<std::uint8_t> moved;
+  std::size_t refined = 0, changed = 0, wedges = 0, failed = 0;
+  double cost0 = 0, cost1 = 0;
+};
+
+// Which group (0/1) a point got from strip work `w`, or -1.
+int group_of(const StripWork& w, std::int32_t q) {
+  auto it = std::lower_bound(w.groups.begin(), w.groups.end(), q,
+                             [](const auto& g, std::int32_t id) { return std::get<0>(g) < id; });
+  return it != w.groups.end() && std::get<0>(*it) == q ? std::get<1>(*it) : -1;
+}
+
+struct JunctionWork {
+  std::int32_t point = -1;
+  bool fitted = false;
+  Eigen::Vector3d corner = Eigen::Vector3d::Zero();
+  std::vector<Plane> planes;
+  std::vector<std::int32_t> hood;
+  double radius = 0;        // largest distance of a hood point from the junction
+  std::vector<int> sector;  // per hood point
+  // Incident strips, sorted counterclockwise: (strip, the junction is its front end).
+  std::vector<std::pair<std::int32_t, bool>> incident;
+  // Strip vertices recovered from the junction's planes: (strip, vertex index, position).
+  std::vector<std::tuple<std::int32_t, std::size_t, Eigen::Vector3d>> vertices;
+  int rounds = 0;
+  bool refined = false, changed = false;
+  double cost0 = 0, cost1 = 0;
+};
+
+}  // namespace
+
+void RecoveryOptions::validate() const {
+  spline.validate();
+  refine_options.validate();
+  FEATLINE_CHECK(rings >= 1 && rings <= 16, "recovery rings must lie in [1, 16]");
+  FEATLINE_CHECK(junction_rings >= 1 && junction_rings <= 16, "junction rings must lie in [1, 16]");
+  FEATLINE_CHECK(vote_margin >= 0 && vote_margin < 1, "vote_margin must lie in [0, 1)");
+  FEATLINE_CHECK(junction_rounds >= 1 && junction_rounds <= 100, "junction_rounds must lie in [1, 100]");
+  FEATLINE_CHECK(regroup_passes >= 0 && regroup_passes <= 100, "regroup_passes must lie in [0, 100]");
+  FEATLINE_CHECK(max_move > 0 && std::isfinite(max_move), "max_move must be positive");
+  FEATLINE_CHECK(threads >= 0, "threads must be >= 0");
+}
+
+RecoveryResult recover_features(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density,
+                                const std::vector<Strip>& strips, const std::vector<std::uint8_t>& labels,
+                                const RecoveryOptions& opt) {
+  opt.validate();
+  const std::size_t n = static_cast<std::size_t>(points.rows());
+  FEATLINE_CHECK(graph.num_vertices() == n && static_cast<std::size_t>(density.size()) == n && labels.size() == n,
+                 "points, graph, density and labels differ in size");
+  for (const Strip& s : strips)
+    for (std::int32_t v : s.vertices)
+      FEATLINE_CHECK(v >= 0 && static_cast<std::size_t>(v) < n, "strip vertex out of range");
+  const int threads = detail::resolve_threads(opt.threads);
+  const bool refine = opt.refine == RefineMethod::Ceres;
+
+  RecoveryResult out;
+  out.positions = points;
+  out.side.assign(n, -1);
+  const auto S = static_cast<std::int64_t>(strips.size());
+  std::vector<StripWork> work(strips.size());
+
+  // --- Splines (Sec. 4.1) ---------------------------------------------------
+  auto t0 = Clock::now();
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+  for (std::int64_t s = 0; s < S; ++s) {
+    const Strip& strip = strips[static_cast<std::size_t>(s)];
+    StripWork& w = work[static_cast<std::size_t>(s)];
+    w.crease = strip.kind == FeatureKind::Crease;
+    Points verts(static_cast<Eigen::Index>(strip.vertices.size()), 3);
+    double mu = 0;
+    for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
+      verts.row(static_cast<Eigen::Index>(i)) = points.row(strip.vertices[i]);
+      mu += density[strip.vertices[i]];
+    }
+    mu = strip.vertices.empty() ? 1.0 : mu / static_cast<double>(strip.vertices.size());
+    w.fit = fit_spline(verts, strip.closed, mu > 0 ? mu : 1.0, opt.spline);
+    w.v.resize(strip.vertices.size());
+    w.recovered.resize(strip.vertices.size());
+    w.moved.assign(strip.vertices.size(), 0);
+    for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
+      CreaseVertex& cv = w.v[i];
+      cv.smooth = w.fit.spline.position(w.fit.params[i]);
+      const Eigen::Vector3d d = w.fit.spline.derivative(w.fit.params[i]);
+      if (d.norm() > 0) cv.tangent = d.normalized();
+      // Frames carried from vertex to vertex, as close as possible to the previous one.
+      const Eigen::Vector3d prev = i == 0 ? any_orthogonal(cv.tangent) : w.v[i - 1].frame_x;
+      Eigen::Vector3d x = prev - cv.tangent * cv.tangent.dot(prev);
+      cv.frame_x = x.norm() > 1e-6 ? x.normalized() : any_orthogonal(cv.tangent);
+      w.recovered[i] = cv.smooth;  // borders keep their spline position; creases improve on it below
+      w.moved[i] = 1;
+    }
+  }
+  out.timings.push_back({"splines", ms_since(t0)});
+
+  // --- Junctions and their neighborhoods (Sec. 4.2) ---------------------------
+  // Found first: strip vertices inside a junction's neighborhood do not vote,
+  // their neighbors may lie on a third face.
+  std::vector<JunctionWork> jw;
+  {
+    std::vector<std::tuple<std::int32_t, std::int32_t, bool>> ends;  // (junction point, strip, front end)
+    for (std::int64_t s = 0; s < S; ++s) {
+      const Strip& strip = strips[static_cast<std::size_t>(s)];
+      if (strip.kind != FeatureKind::Crease || strip.closed || strip.vertices.size() < 2) continue;
+      const std::int32_t a = strip.vertices.front(), b = strip.vertices.back();
+      if (labels[a] & kLabelJunction) ends.emplace_back(a, static_cast<std::int32_t>(s), true);
+      if (labels[b] & kLabelJunction) ends.emplace_back(b, static_cast<std::int32_t>(s), false);
+    }
+    std::sort(ends.begin(), ends.end());
+    for (const auto& [p, s, front] : ends) {
+      if (jw.empty() || jw.back().point != p) {
+        jw.emplace_back();
+        jw.back().point = p;
+      }
+      jw.back().incident.emplace_back(s, front);
+    }
+  }
+  {
+    const auto J0 = static_cast<std::int64_t>(jw.size());
+#pragma omp parallel num_threads(threads)
+    {
+      RingCollector rings(n);
+#pragma omp for schedule(dynamic, 1)
+      for (std::int64_t j = 0; j < J0; ++j) {
+        JunctionWork& jn = jw[static_cast<std::size_t>(j)];
+        rings.collect(graph, jn.point, opt.junction_rings, jn.hood);
+        const Eigen::Vector3d pc = row(points, jn.point);
+        for (std::int32_t q : jn.hood) jn.radius = std::max(jn.radius, (row(points, q) - pc).norm());
+      }
+    }
+  }
+  // Per strip: the junctions at its ends, as (center, radius).
+  std::vector<std::vector<std::pair<Eigen::Vector3d, double>>> strip_junctions(strips.size());
+  for (const JunctionWork& jn : jw)
+    for (const auto& [s, front] : jn.incident)
+      strip_junctions[static_cast<std::size_t>(s)].emplace_back(row(points, jn.point), jn.radius);
+
+  // --- Wedge grouping by votes along each crease strip (Sec. 4.1) ------------
+  t0 = Clock::now();
+#pragma omp parallel num_threads(threads)
+  {
+    RingCollector rings(n);
+    std::vector<Eigen::Vector2d> flat;
+    std::unordered_map<std::int32_t, std::pair<double, double>> votes;  // point -> (vote, total weight)
+#pragma omp for schedule(dynamic, 1)
+    for (std::int64_t s = 0; s < S; ++s) {
+      StripWork& w = work[static_cast<std::size_t>(s)];
+      if (!w.crease) continue;
+      const Strip& strip = strips[static_cast<std::size_t>(s)];
+      votes.clear();
+      for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
+        CreaseVertex& cv = w.v[i];
+        const std::int32_t p = strip.vertices[i];
+        const double mu = density[p] > 0 ? density[p] : 1.0;
+        rings.collect(graph, p, opt.rings, cv.hood);
+        for (const auto& [c, radius] : strip_junctions[static_cast<std::size_t>(s)])
+          cv.near_junction |= (cv.smooth - c).norm() < radius;
+        if (cv.near_junction) continue;
+        const Eigen::Vector3d y = cv.tangent.cross(cv.frame_x);
+        flat.clear();
+        for (std::int32_t q : cv.hood) {
+          const Eigen::Vector3d d = row(points, q) - cv.smooth;
+          flat.emplace_back(d.dot(cv.frame_x), d.dot(y));
+        }
+        const WedgeSplit split = fit_wedge_2d(flat);
+        if (!split.valid) continue;
+        for (std::size_t j = 0; j < cv.hood.size(); ++j) {
+          const double r = flat[j].norm();
+          if (r < 0.3 * mu) continue;  // on the apex: no side
+          const double wt = vote_weight(r, mu);
+          auto& v = votes[cv.hood[j]];
+          v.first += split.group[j] == 0 ? wt : -wt;
+          v.second += wt;
+        }
+      }
+      for (const auto& [q, v] : votes) {
+        if (std::abs(v.first) < opt.vote_margin * v.second || v.second <= 0) continue;
+        w.groups.emplace_back(q, v.first > 0 ? 0 : 1, std::abs(v.first) / v.second);
+      }
+      std::sort(w.groups.begin(), w.groups.end());
+    }
+  }
+  out.timings.push_back({"wedge grouping", ms_since(t0)});
+
+  // --- Two-plane fits and projection onto their intersection (Sec. 4.1) -----
+  t0 = Clock::now();
+  const auto fit_wedges = [&](bool robust) {
+#pragma omp parallel num_threads(threads)
+    {
+      std::array<std::vector<std::int32_t>, 2> side;
+#pragma omp for schedule(dynamic, 1)
+      for (std::int64_t s = 0; s < S; ++s) {
+        StripWork& w = work[static_cast<std::size_t>(s)];
+        if (!w.crease) continue;
+        const Strip& strip = strips[static_cast<std::size_t>(s)];
+        for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
+          CreaseVertex& cv = w.v[i];
+          const std::int32_t p = strip.vertices[i];
+          const double mu = density[p] > 0 ? density[p] : 1.0;
+          if (!robust) {
+            side[0].clear();
+            side[1].clear();
+            for (std::int32_t q : cv.hood) {
+              const int g = group_of(w, q);
+              if (g >= 0) side[static_cast<std::size_t>(g)].push_back(q);
+            }
+            cv.fitted = fit_plane(points, side[0].data(), side[0].size(), cv.planes[0]) &&
+                        fit_plane(points, side[1].data(), side[1].size(), cv.planes[1]);
+            // The votes split about the spline point, which is off the true
+            // crease; regroup each neighbor by its nearer plane and refit.
+            for (int pass = 0; pass < opt.regroup_passes && cv.fitted; ++pass) {
+              regroup(points, cv.hood, cv.planes.data(), 2, 0.1 * mu, side.data());
+              std::array<Plane, 2> planes = cv.planes;
+              if (fit_plane(points, side[0].data(), side[0].size(), planes[0]) &&
+                  fit_plane(points, side[1].data(), side[1].size(), planes[1]))
+                cv.planes = planes;
+            }
+          } else if (cv.fitted) {
+            regroup(points, cv.hood, cv.planes.data(), 2, 0.1 * mu, side.data());
+            const RefineSummary sum =
+                refine_wedge(points, side[0], side[1], cv.planes, row(points, p), mu, opt.refine_options);
+            if (sum.usable) {
+              ++w.refined;
+              w.changed += sum.changed ? 1 : 0;
+              w.cost0 += sum.initial_cost;
+              w.cost1 += sum.final_cost;
+            }
+          }
+          if (!cv.fitted) continue;
+          Eigen::Vector3d point, dir;
+          if (!intersect_planes(cv.planes[0], cv.planes[1], cv.smooth, point, dir)) {
+            if (!robust) cv.fitted = false;
+            continue;
+          }
+          const Eigen::Vector3d r = project_onto_line(row(points, p), point, dir);
+          if ((r - row(points, p)).norm() <= opt.max_move * mu && r.allFinite()) {
+            w.recovered[i] = r;
+          } else if (!robust) {
+            cv.fitted = false;
+          }
+        }
+        if (!robust) {
+          w.wedges = 0;
+          w.failed = 0;
+          for (const CreaseVertex& cv : w.v) ++(cv.fitted ? w.wedges : w.failed);
+        }
+      }
+    }
+  };
+  fit_wedges(false);
+  out.timings.push_back({"wedge fits", ms_since(t0)});
+  if (refine) {
+    t0 = Clock::now();
+    fit_wedges(true);
+    out.timings.push_back({"wedge refinement", ms_since(t0)});
+  }
+
+  // Final sides: each neighbor's nearer plane of the fits around it, by
+  // weighted majority (the votes above split about the spline point).
+  t0 = Clock::now();
+#pragma omp parallel num_threads(threads)
+  {
+    std::unordered_map<std::int32_t, std::pair<double, double>> votes;
+#pragma omp for schedule(dynamic, 1)
+    for (std::int64_t s = 0; s < S; ++s) {
+      StripWork& w = work[static_cast<std::size_t>(s)];
+      if (!w.crease) continue;
+      votes.clear();
+      const Strip& strip = strips[static_cast<std::size_t>(s)];
+      for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
+        const CreaseVertex& cv = w.v[i];
+        if (!cv.fitted || cv.near_junction) continue;
+        const double mu = density[strip.vertices[i]] > 0 ? density[strip.vertices[i]] : 1.0;
+        for (std::int32_t q : cv.hood) {
+          const Eigen::Vector3d x = row(points, q);
+          const int g = nearest_plane(x, cv.planes.data(), 2, 0.1 * mu);
+          if (g < 0) continue;
+          const double wt = vote_weight((x - w.recovered[i]).norm(), mu);
+          auto& v = votes[q];
+          v.first += g == 0 ? wt : -wt;
+          v.second += wt;
+        }
+      }
+      w.groups.clear();
+      for (const auto& [q, v] : votes) {
+        if (std::abs(v.first) < opt.vote_margin * v.second || v.second <= 0) continue;
+        w.groups.emplace_back(q, v.first > 0 ? 0 : 1, std::abs(v.first) / v.second);
+      }
+      std::sort(w.groups.begin(), w.groups.end());
+    }
+  }
+  out.timings.push_back({"sides", ms_since(t0)});
+
+  // --- Junctions (Sec. 4.2) ---------------------------------------------------
+  t0 = Clock::now();
+  const auto J = static_cast<std::int64_t>(jw.size());
+#pragma omp parallel num_threads(threads)
+  {
+    std::vector<Eigen::Vector2d> flat;
+    std::vector<std::size_t> members;
+    std::vector<std::vector<std::int32_t>> groups;
+#pragma omp for schedule(dynamic, 1)
+    for (std::int64_t j = 0; j < J; ++j) {
+      JunctionWork& jn = jw[static_cast<std::size_t>(j)];
+      const std::int32_t c = jn.point;
+      const Eigen::Vector3d pc = row(points, c);
+      const double mu = density[c] > 0 ? density[c] : 1.0;
+      const std::size_t k = jn.incident.size();
+      // Directions into the incident strips, to their points at the edge of
+      // the neighborhood (at most half way along): near a merged junction
+      // the first few mu of a strip may wander.
+      std::vector<Eigen::Vector3d> dirs;
+      Eigen::Vector3d sum_dirs = Eigen::Vector3d::Zero();
+      for (const auto& [s, front] : jn.incident) {
+        const Spline& sp = work[static_cast<std::size_t>(s)].fit.spline;
+        const double reach = std::min(jn.radius, 0.5 * (sp.t_end - sp.t_begin));
+        const double t = front ? sp.t_begin + reach : sp.t_end - reach;
+        Eigen::Vector3d d = sp.position(t) - pc;
+        d = d.norm() > 0 ? d.normalized() : Eigen::Vector3d::Zero();
+        dirs.push_back(d);
+        sum_dirs += d;
+      }
+      // Axis: from the neighborhood's centroid to the junction, else against the strips.
+      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+      for (std::int32_t q : jn.hood) centroid += row(points, q);
+      centroid /= static_cast<double>(jn.hood.size());
+      Eigen::Vector3d axis = pc - centroid;
+      if (axis.norm() < 0.05 * mu) axis = -sum_dirs;
+      if (axis.norm() < 1e-12) continue;
+      axis.normalize();
+      const Eigen::Vector3d u = any_orthogonal(axis), v = axis.cross(u);
+      const auto angle_of = [&](const Eigen::Vector3d& d) {
+        const double a = std::atan2(d.dot(v), d.dot(u));
+        return a < 0 ? a + kTwoPi : a;
+      };
+      // Incident strips in counterclockwise order about the axis.
+      std::vector<std::size_t> ord(k);
+      std::vector<double> theta(k);
+      for (std::size_t i = 0; i < k; ++i) {
+        ord[i] = i;
+        theta[i] = angle_of(dirs[i]);
+      }
+      std::sort(ord.begin(), ord.end(),
+                [&](std::size_t a, std::size_t b) { return theta[a] < theta[b] || (theta[a] == theta[b] && a < b); });
+      {
+        std::vector<std::pair<std::int32_t, bool>> inc;
+        std::vector<Eigen::Vector3d> d2;
+        std::vector<double> th;
+        for (std::size_t i : ord) {
+          inc.push_back(jn.incident[i]);
+          d2.push_back(dirs[i]);
+          th.push_back(theta[i]);
+        }
+        jn.incident = inc;
+        dirs = d2;
+        theta = th;
+      }
+      // Initial k-sector grouping: sector t lies between strips t and t + 1.
+      jn.sector.assign(jn.hood.size(), -1);
+      for (std::size_t q = 0; q < jn.hood.size(); ++q) {
+        const Eigen::Vector3d d = row(points, jn.hood[q]) - pc;
+        const double a = angle_of(d);
+        int t = static_cast<int>(k) - 1;  // wraps past the last strip
+        for (std::size_t i = 0; i + 1 < k; ++i)
+          if (a >= theta[i] && a < theta[i + 1]) t = static_cast<int>(i);
+        jn.sector[q] = t;
+      }
+      std::unordered_map<std::int32_t, std::size_t> local;
+      for (std::size_t q = 0; q < jn.hood.size(); ++q) local[jn.hood[q]] = q;
+      const double radius = jn.radius;
+      // Voting rounds: each strip's wedge decides between its two sectors.
+      std::vector<double> counter;
+      for (jn.rounds = 1; jn.rounds <= opt.junction_rounds; ++jn.rounds) {
+        counter.assign(jn.hood.size() * k, 0.0);
+        for (std::size_t i = 0; i < k; ++i) {
+          const int right = static_cast<int>(i), left = static_cast<int>((i + k - 1) % k);
+          const auto [s, front] = jn.incident[i];
+          const Strip& strip = strips[static_cast<std::size_t>(s)];
+          const StripWork& w = work[static_cast<std::size_t>(s)];
+          const std::size_t len = strip.vertices.size();
+          for (std::size_t step = 1; step < len; ++step) {
+            const std::size_t vi = front ? step : len - 1 - step;
+            const CreaseVertex& cv = w.v[vi];
+            if ((cv.smooth - pc).norm() > radius) break;
+            Eigen::Vector3d z = front ? cv.tangent : Eigen::Vector3d(-cv.tangent);
+            const Eigen::Vector3d x = any_orthogonal(z), y = z.cross(x);
+            flat.clear();
+            members.clear();
+            for (std::int32_t q : cv.hood) {
+              auto it = local.find(q);
+              if (it == local.end()) continue;
+              const int sec = jn.sector[it->second];
+              if (sec != left && sec != right) continue;
+              const Eigen::Vector3d d = row(points, q) - cv.smooth;
+              flat.emplace_back(d.dot(x), d.dot(y));
+              members.push_back(it->second);
+            }
+            const WedgeSplit split = fit_wedge_2d(flat);
+            if (!split.valid) continue;
+            // Name the two groups by the sectors most of their points are in now.
+            int excess[2] = {0, 0};
+            for (std::size_t m = 0; m < members.size(); ++m)
+              excess[split.group[m]] += jn.sector[members[m]] == right ? 1 : -1;
+            const int right_group = excess[0] >= excess[1] ? 0 : 1;
+            for (std::size_t m = 0; m < members.size(); ++m) {
+              const double r = flat[m].norm();
+              if (r < 0.3 * mu) continue;
+              const int sec = split.group[m] == right_group ? right : left;
+              counter[members[m] * k + static_cast<std::size_t>(sec)] += vote_weight(r, mu);
+            }
+          }
+        }
+        bool changed = false;
+        for (std::size_t q = 0; q < jn.hood.size(); ++q) {
+          int best = jn.sector[q];
+          double best_vote = 0;
+          for (std::size_t t = 0; t < k; ++t)
+            if (counter[q * k + t] > best_vote) {
+              best_vote = counter[q * k + t];
+              best = static_cast<int>(t);
+            }
+          changed |= best != jn.sector[q];
+          jn.sector[q] = best;
+        }
+        if (!changed) break;
+      }
+      jn.rounds = std::min(jn.rounds, opt.junction_rounds);
+      // k planes and the corner by the quadric error metric.
+      groups.assign(k, {});
+      for (std::size_t q = 0; q < jn.hood.size(); ++q)
+        groups[static_cast<std::size_t>(jn.sector[q])].push_back(jn.hood[q]);
+      jn.planes.assign(k, Plane{});
+      bool ok = true;
+      for (std::size_t t = 0; t < k && ok; ++t)
+        ok = fit_plane(points, groups[t].data(), groups[t].size(), jn.planes[t]);
+      if (!ok) continue;
+      for (int pass = 0; pass < opt.regroup_passes; ++pass) {
+        std::vector<std::vector<std::int32_t>> regrouped(k);
+        regroup(points, jn.hood, jn.planes.data(), k, 0.1 * mu, regrouped.data());
+        std::vector<Plane> planes = jn.planes;
+        bool refit = true;
+        for (std::size_t t = 0; t < k && refit; ++t)
+          refit = fit_plane(points, regrouped[t].data(), regrouped[t].size(), planes[t]);
+        if (!refit) break;
+        jn.planes = planes;
+        groups = std::move(regrouped);
+      }
+      const CornerFit cf = quadric_corner(jn.planes, pc);
+      // A merged junction (patterns.h) may sit a few mu off the corner.
+      const double corner_move = std::max(opt.max_move * mu, radius);
+      if (!cf.position.allFinite() || (cf.position - pc).norm() > corner_move) continue;
+      jn.corner = cf.position;
+      jn.fitted = true;
+      if (refine) {
+        std::vector<Plane> planes = jn.planes;
+        Eigen::Vector3d corner = jn.corner;
+        const RefineSummary sum = refine_corner(points, groups, planes, corner, mu, opt.refine_options);
+        if (sum.usable && (corner - pc).norm() <= corner_move) {
+          jn.planes = planes;
+          jn.corner = corner;
+          jn.refined = true;
+          jn.changed = sum.changed;
+          jn.cost0 = sum.initial_cost;
+          jn.cost1 = sum.final_cost;
+        }
+      }
+      // Final sectors: the nearest of the final planes (-1 where ambiguous).
+      for (std::size_t q = 0; q < jn.hood.size(); ++q)
+        jn.sector[q] = nearest_plane(row(points, jn.hood[q]), jn.planes.data(), k, 0.1 * mu);
+      // Creases near the junction from their own two sectors' planes.
+      for (std::size_t i = 0; i < k; ++i) {
+        const Plane& a = jn.planes[(i + k - 1) % k];
+        const Plane& b = jn.planes[i];
+        const auto [s, front] = jn.incident[i];
+        const Strip& strip = strips[static_cast<std::size_t>(s)];
+        const StripWork& w = work[static_cast<std::size_t>(s)];
+        const std::size_t len = strip.vertices.size();
+        for (std::size_t step = 1; step < len; ++step) {
+          const std::size_t vi = front ? step : len - 1 - step;
+          const CreaseVertex& cv = w.v[vi];
+          if ((cv.smooth - pc).norm() > radius) break;
+          Eigen::Vector3d point, dir;
+          if (!intersect_planes(a, b, cv.smooth, point, dir)) continue;
+          const Eigen::Vector3d x = row(points, strip.vertices[vi]);
+          const Eigen::Vector3d r = project_onto_line(x, point, dir);
+          if ((r - x).norm() <= opt.max_move * mu) jn.vertices.emplace_back(s, vi, r);
+        }
+      }
+    }
+  }
+  out.timings.push_back({"junctions", ms_since(t0)});
+
+  // --- Gather, in a fixed order ---------------------------------------------
+  // Sides: the strongest crease vote; points near a junction take its sector.
+  std::vector<double> strength(n, -1.0);
+  for (std::int64_t s = 0; s < S; ++s)
+    for (const auto& [q, g, st] : work[static_cast<std::size_t>(s)].groups)
+      if (st > strength[static_cast<std::size_t>(q)]) {
+        strength[static_cast<std::size_t>(q)] = st;
+        out.side[static_cast<std::size_t>(q)] = static_cast<std::int32_t>(2 * s + g);
+      }
+  std::int32_t base = static_cast<std::int32_t>(2 * strips.size());
+  std::vector<double> junction_dist(n, std::numeric_limits<double>::infinity());
+  for (const JunctionWork& jn : jw) {
+    out.sector_base.push_back(base);
+    out.junctions.push_back(jn.point);
+    out.corners.push_back(jn.fitted ? jn.corner : row(points, jn.point));
+    out.corner_planes.push_back(jn.fitted ? jn.planes : std::vector<Plane>{});
+    if (jn.fitted) {
+      const Eigen::Vector3d pc = row(points, jn.point);
+      for (std::size_t q = 0; q < jn.hood.size(); ++q) {
+        const auto id = static_cast<std::size_t>(jn.hood[q]);
+        const double d = (row(points, jn.hood[q]) - pc).norm();
+        if (d < junction_dist[id]) {
+          junction_dist[id] = d;
+          out.side[id] = jn.sector[q] >= 0 ? base + jn.sector[q] : -1;
+        }
+      }
+    }
+    base += static_cast<std::int32_t>(jn.incident.size());
+  }
+  // Strip vertices near a junction: the nearest junction's planes win.
+  std::vector<double> vertex_dist(n, std::numeric_limits<double>::infinity());
+  for (const JunctionWork& jn : jw) {
+    if (!jn.fitted) continue;
+    const Eigen::Vector3d pc = row(points, jn.point);
+    for (const auto& [s, vi, r] : jn.vertices) {
+      const std::int32_t p = strips[static_cast<std::size_t>(s)].vertices[vi];
+      const double d = (row(points, p) - pc).norm();
+      if (d < vertex_dist[static_cast<std::size_t>(p)]) {
+        vertex_dist[static_cast<std::size_t>(p)] = d;
+        work[static_cast<std::size_t>(s)].recovered[vi] = r;
+      }
+    }
+  }
+  std::unordered_map<std::int32_t, std::size_t> junction_index;
+  for (std::size_t j = 0; j < jw.size(); ++j) junction_index[jw[j].point] = j;
+  double rms_sum = 0;
+  std::size_t rms_count = 0;
+  for (std::int64_t s = 0; s < S; ++s) {
+    const Strip& strip = strips[static_cast<std::size_t>(s)];
+    StripWork& w = work[static_cast<std::size_t>(s)];
+    Points line(static_cast<Eigen::Index>(strip.vertices.size()), 3);
+    Points smooth(static_cast<Eigen::Index>(strip.vertices.size()), 3);
+    for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
+      const std::int32_t p = strip.vertices[i];
+      Eigen::Vector3d r = w.recovered[i];
+      auto it = junction_index.find(p);
+      if (it != junction_index.end() && (labels[p] & kLabelJunction)) r = out.corners[it->second];
+      line.row(static_cast<Eigen::Index>(i)) = r.transpose();
+      smooth.row(static_cast<Eigen::Index>(i)) = w.v[i].smooth.transpose();
+      out.positions.row(p) = r.transpose();
+    }
+    out.lines.push_back(std::move(line));
+    out.smoothed.push_back(std::move(smooth));
+    out.splines.push_back(w.fit.spline);
+    rms_sum += w.fit.rms * w.fit.rms * static_cast<double>(strip.vertices.size());
+    rms_count += strip.vertices.size();
+    ++out.stats.splines;
+    out.stats.wedges += w.wedges;
+    out.stats.wedges_failed += w.failed;
+    out.stats.refined += w.refined;
+    out.stats.refine_changed += w.changed;
+    out.stats.refine_initial_cost += w.cost0;
+    out.stats.refine_final_cost += w.cost1;
+  }
+  out.stats.spline_rms = rms_count > 0 ? std::sqrt(rms_sum / static_cast<double>(rms_count)) : 0.0;
+  for (const JunctionWork& jn : jw) {
+    ++(jn.fitted ? out.stats.corners : out.stats.corners_failed);
+    out.stats.refined += jn.refined ? 1 : 0;
+    out.stats.refine_changed += jn.changed ? 1 : 0;
+    out.stats.refine_initial_cost += jn.cost0;
+    out.stats.refine_final_cost += jn.cost1;
+    out.stats.junction_rounds_max = std::max(out.stats.junction_rounds_max, jn.rounds);
+  }
+  return out;
+}
+
+}  // namespace featline

@@ -1,0 +1,288 @@
+/// @file test_recovery.cpp
+/// Feature recovery (Sec. 4) end to end: the paper's random cube, a scan-like
+/// cube whose samples avoid the edges, fandisk with noise, the grouping of
+/// the neighbors by crease side, the noise-adaptive parameters and
+/// determinism. Figures before and after recovery are printed.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "featline/density.h"
+#include "featline/io.h"
+#include "featline/neighbor_graph.h"
+#include "featline/noise.h"
+#include "featline/pipeline.h"
+#include "metrics.h"
+#include "shapes.h"
+
+#ifndef FEATLINE_DATA
+#error "FEATLINE_DATA must name the data/ directory"
+#endif
+
+namespace featline {
+namespace {
+
+using testing::Segment;
+using testing::Shape;
+
+double distance_to(const std::vector<Segment>& segs, const Eigen::Vector3d& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Segment& s : segs) best = std::min(best, testing::point_segment_distance(p, s));
+  return best;
+}
+
+/// RMS distance to `truth` of the crease line vertices (junction ends
+/// included), at the detected points and at the recovered positions.
+struct LineRms {
+  double detected = 0, recovered = 0;
+  std::size_t vertices = 0;
+};
+
+LineRms line_rms(const Shape& s, const FeatureResult& r, const std::vector<Segment>& truth) {
+  LineRms out;
+  double d2 = 0, r2 = 0;
+  for (std::size_t k = 0; k < r.strips.size(); ++k) {
+    if (r.strips[k].kind != FeatureKind::Crease) continue;
+    for (Eigen::Index i = 0; i < r.recovery.lines[k].rows(); ++i) {
+      const std::int32_t v = r.strips[k].vertices[static_cast<std::size_t>(i)];
+      const double a = distance_to(truth, s.cloud.points.row(v).transpose());
+      const double b = distance_to(truth, r.recovery.lines[k].row(i).transpose());
+      d2 += a * a;
+      r2 += b * b;
+      ++out.vertices;
+    }
+  }
+  if (out.vertices > 0) {
+    out.detected = std::sqrt(d2 / static_cast<double>(out.vertices));
+    out.recovered = std::sqrt(r2 / static_cast<double>(out.vertices));
+  }
+  return out;
+}
+
+/// Largest distance from a true corner to the nearest recovered corner, and
+/// the same for the detected junction points.
+std::pair<double, double> corner_errors(const Shape& s, const FeatureResult& r) {
+  double det = 0, rec = 0;
+  for (const Eigen::Vector3d& c : s.corners) {
+    double bd = std::numeric_limits<double>::infinity(), br = bd;
+    for (std::size_t j = 0; j < r.recovery.junctions.size(); ++j) {
+      bd = std::min(bd, (s.cloud.points.row(r.recovery.junctions[j]).transpose() - c).norm());
+      br = std::min(br, (r.recovery.corners[j] - c).norm());
+    }
+    det = std::max(det, bd);
+    rec = std::max(rec, br);
+  }
+  return {det, rec};
+}
+
+// ---------------------------------------------------------------- the paper's cube
+
+TEST(Recovery, PapersRandomCubeWithoutFlags) {
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    SCOPED_TRACE(seed);
+    const Shape s = testing::sample_random_cube_solid(10000, seed);  // 20% noise, Sec. 4 / Table 1
+    const FeatureResult r = extract_features(s.cloud);
+    const FeatureCounts c = count_features(r);
+    const LineRms rms = line_rms(s, r, s.creases);
+    const auto [corner_det, corner_rec] = corner_errors(s, r);
+    std::cout << std::fixed << std::setprecision(4) << "random cube seed " << seed << ": noise estimate "
+              << r.noise.sigma << " (" << r.parameters.regime << ", rings " << r.parameters.rings << ", tau "
+              << r.parameters.tau << "), " << c.crease_strips << " strips, " << c.junctions
+              << " junctions; line RMS to the middle cube's edges: detected " << rms.detected << ", recovered "
+              << rms.recovered << "; worst corner: detected " << corner_det << ", recovered " << corner_rec << '\n';
+    EXPECT_EQ(r.parameters.regime, "very noisy");
+    EXPECT_EQ(c.crease_strips, 12u);
+    EXPECT_EQ(c.crease_loops, 0u);
+    EXPECT_EQ(c.junctions, 8u);
+    ASSERT_EQ(r.recovery.corners.size(), 8u);
+    EXPECT_LE(corner_rec, 0.05);
+    EXPECT_LE(rms.recovered, 0.03);
+    EXPECT_LT(rms.recovered, rms.detected);
+  }
+}
+
+// ---------------------------------------------------------------- scan-like cube
+
+/// A cube surface whose samples avoid a band of `band_mu` mu around every
+/// edge, as a scanner that never hits the crease itself.
+Shape cube_avoiding_edges(std::size_t n, std::uint64_t seed, double band_mu, double noise, double* mu_out) {
+  const Shape dense = testing::sample_cube_surface(n, seed, noise);
+  const NeighborGraph g = knn_graph(dense.cloud.points);
+  const double mu = sampling_density(dense.cloud.points, g).mean();
+  Shape s = dense;
+  std::vector<std::int32_t> keep;
+  for (Eigen::Index i = 0; i < dense.cloud.points.rows(); ++i)
+    if (distance_to(dense.creases, dense.cloud.points.row(i).transpose()) > band_mu * mu)
+      keep.push_back(static_cast<std::int32_t>(i));
+  s.cloud.points.resize(static_cast<Eigen::Index>(keep.size()), 3);
+  for (std::size_t i = 0; i < keep.size(); ++i)
+    s.cloud.points.row(static_cast<Eigen::Index>(i)) = dense.cloud.points.row(keep[i]);
+  *mu_out = mu;
+  return s;
+}
+
+TEST(Recovery, ScanLikeCubeLinesStraightenOntoTheEdges) {
+  double mu = 0;
+  const Shape s = cube_avoiding_edges(60000, 5, 0.3, 0.0, &mu);
+  const FeatureResult r = extract_features(s.cloud);
+  const LineRms rms = line_rms(s, r, s.creases);
+  const FeatureCounts c = count_features(r);
+  std::cout << std::fixed << std::setprecision(4) << "scan-like cube (band 0.3 mu): " << c.crease_strips << " strips, "
+            << c.junctions << " junctions; line RMS in mu: detected " << rms.detected / mu << ", recovered "
+            << rms.recovered / mu << '\n';
+  EXPECT_EQ(c.crease_strips, 12u);
+  EXPECT_EQ(c.junctions, 8u);
+  EXPECT_GT(rms.detected / mu, 0.3);  // no sample on the edge: the detected line zig-zags beside it
+  EXPECT_LT(rms.recovered / mu, 0.1);
+}
+
+// ---------------------------------------------------------------- fandisk
+
+TEST(Recovery, FandiskWithNoiseRecoveredLinesAreCloser) {
+  const TriangleMesh mesh = read_triangle_mesh(FEATLINE_DATA "/fandisk.off");
+  const Shape s = testing::sample_mesh(mesh, 50000, 2, 0.2);
+  const FeatureResult r = extract_features(s.cloud);
+  const double mu = r.mean_density;
+  const testing::RecoveryQuality q = testing::recovery_quality(s, r, 1.5 * mu);
+  std::cout << std::fixed << std::setprecision(4) << "fandisk 50k, noise 0.2: " << q.measured << " of " << q.vertices
+            << " vertices measured; RMS in mu: detected " << q.rms_detected / mu << ", splines " << q.rms_smoothed / mu
+            << ", recovered " << q.rms_recovered / mu << "; corners (" << q.corners << "): detected "
+            << q.corner_detected / mu << ", recovered " << q.corner_recovered / mu << '\n';
+  ASSERT_GT(q.measured, q.vertices / 2);
+  EXPECT_LT(q.rms_recovered, 0.75 * q.rms_detected);
+  EXPECT_LT(q.rms_smoothed, q.rms_detected);
+  EXPECT_LT(q.corner_recovered, q.corner_detected);
+}
+
+// ---------------------------------------------------------------- clean cube
+
+TEST(Recovery, CleanCubeIsExactAndSidesFollowTheFaces) {
+  const Shape s = testing::sample_cube_surface(40000, 3, 0.0);
+  const FeatureResult r = extract_features(s.cloud);
+  ASSERT_TRUE(r.recovered);
+  const LineRms rms = line_rms(s, r, s.creases);
+  EXPECT_LT(rms.recovered, 1e-6);  // exact planes: exact intersection lines
+  const auto [corner_det, corner_rec] = corner_errors(s, r);
+  EXPECT_LT(corner_rec, 1e-6);
+  EXPECT_GT(corner_det, 1e-3);
+  // A side label names one face: all points with it have the same face.
+  const auto face_of = [&](std::int32_t i) {
+    Eigen::Index axis = 0;
+    const Eigen::Vector3d p = s.cloud.points.row(i).transpose();
+    p.cwiseAbs().maxCoeff(&axis);
+    return static_cast<int>(2 * axis + (p[axis] > 0 ? 1 : 0));
+  };
+  std::vector<int> face_of_side;
+  std::size_t labelled = 0, near_edge = 0, near_edge_labelled = 0;
+  const double mu = r.mean_density;
+  for (std::int32_t i = 0; i < static_cast<std::int32_t>(s.cloud.size()); ++i) {
+    const int side = r.recovery.side[static_cast<std::size_t>(i)];
+    const Eigen::Vector3d p = s.cloud.points.row(i).transpose();
+    const double d = distance_to(s.creases, p);
+    // On an edge itself the face is ambiguous.
+    if (d > 0.5 * mu && d < 2.0 * mu) {
+      ++near_edge;
+      near_edge_labelled += side >= 0 ? 1 : 0;
+    }
+    if (side < 0 || d < 0.5 * mu) continue;
+    ++labelled;
+    if (static_cast<std::size_t>(side) >= face_of_side.size())
+      face_of_side.resize(static_cast<std::size_t>(side) + 1, -1);
+    int& f = face_of_side[static_cast<std::size_t>(side)];
+    if (f < 0) f = face_of(i);
+    EXPECT_EQ(f, face_of(i)) << "point " << i << " side " << side;
+  }
+  EXPECT_GT(labelled, 1000u);
+  EXPECT_GT(static_cast<double>(near_edge_labelled), 0.95 * static_cast<double>(near_edge));
+}
+
+// ---------------------------------------------------------------- options and determinism
+
+TEST(Recovery, NoRecoverSkipsTheStage) {
+  const Shape s = testing::sample_cube_surface(5000, 1, 0.0);
+  ExtractOptions o;
+  o.recover = false;
+  const FeatureResult r = extract_features(s.cloud, o);
+  EXPECT_FALSE(r.recovered);
+  EXPECT_EQ(r.recovery.positions.rows(), 0);
+  for (const StageTime& t : r.timings) EXPECT_NE(t.name, "splines");
+}
+
+TEST(Recovery, SameBytesForOneAndTwoThreads) {
+  const Shape s = testing::sample_cube_surface(20000, 4, 0.3);
+  ExtractOptions o1, o2;
+  o1.threads = 1;
+  o2.threads = 2;
+  const FeatureResult a = extract_features(s.cloud, o1), b = extract_features(s.cloud, o2);
+  ASSERT_TRUE(a.recovered && b.recovered);
+  EXPECT_TRUE(a.recovery.positions == b.recovery.positions);
+  EXPECT_EQ(a.recovery.side, b.recovery.side);
+  ASSERT_EQ(a.recovery.corners.size(), b.recovery.corners.size());
+  for (std::size_t j = 0; j < a.recovery.corners.size(); ++j)
+    EXPECT_TRUE(a.recovery.corners[j] == b.recovery.corners[j]);
+  EXPECT_EQ(a.recovery.stats.refined, b.recovery.stats.refined);
+  EXPECT_EQ(a.recovery.stats.refine_final_cost, b.recovery.stats.refine_final_cost);
+}
+
+TEST(Recovery, CeresRefinementChangesSomeFitsOnNoisyData) {
+  const Shape s = testing::sample_cube_surface(30000, 6, 0.5);
+  ExtractOptions lin;
+  lin.recovery.refine = RefineMethod::None;
+  const FeatureResult a = extract_features(s.cloud, lin);
+  const FeatureResult b = extract_features(s.cloud);
+  EXPECT_EQ(a.recovery.stats.refined, 0u);
+  EXPECT_GT(b.recovery.stats.refined, 0u);
+  EXPECT_GT(b.recovery.stats.refine_changed, 0u);
+  EXPECT_LE(b.recovery.stats.refine_final_cost, b.recovery.stats.refine_initial_cost);
+  const LineRms ra = line_rms(s, a, s.creases), rb = line_rms(s, b, s.creases);
+  std::cout << std::fixed << std::setprecision(5) << "cube 30k noise 0.5: line RMS linear " << ra.recovered
+            << ", refined " << rb.recovered << ", detected " << ra.detected << '\n';
+  EXPECT_LT(rb.recovered, ra.detected);
+}
+
+// ---------------------------------------------------------------- noise estimate
+
+TEST(Noise, EstimateGrowsWithNoiseAndPicksTheRegime) {
+  double last = -1;
+  for (const double noise : {0.0, 0.2, 0.5, 1.0}) {
+    const Shape s = testing::sample_cube_surface(30000, 2, noise);
+    const NeighborGraph g = knn_graph(s.cloud.points);
+    const Eigen::VectorXd mu = sampling_density(s.cloud.points, g);
+    const NoiseEstimate e = estimate_noise(s.cloud.points, g, mu, 1);
+    std::cout << "cube noise " << noise << ": estimate " << e.sigma << " -> " << choose_parameters(e).regime << '\n';
+    EXPECT_GT(e.sigma, last);
+    last = e.sigma;
+    const std::string regime = choose_parameters(e).regime;
+    if (noise == 0.0) {
+      EXPECT_LT(e.sigma, 0.01);
+      EXPECT_EQ(regime, "clean");
+    }
+    if (noise == 0.5) {
+      EXPECT_EQ(regime, "noisy");
+    }
+    if (noise == 1.0) {
+      EXPECT_EQ(regime, "very noisy");
+    }
+  }
+}
+
+TEST(Noise, GivenValuesOverrideTheChoice) {
+  const Shape s = testing::sample_cube_surface(20000, 2, 0.5);
+  ExtractOptions o;
+  o.rings = 2;
+  o.tau = 1.0;
+  const FeatureResult r = extract_features(s.cloud, o);
+  EXPECT_EQ(r.parameters.rings, 2);
+  EXPECT_EQ(r.parameters.tau, 1.0);
+  EXPECT_EQ(r.parameters.recovery_rings, 4);  // still chosen: "noisy"
+  EXPECT_EQ(r.parameters.regime, "noisy (some values given)");
+}
+
+}  // namespace
+}  // namespace featline
