@@ -246,6 +246,7 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& gi
     for (std::size_t i = 0; i < n; ++i) labels[i] = result.labels[static_cast<std::size_t>(order[i])];
     RecoveryOptions ropt = opt.recovery;
     ropt.threads = opt.threads;
+    ropt.noise = result.noise.sigma;
     RecoveryResult rec = recover_features(pts, graph, mu, strips, labels, ropt);
     RecoveryResult& out = result.recovery;
     out.positions.resize(N, 3);

@@ -57,6 +57,17 @@ int nearest_plane(const Eigen::Vector3d& x, const Plane* planes, std::size_t k, 
   return d1 - d0 >= margin ? best : -1;
 }
 
+// RMS distance of the points `ids` to `plane` (infinity for none).
+double plane_rms(const Points& points, const std::vector<std::int32_t>& ids, const Plane& plane) {
+  if (ids.empty()) return std::numeric_limits<double>::infinity();
+  double sum = 0;
+  for (std::int32_t q : ids) {
+    const double d = plane.signed_distance(row(points, q));
+    sum += d * d;
+  }
+  return std::sqrt(sum / static_cast<double>(ids.size()));
+}
+
 // Assigns each point of `hood` to the nearest of `k` planes (k-plane
 // regrouping); points within `margin` of being equally near two planes
 // stay out. groups[0..k) are cleared and refilled.
@@ -128,6 +139,9 @@ void RecoveryOptions::validate() const {
   FEATLINE_CHECK(regroup_passes >= 0 && regroup_passes <= 100, "regroup_passes must lie in [0, 100]");
   FEATLINE_CHECK(max_move > 0 && std::isfinite(max_move), "max_move must be positive");
   FEATLINE_CHECK(threads >= 0, "threads must be >= 0");
+  FEATLINE_CHECK(noise >= 0 && std::isfinite(noise), "noise must be finite and >= 0");
+  FEATLINE_CHECK(min_crease_angle > 0 && min_crease_angle < 90, "min_crease_angle must lie in (0, 90) degrees");
+  FEATLINE_CHECK(min_plane_rms > 0 && plane_rms_factor > 0, "min_plane_rms and plane_rms_factor must be positive");
 }
 
 RecoveryResult recover_features(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density,
@@ -142,6 +156,8 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       FEATLINE_CHECK(v >= 0 && static_cast<std::size_t>(v) < n, "strip vertex out of range");
   const int threads = detail::resolve_threads(opt.threads);
   const bool refine = opt.refine == RefineMethod::Ceres;
+  const double max_rms = std::max(opt.min_plane_rms, opt.plane_rms_factor * opt.noise);  // in mu
+  const double min_angle = opt.min_crease_angle * 3.14159265358979323846 / 180.0;
 
   RecoveryResult out;
   out.positions = points;
@@ -304,6 +320,12 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
                   fit_plane(points, side[1].data(), side[1].size(), planes[1]))
                 cv.planes = planes;
             }
+            // A side that is no plane (curved, or a third face): no wedge.
+            if (cv.fitted && opt.regroup_passes > 0) {
+              regroup(points, cv.hood, cv.planes.data(), 2, 0.1 * mu, side.data());
+              cv.fitted = plane_rms(points, side[0], cv.planes[0]) <= max_rms * mu &&
+                          plane_rms(points, side[1], cv.planes[1]) <= max_rms * mu;
+            }
           } else if (cv.fitted) {
             regroup(points, cv.hood, cv.planes.data(), 2, 0.1 * mu, side.data());
             const RefineSummary sum =
@@ -317,7 +339,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
           }
           if (!cv.fitted) continue;
           Eigen::Vector3d point, dir;
-          if (!intersect_planes(cv.planes[0], cv.planes[1], cv.smooth, point, dir)) {
+          if (!intersect_planes(cv.planes[0], cv.planes[1], cv.smooth, point, dir, min_angle)) {
             if (!robust) cv.fitted = false;
             continue;
           }
@@ -534,6 +556,8 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
         jn.planes = planes;
         groups = std::move(regrouped);
       }
+      for (std::size_t t = 0; t < k && ok; ++t) ok = plane_rms(points, groups[t], jn.planes[t]) <= max_rms * mu;
+      if (!ok) continue;  // a sector that is no plane: keep the junction point
       const CornerFit cf = quadric_corner(jn.planes, pc);
       // A merged junction (patterns.h) may sit a few mu off the corner.
       const double corner_move = std::max(opt.max_move * mu, radius);
@@ -569,7 +593,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
           const CreaseVertex& cv = w.v[vi];
           if ((cv.smooth - pc).norm() > radius) break;
           Eigen::Vector3d point, dir;
-          if (!intersect_planes(a, b, cv.smooth, point, dir)) continue;
+          if (!intersect_planes(a, b, cv.smooth, point, dir, min_angle)) continue;
           const Eigen::Vector3d x = row(points, strip.vertices[vi]);
           const Eigen::Vector3d r = project_onto_line(x, point, dir);
           if ((r - x).norm() <= opt.max_move * mu) jn.vertices.emplace_back(s, vi, r);

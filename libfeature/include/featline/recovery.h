@@ -35,6 +35,16 @@ struct RecoveryOptions {
   /// A crease point is not moved farther than this, in units of mu (a fit
   /// that would is left out and the point keeps its spline position).
   double max_move = 3.0;
+  /// The cloud's noise, sqrt(lambda_0) / mu of noise.h (extract_features
+  /// sets it from its estimate). A wedge or corner fit is rejected when a
+  /// plane leaves an RMS residual above max(min_plane_rms, plane_rms_factor *
+  /// noise) mu: that side is curved, or a third face got into it.
+  double noise = 0.0;
+  double min_plane_rms = 0.25;    ///< in mu (project choice)
+  double plane_rms_factor = 3.0;  ///< (project choice)
+  /// Two planes closer than this (degrees) give no crease line: the point
+  /// keeps its spline position (their intersection would be ill-conditioned).
+  double min_crease_angle = 20.0;
   RefineMethod refine = RefineMethod::Ceres;
   RefineOptions refine_options;  ///< loss and scale of the Ceres refinement
   int threads = 0;               ///< 0: OpenMP's default; results do not depend on it
