@@ -558,7 +558,15 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       }
       for (std::size_t t = 0; t < k && ok; ++t) ok = plane_rms(points, groups[t], jn.planes[t]) <= max_rms * mu;
       if (!ok) continue;  // a sector that is no plane: keep the junction point
+      // Each incident strip must be a crease between its two sectors.
+      for (std::size_t t = 0; t < k && ok; ++t) {
+        const Eigen::Vector3d& a = jn.planes[t].normal;
+        const Eigen::Vector3d& b = jn.planes[(t + 1) % k].normal;
+        ok = std::atan2(a.cross(b).norm(), std::abs(a.dot(b))) >= min_angle;
+      }
+      if (!ok) continue;
       const CornerFit cf = quadric_corner(jn.planes, pc);
+      if (cf.rank < 3) continue;  // the planes meet in a line, not a point
       // A merged junction (patterns.h) may sit a few mu off the corner.
       const double corner_move = std::max(opt.max_move * mu, radius);
       if (!cf.position.allFinite() || (cf.position - pc).norm() > corner_move) continue;
