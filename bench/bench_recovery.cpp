@@ -148,6 +148,7 @@ int run(int argc, char** argv) {
   featline::testing::RecoveryQuality linear, refined;
   featline::RecoveryStats stats;
   double mu = 0;
+  std::string regime;
   for (int r = 0; r < c.reps; ++r) {
     featline::ExtractOptions o = c.opt;
     o.recover = false;
@@ -169,12 +170,14 @@ int run(int argc, char** argv) {
       stage_ms[ceres ? "ceres_total" : "linear_total"].push_back(total);
       if (r > 0) continue;
       mu = res.mean_density;
+      regime = res.parameters.regime;
       (ceres ? refined : linear) = featline::testing::recovery_quality(shape, res, c.tol * mu);
       if (ceres) stats = res.recovery.stats;
     }
   }
   const auto in_mu = [&](double d) { return fixed(mu > 0 ? d / mu : 0.0, 3); };
   f.push_back({"mu", std::to_string(mu)});
+  f.push_back({"regime", regime});
   f.push_back({"vertices", std::to_string(linear.vertices)});
   f.push_back({"measured", std::to_string(linear.measured)});
   f.push_back({"rms_detected_mu", in_mu(linear.rms_detected)});

@@ -164,7 +164,8 @@ echo
 echo "Tolerance 1.5 mu (mu: mean density of the result); precision over detected crease points,"
 echo "recall over the length of the true sharp edges (cube: 12 edges; fandisk: edges over 30 degrees)."
 echo "Noise: standard deviation along the normal in units of the spacing. Default options"
-echo "(k 13, rings 2, tau 1.1, alpha 0.5), seed 1, one run each; the last columns are that run's"
+echo "(k 13, parameters chosen from the noise estimate: rings 2, tau 1.1 on clean clouds, rings 3, tau 0.9"
+echo "and no bridging from noise 0.5 on; see the README), seed 1, one run each; the last columns are that run's"
 echo "crease spanning graph, pruning and extract_features times ($THREADS threads)."
 echo
 echo "| shape | N | noise | reading | precision | recall | F1 | crease pts | strips | loops | junctions | ends | corners found | crease MSG ms | pruning ms | total ms |"
@@ -258,9 +259,11 @@ OFF
 EOF
 echo "## Command line, read to write (1M points)"
 echo
-echo "\`featline extract IN.ply -o LABELS.ply --lines LINES.obj --report REPORT.json --threads $THREADS -q\`;"
+echo "\`featline extract IN.ply -o LABELS.ply --lines LINES.obj --report REPORT.json --threads $THREADS -q [--no-recover]\`;"
 echo "IN.ply: 1M float points from sample_mesh (seed 1, noise 0). Wall and max RSS of the process"
-echo "($TIMER), median of $CLI_RUNS; read, knn graph, write: the report's time_ms (medians)."
+echo "($TIMER), median of $CLI_RUNS; read, knn graph, write: the report's time_ms (medians). The"
+echo "targets below are for detection alone (\`--no-recover\`); the second row of each shape is the"
+echo "default run with recovery."
 echo
 echo "| input | runs | wall s | max RSS MiB | read ms | knn graph ms | write ms | wall / knn |"
 echo "|---|---|---|---|---|---|---|---|"
@@ -269,23 +272,29 @@ for shape in "${CLI_SHAPES[@]}"; do
   mesh=$ROOT/data/fandisk.off; [[ $shape == cube ]] && mesh=$WORK/cube.off
   cloud=$WORK/${shape}_1M.ply
   "$SAMPLE" "$mesh" 1000000 1 "$cloud" >/dev/null
-  : >"$WORK/cli_$shape.txt"
-  for ((r = 0; r < CLI_RUNS; ++r)); do
-    rm -f "$WORK/x.json"
-    read -r wall rss < <(timed "$FEATLINE" extract "$cloud" -o "$WORK/x.ply" --lines "$WORK/x.obj" \
-      --report "$WORK/x.json" --threads "$THREADS" -q)
-    [[ -s $WORK/x.json ]] || { echo "run_bench.sh: featline extract $cloud failed" >&2; exit 1; }
-    echo "$wall $rss $(json_ms "$WORK/x.json" read) $(json_ms "$WORK/x.json" 'knn graph') $(json_ms "$WORK/x.json" write)" \
-      >>"$WORK/cli_$shape.txt"
+  for mode in detection recovery; do
+    extra=(--no-recover)
+    [[ $mode == recovery ]] && extra=()
+    : >"$WORK/cli_${shape}_$mode.txt"
+    for ((r = 0; r < CLI_RUNS; ++r)); do
+      rm -f "$WORK/x.json"
+      read -r wall rss < <(timed "$FEATLINE" extract "$cloud" -o "$WORK/x.ply" --lines "$WORK/x.obj" \
+        --report "$WORK/x.json" --threads "$THREADS" -q "${extra[@]}")
+      [[ -s $WORK/x.json ]] || { echo "run_bench.sh: featline extract $cloud failed" >&2; exit 1; }
+      echo "$wall $rss $(json_ms "$WORK/x.json" read) $(json_ms "$WORK/x.json" 'knn graph') $(json_ms "$WORK/x.json" write)" \
+        >>"$WORK/cli_${shape}_$mode.txt"
+    done
+    col() { awk -v c="$1" '{ print $c }' "$WORK/cli_${shape}_$mode.txt" | median; }
+    wall=$(col 1); knn=$(col 4)
+    rss=$(awk '{ print $2 }' "$WORK/cli_${shape}_$mode.txt" | sort -g | tail -n 1)
+    rss_mib=nan; [[ $rss != nan ]] && rss_mib=$(fmt "$(ratio "$rss" 1024 3)" 0)
+    cli_ratio=$(ratio "$(awk -v w="$wall" 'BEGIN { print w * 1000 }')" "$knn")
+    if [[ $mode == detection ]]; then
+      CLI_WALL[$shape]=$wall; CLI_RSS[$shape]=$rss_mib; CLI_RATIO[$shape]=$cli_ratio
+    fi
+    echo "| $shape 1M, $mode | $CLI_RUNS | $(fmt "$wall" 2) | $rss_mib | $(fmt "$(col 3)" 0) | $(fmt "$knn" 0) |" \
+         "$(fmt "$(col 5)" 0) | $cli_ratio |"
   done
-  col() { awk -v c="$1" '{ print $c }' "$WORK/cli_$shape.txt" | median; }
-  wall=$(col 1); knn=$(col 4)
-  rss=$(awk '{ print $2 }' "$WORK/cli_$shape.txt" | sort -g | tail -n 1)
-  rss_mib=nan; [[ $rss != nan ]] && rss_mib=$(fmt "$(ratio "$rss" 1024 3)" 0)
-  CLI_WALL[$shape]=$wall; CLI_RSS[$shape]=$rss_mib
-  CLI_RATIO[$shape]=$(ratio "$(awk -v w="$wall" 'BEGIN { print w * 1000 }')" "$knn")
-  echo "| $shape 1M | $CLI_RUNS | $(fmt "$wall" 2) | $rss_mib | $(fmt "$(col 3)" 0) | $(fmt "$knn" 0) |" \
-       "$(fmt "$(col 5)" 0) | ${CLI_RATIO[$shape]} |"
 done
 echo
 echo "Targets: wall under 2.5 s, wall within 2x the kNN graph stage, max RSS under 1 GiB."
@@ -299,7 +308,7 @@ verdict() {  # value limit unit
     else printf "missed: %s%s, %.1fx the target\n", v, u, v / l }'
 }
 for shape in "${CLI_SHAPES[@]}"; do
-  echo "| $shape 1M | $(verdict "$(fmt "${CLI_WALL[$shape]}" 2)" 2.5 " s") | $(verdict "${CLI_RATIO[$shape]}" 2 x) |" \
+  echo "| $shape 1M, detection | $(verdict "$(fmt "${CLI_WALL[$shape]}" 2)" 2.5 " s") | $(verdict "${CLI_RATIO[$shape]}" 2 x) |" \
        "$(verdict "${CLI_RSS[$shape]}" 1024 " MiB") |"
 done
 echo

@@ -200,6 +200,23 @@ TEST(Recovery, CleanCubeIsExactAndSidesFollowTheFaces) {
   }
   EXPECT_GT(labelled, 1000u);
   EXPECT_GT(static_cast<double>(near_edge_labelled), 0.95 * static_cast<double>(near_edge));
+  // Junctions in ascending point id; sector j runs from sector_base[j] for
+  // its degree (3 on a cube), and a point with sector j lies near junction j.
+  const auto& rec = r.recovery;
+  ASSERT_EQ(rec.junctions.size(), 8u);
+  EXPECT_TRUE(std::is_sorted(rec.junctions.begin(), rec.junctions.end()));
+  for (std::size_t j = 0; j < 8; ++j)
+    EXPECT_EQ(rec.sector_base[j], static_cast<std::int32_t>(2 * r.strips.size() + 3 * j));
+  std::size_t in_sectors = 0;
+  for (std::int32_t i = 0; i < static_cast<std::int32_t>(s.cloud.size()); ++i) {
+    const int side = rec.side[static_cast<std::size_t>(i)];
+    if (side < rec.sector_base[0]) continue;
+    ++in_sectors;
+    const auto j = static_cast<std::size_t>((side - rec.sector_base[0]) / 3);
+    ASSERT_LT(j, 8u);
+    EXPECT_LT((s.cloud.points.row(i) - s.cloud.points.row(rec.junctions[j])).norm(), 10.0 * mu);
+  }
+  EXPECT_GT(in_sectors, 100u);
 }
 
 // ---------------------------------------------------------------- options and determinism

@@ -1,6 +1,7 @@
 // featline extract: point cloud in; labels, lines and a report out.
 
 #include <chrono>
+#include <iomanip>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -19,7 +20,7 @@ constexpr std::size_t kProgressPoints = 50000;
 struct ExtractArgs {
   std::string input, labels, lines, report, format, splines, spline_lines;
   bool drop_invalid = false;
-  bool no_auto = false;
+  bool auto_parameters = true;
   std::string directional = "along";
   std::string curvature = "spacing";
   std::string refine = "ceres";
@@ -67,7 +68,7 @@ nlohmann::ordered_json options_json(const ExtractArgs& a) {
           {"kappa_ref", o.kappa_mu_ref},
           {"bridge", o.bridge_hops},
           {"merge_junctions", o.merge_junctions},
-          {"auto", !a.no_auto},
+          {"auto", a.auto_parameters},
           {"border_bridge", o.border_bridge_hops},
           {"branch_factor", o.prune.branch_factor},
           {"min_component_factor", o.prune.min_component_factor},
@@ -88,7 +89,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
   opt.threads = common.threads;
   opt.directional = args.directional == "printed" ? DirectionalTerm::Printed : DirectionalTerm::Along;
   opt.curvature_scale = args.curvature == "max" ? CurvatureScale::Max : CurvatureScale::Spacing;
-  if (args.no_auto) {  // the clean-data values wherever no value was given
+  if (!args.auto_parameters) {  // the clean-data values wherever no value was given
     const AutoParameters clean;
     if (opt.rings <= 0) opt.rings = clean.rings;
     if (opt.alpha < 0) opt.alpha = clean.alpha;
@@ -163,7 +164,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
     report["mean_density"] = result.mean_density;
     const AutoParameters& used = result.parameters;
     report["noise"] = {{"estimate", result.noise.sigma}, {"samples", result.noise.samples}};
-    report["parameters"] = {{"regime", args.no_auto ? std::string("fixed (--no-auto)") : used.regime},
+    report["parameters"] = {{"regime", !args.auto_parameters ? std::string("fixed (--no-auto)") : used.regime},
                             {"rings", used.rings},
                             {"alpha", used.alpha},
                             {"tau", used.tau},
@@ -202,7 +203,12 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
     std::cout << args.input << ": " << c.points << " points, " << c.crease_points << " crease points in "
               << c.crease_strips << " strips and " << c.crease_loops << " loops, " << c.junctions << " junctions, "
               << c.ends << " ends, " << c.border_points << " border points in " << c.border_loops << " loops and "
-              << c.border_strips << " strips (" << static_cast<long>(ms_since(t_start)) << " ms)\n";
+              << c.border_strips << " strips";
+    if (result.recovered)
+      std::cout << "; recovered " << result.recovery.stats.wedges << " crease points and "
+                << result.recovery.stats.corners << " corners";
+    std::cout << "; noise " << std::setprecision(2) << result.noise.sigma << " (" << result.parameters.regime << ") ("
+              << static_cast<long>(ms_since(t_start)) << " ms)\n";
     if (result.status != Status::Ok) std::cout << "note: " << result.message << '\n';
   }
   return kOk;
@@ -223,9 +229,9 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
   app.add_option("--k", o.k, "neighbors per point of the kNN graph (Sec. 2.1)")
       ->capture_default_str()
       ->check(CLI::Range(1, 256));
-  app.add_flag("--no-auto", args->no_auto,
-               "do not choose rings, alpha, tau, bridge and the recovery neighborhoods from the estimated noise; "
-               "use the clean-data values (2, 0.5, 1.1, 2, 3, 4) where none is given");
+  app.add_flag("--auto,!--no-auto", args->auto_parameters,
+               "choose rings, alpha, tau, bridge, the recovery neighborhoods and the loss scale from the estimated "
+               "noise where no value is given (default); --no-auto: the clean-data values (2, 0.5, 1.1, 2, 3, 4, 0.5)");
   app.add_option("--rings", o.rings,
                  "neighborhood radius in graph edges (Sec. 3.1; paper: 1 clean, 2-5 noisy) [auto: 2, 3 or 4]")
       ->check(CLI::Range(1, 16));

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "detail/morton.h"
 #include "detail/parallel.h"
@@ -255,13 +256,47 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& gi
       out.positions.row(order[i]) = rec.positions.row(static_cast<Eigen::Index>(i));
       out.side[static_cast<std::size_t>(order[i])] = rec.side[i];
     }
-    out.sector_base = std::move(rec.sector_base);
     out.splines = std::move(rec.splines);
     out.lines = std::move(rec.lines);
     out.smoothed = std::move(rec.smoothed);
-    for (std::int32_t j : rec.junctions) out.junctions.push_back(order[static_cast<std::size_t>(j)]);
-    out.corners = std::move(rec.corners);
-    out.corner_planes = std::move(rec.corner_planes);
+    // Junctions in ascending input id, their sector labels renumbered to match.
+    const std::size_t J = rec.junctions.size();
+    std::vector<std::size_t> by_id(J);
+    for (std::size_t j = 0; j < J; ++j) by_id[j] = j;
+    std::sort(by_id.begin(), by_id.end(), [&](std::size_t a, std::size_t b) {
+      return order[static_cast<std::size_t>(rec.junctions[a])] < order[static_cast<std::size_t>(rec.junctions[b])];
+    });
+    const auto first_sector = static_cast<std::int32_t>(2 * result.strips.size());
+    std::vector<std::int32_t> degree(J), new_base(J);
+    for (std::size_t j = 0; j < J; ++j) {
+      const std::int32_t end = j + 1 < J ? rec.sector_base[j + 1] : std::numeric_limits<std::int32_t>::max();
+      degree[j] = j + 1 < J ? end - rec.sector_base[j] : 0;
+    }
+    if (J > 0) {  // the last junction's degree: its incident strip ends
+      std::int32_t ends = 0;
+      const std::int32_t last = rec.junctions[J - 1];
+      for (const Strip& st : strips)
+        if (!st.closed && st.vertices.size() >= 2 && st.kind == FeatureKind::Crease)
+          ends += (st.vertices.front() == last) + (st.vertices.back() == last);
+      degree[J - 1] = ends;
+    }
+    std::int32_t base = first_sector;
+    for (const std::size_t j : by_id) {
+      new_base[j] = base;
+      base += degree[j];
+    }
+    for (std::int32_t& side : out.side) {
+      if (side < first_sector) continue;
+      const auto j = static_cast<std::size_t>(
+          std::upper_bound(rec.sector_base.begin(), rec.sector_base.end(), side) - rec.sector_base.begin() - 1);
+      side = new_base[j] + (side - rec.sector_base[j]);
+    }
+    for (const std::size_t j : by_id) {
+      out.junctions.push_back(order[static_cast<std::size_t>(rec.junctions[j])]);
+      out.sector_base.push_back(new_base[j]);
+      out.corners.push_back(rec.corners[j]);
+      out.corner_planes.push_back(std::move(rec.corner_planes[j]));
+    }
     out.stats = rec.stats;
     out.timings = rec.timings;
     for (const auto& [name, ms] : rec.timings) result.timings.push_back({name, ms});

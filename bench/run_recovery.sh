@@ -1,0 +1,99 @@
+#!/usr/bin/env bash
+# Feature recovery benchmark (Sec. 4): line accuracy before and after
+# recovery, and the cost of each recovery stage. Prints markdown tables.
+#
+#   bench/run_recovery.sh [--quick] [--build-dir DIR] [--threads T] [--no-build]
+#
+# Accuracy: one run per row (the output is deterministic). Times: medians of
+# --reps runs of bench_recovery; the ratio recovery / detection is taken in
+# the same process, so it is robust to the machine's drift.
+set -euo pipefail
+
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+BUILD=$ROOT/build-bench
+THREADS=2
+QUICK=0
+DO_BUILD=1
+while [[ $# -gt 0 ]]; do
+  case $1 in
+    --quick) QUICK=1 ;;
+    --build-dir) BUILD=$(realpath -m "$2"); shift ;;
+    --threads) THREADS=$2; shift ;;
+    --no-build) DO_BUILD=0 ;;
+    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    *) echo "run_recovery.sh: unknown argument '$1'" >&2; exit 2 ;;
+  esac
+  shift
+done
+
+if [[ $DO_BUILD == 1 ]]; then
+  if [[ ! -f $BUILD/CMakeCache.txt ]]; then
+    cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DFEATLINE_BUILD_TESTS=OFF \
+      -DFEATLINE_BUILD_BENCH=ON >/dev/null
+  fi
+  cmake --build "$BUILD" -j2 --target bench_recovery bench_extract >/dev/null
+fi
+BENCH=$BUILD/bench/bench_recovery
+# The allocator settings of the featline command (tools/main.cpp).
+export GLIBC_TUNABLES=${GLIBC_TUNABLES:+$GLIBC_TUNABLES:}glibc.malloc.hugetlb=1
+export OMP_NUM_THREADS=$THREADS
+
+field() { printf '%s\n' "$1" | tr '\t' '\n' | sed -n "s/^$2=//p" | head -n 1; }
+start=$(date +%s)
+COMMIT=$(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown)
+echo "# featline recovery benchmark"
+echo
+"$BUILD/bench/bench_extract" --about --commit "$COMMIT" | sed 's/^/- /'
+echo "- threads: $THREADS; date: $(date -u '+%Y-%m-%d %H:%M UTC')"
+echo
+echo "## Line accuracy (100k points, automatic parameters)"
+echo
+echo "RMS distance to the true creases, in mu, of the non-junction crease vertices whose detected point"
+echo "lies within 1.5 mu of a true crease (the same vertices in every column); corners: RMS distance of"
+echo "the junctions within 4.5 mu of a true corner. Noise: std. dev. along the normal, in spacings."
+echo
+echo "| shape | noise | regime | vertices | detected | splines | linear | Ceres | corners | corner detected | corner linear | corner Ceres | refined | changed |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+NOISES=(0 0.2 0.5 1)
+[[ $QUICK == 1 ]] && NOISES=(0 0.5)
+for shape in cube fandisk; do
+  for noise in "${NOISES[@]}"; do
+    line=$("$BENCH" --shape "$shape" --n 100000 --noise "$noise" --threads "$THREADS" --tsv)
+    printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$shape" "$noise" \
+      "$(field "$line" regime)" "$(field "$line" measured)" "$(field "$line" rms_detected_mu)" \
+      "$(field "$line" rms_spline_mu)" "$(field "$line" rms_linear_mu)" "$(field "$line" rms_ceres_mu)" \
+      "$(field "$line" corners)" "$(field "$line" corner_detected_mu)" "$(field "$line" corner_linear_mu)" \
+      "$(field "$line" corner_ceres_mu)" "$(field "$line" refined)" "$(field "$line" refine_changed)"
+  done
+done
+line=$("$BENCH" --shape random-cube --n 10000 --threads "$THREADS" --tsv)
+printf '| random cube (10k, paper) | 20%% | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' \
+  "$(field "$line" regime)" "$(field "$line" measured)" "$(field "$line" rms_detected_mu)" \
+  "$(field "$line" rms_spline_mu)" "$(field "$line" rms_linear_mu)" "$(field "$line" rms_ceres_mu)" \
+  "$(field "$line" corners)" "$(field "$line" corner_detected_mu)" "$(field "$line" corner_linear_mu)" \
+  "$(field "$line" corner_ceres_mu)" "$(field "$line" refined)" "$(field "$line" refine_changed)"
+echo
+echo "## Recovery time (noise 0)"
+echo
+echo "Median ms over R runs; detection: all stages before recovery; ratio: recovery with Ceres / detection."
+echo
+echo "| shape | N | R | detection | splines | wedge grouping | wedge fits | wedge refinement | sides | junctions | recovery (Ceres) | recovery (linear) | ratio |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+SIZES=(100000 1000000)
+for shape in fandisk cube; do
+  for n in "${SIZES[@]}"; do
+    reps=5
+    [[ $n == 1000000 ]] && reps=3
+    [[ $QUICK == 1 ]] && reps=1
+    line=$("$BENCH" --shape "$shape" --n "$n" --threads "$THREADS" --reps "$reps" --tsv)
+    printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$shape" "$n" "$reps" \
+      "$(field "$line" t_detection)" "$(field "$line" t_ceres_splines)" "$(field "$line" t_ceres_wedge_grouping)" \
+      "$(field "$line" t_ceres_wedge_fits)" "$(field "$line" t_ceres_wedge_refinement)" \
+      "$(field "$line" t_ceres_sides)" "$(field "$line" t_ceres_junctions)" "$(field "$line" t_ceres_total)" \
+      "$(field "$line" t_linear_total)" "$(field "$line" ceres_over_detection)"
+  done
+done
+echo
+echo "Targets: at noise 0.5 the recovered lines within 0.15 mu RMS; recovery at most 50% of detection at 1M."
+echo
+echo "_Run time: $(( $(date +%s) - start )) s._"
