@@ -98,7 +98,6 @@ struct StripWork {
   // Final groups of the neighbors: (point, group 0/1, |vote|), sorted by point.
   std::vector<std::tuple<std::int32_t, std::uint8_t, double>> groups;
   std::vector<Eigen::Vector3d> recovered;
-  std::vector<std::uint8_t> moved;
   std::size_t refined = 0, changed = 0, wedges = 0, failed = 0;
   double cost0 = 0, cost1 = 0;
 };
@@ -182,7 +181,6 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     w.fit = fit_spline(verts, strip.closed, mu > 0 ? mu : 1.0, opt.spline);
     w.v.resize(strip.vertices.size());
     w.recovered.resize(strip.vertices.size());
-    w.moved.assign(strip.vertices.size(), 0);
     for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
       CreaseVertex& cv = w.v[i];
       cv.smooth = w.fit.spline.position(w.fit.params[i]);
@@ -193,7 +191,6 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       Eigen::Vector3d x = prev - cv.tangent * cv.tangent.dot(prev);
       cv.frame_x = x.norm() > 1e-6 ? x.normalized() : any_orthogonal(cv.tangent);
       w.recovered[i] = cv.smooth;  // borders keep their spline position; creases improve on it below
-      w.moved[i] = 1;
     }
   }
   out.timings.push_back({"splines", ms_since(t0)});
@@ -201,6 +198,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
   // --- Junctions and their neighborhoods (Sec. 4.2) ---------------------------
   // Found first: strip vertices inside a junction's neighborhood do not vote,
   // their neighbors may lie on a third face.
+  t0 = Clock::now();
   std::vector<JunctionWork> jw;
   {
     std::vector<std::tuple<std::int32_t, std::int32_t, bool>> ends;  // (junction point, strip, front end)
@@ -234,6 +232,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       }
     }
   }
+  const double junction_hood_ms = ms_since(t0);
   // Per strip: the junctions at its ends, as (center, radius).
   std::vector<std::vector<std::pair<Eigen::Vector3d, double>>> strip_junctions(strips.size());
   for (const JunctionWork& jn : jw)
@@ -609,7 +608,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       }
     }
   }
-  out.timings.push_back({"junctions", ms_since(t0)});
+  out.timings.push_back({"junctions", junction_hood_ms + ms_since(t0)});
 
   // --- Gather, in a fixed order ---------------------------------------------
   // Sides: the strongest crease vote; points near a junction take its sector.
