@@ -18,6 +18,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -810,6 +811,32 @@ TEST(WriteLabelsPly, RecoveredPositionsAndSides) {
   EXPECT_EQ(side, -1);
   r.recovery.side.pop_back();
   EXPECT_THROW(write_labels_ply(dir.file("B.ply"), cloud, r), std::invalid_argument);
+}
+
+TEST(WriteTriangleMesh, OrientsConsistentlyAndRoundTrips) {
+  TempDir dir;
+  Points v(4, 3);
+  v << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  // A tetrahedron with two faces turned the wrong way.
+  const std::vector<std::array<std::int32_t, 3>> tris = {{0, 2, 1}, {0, 1, 3}, {1, 3, 2}, {0, 2, 3}};
+  for (const std::string ext : {".off", ".obj", ".ply", ".stl"}) {
+    SCOPED_TRACE(ext);
+    const std::string path = dir.file("m" + ext);
+    const MeshWriteInfo info = write_triangle_mesh(path, v, tris);
+    EXPECT_EQ(info.faces, 4u);
+    EXPECT_EQ(info.dropped_faces, 0u);
+    const TriangleMesh back = read_triangle_mesh(path);
+    ASSERT_EQ(back.faces.rows(), 4);
+    if (ext == ".stl") continue;  // STL repeats vertices per face
+    ASSERT_EQ(back.vertices.rows(), 4);
+    // Consistent orientation: every directed edge appears exactly once.
+    std::set<std::pair<int, int>> directed;
+    for (Eigen::Index f = 0; f < back.faces.rows(); ++f)
+      for (int e = 0; e < 3; ++e) EXPECT_TRUE(directed.insert({back.faces(f, e), back.faces(f, (e + 1) % 3)}).second);
+    EXPECT_EQ(directed.size(), 12u);
+  }
+  EXPECT_THROW(write_triangle_mesh(dir.file("m.xyz"), v, tris), IoError);
+  EXPECT_THROW(write_triangle_mesh(dir.file("m2.off"), v, {{0, 1, 7}}), std::invalid_argument);
 }
 
 TEST(WritePolylines, ObjAndPlyLayouts) {

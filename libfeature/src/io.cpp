@@ -32,6 +32,7 @@
 #include <stdexcept>
 #include <string_view>
 #include <system_error>
+#include <tuple>
 #include <vector>
 
 namespace featline {
@@ -1473,6 +1474,90 @@ void write_polylines(const std::string& path, const std::vector<Points>& lines, 
   }
   write_file_atomically(path,
                         [&](std::ostream& os) { os.write(buf.data(), static_cast<std::streamsize>(buf.size())); });
+}
+
+MeshWriteInfo write_triangle_mesh(const std::string& path, const Points& vertices,
+                                  const std::vector<std::array<std::int32_t, 3>>& triangles) {
+  const std::string ext = extension_of(path);
+  if (ext != ".ply" && ext != ".off" && ext != ".obj" && ext != ".stl") {
+    throw IoError(path + ": unknown mesh format: extension " + quote(ext) + " (expected .ply, .off, .obj or .stl)");
+  }
+  const auto nv = static_cast<std::size_t>(vertices.rows());
+  for (const auto& t : triangles)
+    for (const std::int32_t v : t)
+      FEATLINE_CHECK(v >= 0 && static_cast<std::size_t>(v) < nv, "write_triangle_mesh: vertex id out of range");
+  // Orient the triangles consistently where they share edges: breadth-first
+  // over the triangles, each neighbor across an edge traversed the other way.
+  const std::size_t nt = triangles.size();
+  std::vector<std::array<std::int32_t, 3>> tri = triangles;
+  std::vector<std::tuple<std::int32_t, std::int32_t, std::size_t>> half;  // (min, max, triangle)
+  half.reserve(3 * nt);
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int e = 0; e < 3; ++e) {
+      const std::int32_t a = tri[t][e], b = tri[t][(e + 1) % 3];
+      half.emplace_back(std::min(a, b), std::max(a, b), t);
+    }
+  std::sort(half.begin(), half.end());
+  const auto same_direction = [&](std::size_t t, std::size_t u, std::int32_t a, std::int32_t b) {
+    // Does triangle u traverse a -> b in the same direction as t?
+    const auto dir = [&](std::size_t x) {
+      for (int e = 0; e < 3; ++e)
+        if (tri[x][e] == a && tri[x][(e + 1) % 3] == b) return 1;
+      return -1;
+    };
+    return dir(t) == dir(u);
+  };
+  std::vector<char> seen(nt, 0);
+  std::vector<std::size_t> queue;
+  for (std::size_t start = 0; start < nt; ++start) {
+    if (seen[start]) continue;
+    seen[start] = 1;
+    queue.assign(1, start);
+    for (std::size_t head = 0; head < queue.size(); ++head) {
+      const std::size_t t = queue[head];
+      for (int e = 0; e < 3; ++e) {
+        const std::int32_t a = tri[t][e], b = tri[t][(e + 1) % 3];
+        auto it =
+            std::lower_bound(half.begin(), half.end(), std::make_tuple(std::min(a, b), std::max(a, b), std::size_t{0}));
+        std::size_t count = 0;
+        for (auto jt = it; jt != half.end() && std::get<0>(*jt) == std::min(a, b) && std::get<1>(*jt) == std::max(a, b);
+             ++jt)
+          ++count;
+        if (count != 2) continue;  // a border or a non-manifold edge: no constraint
+        for (; it != half.end() && std::get<0>(*it) == std::min(a, b) && std::get<1>(*it) == std::max(a, b); ++it) {
+          const std::size_t u = std::get<2>(*it);
+          if (u == t || seen[u]) continue;
+          if (same_direction(t, u, a, b)) std::swap(tri[u][1], tri[u][2]);
+          seen[u] = 1;
+          queue.push_back(u);
+        }
+      }
+    }
+  }
+  MeshWriteInfo info;
+  OmMesh mesh;
+  {
+    QuietOpenMesh quiet;
+    std::vector<OmMesh::VertexHandle> vh(nv);
+    for (std::size_t i = 0; i < nv; ++i) {
+      const auto r = static_cast<Eigen::Index>(i);
+      vh[i] = mesh.add_vertex(OmMesh::Point(vertices(r, 0), vertices(r, 1), vertices(r, 2)));
+    }
+    for (const auto& t : tri) {
+      const auto f = mesh.add_face(vh[static_cast<std::size_t>(t[0])], vh[static_cast<std::size_t>(t[1])],
+                                   vh[static_cast<std::size_t>(t[2])]);
+      ++(f.is_valid() ? info.faces : info.dropped_faces);
+    }
+  }
+  const std::string format = ext.substr(1);
+  write_file_atomically(path, [&](std::ostream& os) {
+    QuietOpenMesh quiet;
+    OpenMesh::IO::Options wopt;
+    if (format == "ply" || format == "stl") wopt += OpenMesh::IO::Options::Binary;
+    if (!OpenMesh::IO::write_mesh(mesh, os, format, wopt))
+      throw IoError(path + ": cannot write: OpenMesh's " + format + " writer failed");
+  });
+  return info;
 }
 
 }  // namespace featline

@@ -11,6 +11,7 @@
 /// - `path: cannot open: <strerror>`, `path: unknown format: ...`,
 ///   `path: cannot write: ...` otherwise.
 
+#include <array>
 #include <functional>
 #include <iosfwd>
 #include <string>
@@ -109,6 +110,21 @@ void write_labels_ply(const std::string& path, const PointCloud& cloud, const Fe
 /// cloud.points. The bytes are deterministic.
 /// @throws IoError for another extension or when writing fails.
 void write_lines(const std::string& path, const PointCloud& cloud, const FeatureResult& result);
+
+/// What write_triangle_mesh wrote.
+struct MeshWriteInfo {
+  std::size_t faces = 0;          ///< triangles written
+  std::size_t dropped_faces = 0;  ///< triangles OpenMesh's manifold mesh could not take (non-manifold edges)
+};
+
+/// Writes a triangle mesh through OpenMesh's writers, by extension: .ply
+/// (binary), .off, .obj, .stl (binary). The triangles are first oriented
+/// consistently across every edge shared by exactly two of them; triangles
+/// that would make an edge or vertex non-manifold are dropped and counted.
+/// Written atomically (write_file_atomically).
+/// @throws IoError for another extension or when writing fails.
+MeshWriteInfo write_triangle_mesh(const std::string& path, const Points& vertices,
+                                  const std::vector<std::array<std::int32_t, 3>>& triangles);
 
 /// Writes polylines in the formats of write_lines: line l has lines[l].rows()
 /// vertices, joins its last vertex to its first when closed[l] (and it has
