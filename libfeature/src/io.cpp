@@ -1271,8 +1271,11 @@ void write_labels_ply(const std::string& path, const PointCloud& cloud, const Fe
   const std::size_t kRecord = 10 * 4 + 1 + (rec ? 16 : 0);
   std::string buf(header.size() + kRecord * cloud.size(), '\0');
   std::memcpy(buf.data(), header.data(), header.size());
-  char* p = buf.data() + header.size();
+  char* const records = buf.data() + header.size();
+  // Fixed-size records at fixed offsets: filled in parallel, same bytes.
+#pragma omp parallel for schedule(static)
   for (Eigen::Index i = 0; i < n; ++i) {
+    char* p = records + static_cast<std::size_t>(i) * kRecord;
     for (int c = 0; c < 3; ++c) p = put_f32(p, cloud.points(i, c));
     for (int c = 0; c < 3; ++c) p = put_f32(p, result.normals(i, c));
     p = put_f32(p, result.curvature[i]);
