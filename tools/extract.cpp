@@ -89,16 +89,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
   opt.threads = common.threads;
   opt.directional = args.directional == "printed" ? DirectionalTerm::Printed : DirectionalTerm::Along;
   opt.curvature_scale = args.curvature == "max" ? CurvatureScale::Max : CurvatureScale::Spacing;
-  if (!args.auto_parameters) {  // the clean-data values wherever no value was given
-    const AutoParameters clean;
-    if (opt.rings <= 0) opt.rings = clean.rings;
-    if (opt.alpha < 0) opt.alpha = clean.alpha;
-    if (opt.tau <= 0) opt.tau = clean.tau;
-    if (opt.bridge_hops < 0) opt.bridge_hops = clean.bridge_hops;
-    if (opt.recovery.rings <= 0) opt.recovery.rings = clean.recovery_rings;
-    if (opt.recovery.junction_rings <= 0) opt.recovery.junction_rings = clean.junction_rings;
-    if (opt.recovery.refine_options.scale <= 0) opt.recovery.refine_options.scale = clean.loss_scale;
-  }
+  if (!args.auto_parameters) opt = with_parameters(opt, AutoParameters{});  // the clean-data values
   opt.recovery.refine = args.refine == "none" ? RefineMethod::None : RefineMethod::Ceres;
   opt.recovery.refine_options.loss = args.loss == "cauchy" ? RobustLoss::Cauchy : RobustLoss::Huber;
   if ((!args.splines.empty() || !args.spline_lines.empty()) && !opt.recover)

@@ -1227,6 +1227,32 @@ void write_file_atomically(const std::string& path, const std::function<void(std
   }
 }
 
+namespace {
+
+// Header of the lines PLY (write_lines, write_polylines).
+std::string lines_ply_header(std::size_t num_vertices, std::size_t num_edges) {
+  std::string h =
+      "ply\n"
+      "format binary_little_endian 1.0\n"
+      "comment featline lines\n"
+      "element vertex ";
+  append_number(h, num_vertices);
+  h += "\n"
+       "property float x\n"
+       "property float y\n"
+       "property float z\n"
+       "element edge ";
+  append_number(h, num_edges);
+  h += "\n"
+       "property int vertex1\n"
+       "property int vertex2\n"
+       "property uchar kind\n"
+       "end_header\n";
+  return h;
+}
+
+}  // namespace
+
 void write_labels_ply(const std::string& path, const PointCloud& cloud, const FeatureResult& result) {
   const auto n = static_cast<Eigen::Index>(cloud.size());
   FEATLINE_CHECK(result.normals.rows() == n, "write_labels_ply: result.normals must have one row per point");
@@ -1324,25 +1350,7 @@ void write_lines(const std::string& path, const PointCloud& cloud, const Feature
   std::string buf;
   if (ext == ".ply") {
     const std::size_t num_edges = result.crease_edges.size() + result.border_edges.size();
-    buf =
-        "ply\n"
-        "format binary_little_endian 1.0\n"
-        "comment featline lines\n"
-        "element vertex ";
-    append_number(buf, used.size());
-    buf +=
-        "\n"
-        "property float x\n"
-        "property float y\n"
-        "property float z\n"
-        "element edge ";
-    append_number(buf, num_edges);
-    buf +=
-        "\n"
-        "property int vertex1\n"
-        "property int vertex2\n"
-        "property uchar kind\n"
-        "end_header\n";
+    buf = lines_ply_header(used.size(), num_edges);
     const std::size_t header = buf.size();
     buf.resize(header + 12 * used.size() + 9 * num_edges);
     char* p = buf.data() + header;
@@ -1406,25 +1414,7 @@ void write_polylines(const std::string& path, const std::vector<Points>& lines, 
   }
   std::string buf;
   if (ext == ".ply") {
-    buf =
-        "ply\n"
-        "format binary_little_endian 1.0\n"
-        "comment featline lines\n"
-        "element vertex ";
-    append_number(buf, num_vertices);
-    buf +=
-        "\n"
-        "property float x\n"
-        "property float y\n"
-        "property float z\n"
-        "element edge ";
-    append_number(buf, num_edges);
-    buf +=
-        "\n"
-        "property int vertex1\n"
-        "property int vertex2\n"
-        "property uchar kind\n"
-        "end_header\n";
+    buf = lines_ply_header(num_vertices, num_edges);
     const std::size_t header = buf.size();
     buf.resize(header + 12 * num_vertices + 9 * num_edges);
     char* p = buf.data() + header;

@@ -59,10 +59,7 @@ Eigen::VectorXd to_input_order(const Eigen::VectorXd& v, const std::vector<std::
 
 }  // namespace
 
-namespace {
-
-// Options with every "auto" field replaced by the choice `p`.
-ExtractOptions resolve(const ExtractOptions& opt, const AutoParameters& p) {
+ExtractOptions with_parameters(const ExtractOptions& opt, const AutoParameters& p) {
   ExtractOptions r = opt;
   if (r.rings <= 0) r.rings = p.rings;
   if (r.alpha < 0) r.alpha = p.alpha;
@@ -74,10 +71,8 @@ ExtractOptions resolve(const ExtractOptions& opt, const AutoParameters& p) {
   return r;
 }
 
-}  // namespace
-
 void ExtractOptions::validate() const {
-  const ExtractOptions r = resolve(*this, AutoParameters{});
+  const ExtractOptions r = with_parameters(*this, AutoParameters{});
   FEATLINE_CHECK(rings >= 0 && tau >= 0 && recovery.rings >= 0 && recovery.junction_rings >= 0 &&
                      recovery.refine_options.scale >= 0,
                  "rings, tau, the recovery rings and the loss scale must be >= 0 (0: auto)");
@@ -139,7 +134,7 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& gi
   clock.start("noise estimate");
   result.noise = estimate_noise(pts, graph, mu, 8, given.threads);
   const AutoParameters chosen = choose_parameters(result.noise);
-  const ExtractOptions opt = resolve(given, chosen);
+  const ExtractOptions opt = with_parameters(given, chosen);
   result.parameters = chosen;
   result.parameters.regime =
       (opt.rings == chosen.rings && opt.alpha == chosen.alpha && opt.tau == chosen.tau &&
@@ -287,8 +282,8 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& gi
     }
     for (std::int32_t& side : out.side) {
       if (side < first_sector) continue;
-      const auto j = static_cast<std::size_t>(
-          std::upper_bound(rec.sector_base.begin(), rec.sector_base.end(), side) - rec.sector_base.begin() - 1);
+      const auto j = static_cast<std::size_t>(std::upper_bound(rec.sector_base.begin(), rec.sector_base.end(), side) -
+                                              rec.sector_base.begin() - 1);
       side = new_base[j] + (side - rec.sector_base[j]);
     }
     for (const std::size_t j : by_id) {

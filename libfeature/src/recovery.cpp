@@ -102,6 +102,19 @@ struct StripWork {
   double cost0 = 0, cost1 = 0;
 };
 
+// Groups from summed votes (point -> (vote, total weight)): the sign of the
+// vote where it is at least `margin` of the weight, sorted by point.
+std::vector<std::tuple<std::int32_t, std::uint8_t, double>> groups_from_votes(
+    const std::unordered_map<std::int32_t, std::pair<double, double>>& votes, double margin) {
+  std::vector<std::tuple<std::int32_t, std::uint8_t, double>> groups;
+  for (const auto& [q, v] : votes) {
+    if (std::abs(v.first) < margin * v.second || v.second <= 0) continue;
+    groups.emplace_back(q, v.first > 0 ? 0 : 1, std::abs(v.first) / v.second);
+  }
+  std::sort(groups.begin(), groups.end());
+  return groups;
+}
+
 // Which group (0/1) a point got from strip work `w`, or -1.
 int group_of(const StripWork& w, std::int32_t q) {
   auto it = std::lower_bound(w.groups.begin(), w.groups.end(), q,
@@ -277,11 +290,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
           v.second += wt;
         }
       }
-      for (const auto& [q, v] : votes) {
-        if (std::abs(v.first) < opt.vote_margin * v.second || v.second <= 0) continue;
-        w.groups.emplace_back(q, v.first > 0 ? 0 : 1, std::abs(v.first) / v.second);
-      }
-      std::sort(w.groups.begin(), w.groups.end());
+      w.groups = groups_from_votes(votes, opt.vote_margin);
     }
   }
   out.timings.push_back({"wedge grouping", ms_since(t0)});
@@ -391,12 +400,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
           v.second += wt;
         }
       }
-      w.groups.clear();
-      for (const auto& [q, v] : votes) {
-        if (std::abs(v.first) < opt.vote_margin * v.second || v.second <= 0) continue;
-        w.groups.emplace_back(q, v.first > 0 ? 0 : 1, std::abs(v.first) / v.second);
-      }
-      std::sort(w.groups.begin(), w.groups.end());
+      w.groups = groups_from_votes(votes, opt.vote_margin);
     }
   }
   out.timings.push_back({"sides", ms_since(t0)});

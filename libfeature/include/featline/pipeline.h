@@ -59,6 +59,10 @@ struct ExtractOptions {
   void validate() const;
 };
 
+/// `opt` with every "auto" field (rings, alpha, tau, bridge_hops, the
+/// recovery's rings, junction_rings and loss scale) set from `p`.
+ExtractOptions with_parameters(const ExtractOptions& opt, const AutoParameters& p);
+
 /// Runs detection on a cloud (N > k points). Internally reorders the points
 /// along a Morton curve for locality; all results are in input order and do
 /// not depend on `threads`.
