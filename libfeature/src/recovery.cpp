@@ -482,6 +482,19 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       std::unordered_map<std::int32_t, std::size_t> local;
       for (std::size_t q = 0; q < jn.hood.size(); ++q) local[jn.hood[q]] = q;
       const double radius = jn.radius;
+      // The vertices of incident strip i inside the neighborhood, from the junction outward.
+      const auto near_vertices = [&](std::size_t i) {
+        const auto [s, front] = jn.incident[i];
+        const Strip& strip = strips[static_cast<std::size_t>(s)];
+        const std::size_t len = strip.vertices.size();
+        std::vector<std::size_t> near;
+        for (std::size_t step = 1; step < len; ++step) {
+          const std::size_t vi = front ? step : len - 1 - step;
+          if ((work[static_cast<std::size_t>(s)].v[vi].smooth - pc).norm() > radius) break;
+          near.push_back(vi);
+        }
+        return near;
+      };
       // Voting rounds: each strip's wedge decides between its two sectors.
       std::vector<double> counter;
       for (jn.rounds = 1; jn.rounds <= opt.junction_rounds; ++jn.rounds) {
@@ -489,14 +502,10 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
         for (std::size_t i = 0; i < k; ++i) {
           const int right = static_cast<int>(i), left = static_cast<int>((i + k - 1) % k);
           const auto [s, front] = jn.incident[i];
-          const Strip& strip = strips[static_cast<std::size_t>(s)];
           const StripWork& w = work[static_cast<std::size_t>(s)];
-          const std::size_t len = strip.vertices.size();
-          for (std::size_t step = 1; step < len; ++step) {
-            const std::size_t vi = front ? step : len - 1 - step;
+          for (const std::size_t vi : near_vertices(i)) {
             const CreaseVertex& cv = w.v[vi];
-            if ((cv.smooth - pc).norm() > radius) break;
-            Eigen::Vector3d z = front ? cv.tangent : Eigen::Vector3d(-cv.tangent);
+            const Eigen::Vector3d z = front ? cv.tangent : Eigen::Vector3d(-cv.tangent);
             const Eigen::Vector3d x = any_orthogonal(z), y = z.cross(x);
             flat.clear();
             members.clear();
@@ -595,14 +604,11 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       for (std::size_t i = 0; i < k; ++i) {
         const Plane& a = jn.planes[(i + k - 1) % k];
         const Plane& b = jn.planes[i];
-        const auto [s, front] = jn.incident[i];
+        const std::int32_t s = jn.incident[i].first;
         const Strip& strip = strips[static_cast<std::size_t>(s)];
         const StripWork& w = work[static_cast<std::size_t>(s)];
-        const std::size_t len = strip.vertices.size();
-        for (std::size_t step = 1; step < len; ++step) {
-          const std::size_t vi = front ? step : len - 1 - step;
+        for (const std::size_t vi : near_vertices(i)) {
           const CreaseVertex& cv = w.v[vi];
-          if ((cv.smooth - pc).norm() > radius) break;
           Eigen::Vector3d point, dir;
           if (!intersect_planes(a, b, cv.smooth, point, dir, min_angle)) continue;
           const Eigen::Vector3d x = row(points, strip.vertices[vi]);
