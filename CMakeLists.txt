@@ -23,6 +23,7 @@ find_package(OpenMesh REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(nanoflann REQUIRED)  # cmake/Findnanoflann.cmake: Debian ships no config
 find_package(Ceres 2 REQUIRED)
+find_package(Qhull REQUIRED CONFIG)  # Debian libqhull-dev: the reentrant C API, Qhull::qhull_r
 
 add_library(featline_warnings INTERFACE)
 target_compile_options(featline_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion

@@ -3,6 +3,7 @@ add_library(feature
   src/io.cpp
   src/morton.cpp
   src/neighbor_graph.cpp
+  src/delaunay.cpp
   src/density.cpp
   src/neighborhoods.cpp
   src/penalties.cpp
@@ -28,7 +29,7 @@ target_include_directories(feature PUBLIC
 target_compile_features(feature PUBLIC cxx_std_17)
 target_link_libraries(feature
   PUBLIC Eigen3::Eigen
-  PRIVATE OpenMP::OpenMP_CXX $<BUILD_INTERFACE:nanoflann::nanoflann> OpenMeshCore Ceres::ceres $<BUILD_INTERFACE:featline_warnings>)
+  PRIVATE OpenMP::OpenMP_CXX $<BUILD_INTERFACE:nanoflann::nanoflann> OpenMeshCore Ceres::ceres Qhull::qhull_r $<BUILD_INTERFACE:featline_warnings>)
 
 install(TARGETS feature EXPORT featlineTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -22,6 +22,7 @@ featline_add_test(test_wedges)
 featline_add_test(test_corners)
 featline_add_test(test_refine)
 featline_add_test(test_recovery)
+featline_add_test(test_delaunay)
 
 if(TARGET featline)
   add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:featline>

@@ -343,5 +343,25 @@ TEST(EndToEnd, NormalsOrientedOrPassedThrough) {
   }
 }
 
+// Sec. 2.1's second graph: detection on the Delaunay-filtered triangles'
+// edges reaches at least the crease F1 of the kNN graph.
+TEST(EndToEnd, DelaunayGraphReachesTheKnnF1) {
+  const TriangleMesh mesh = read_triangle_mesh(FEATLINE_DATA "/fandisk.off");
+  const std::vector<std::pair<std::string, Shape>> shapes = {
+      {"cube 30k", testing::sample_cube_surface(30000, 1, 0.0)}, {"fandisk 30k", testing::sample_mesh(mesh, 30000, 1)}};
+  for (const auto& [name, s] : shapes) {
+    SCOPED_TRACE(name);
+    ExtractOptions knn, del;
+    knn.recover = del.recover = false;
+    del.graph = GraphKind::Delaunay;
+    const Outcome a = detect(name + " knn", s, knn);
+    const Outcome b = detect(name + " delaunay", s, del);
+    std::cout << name << ": crease F1 knn " << a.quality.crease.f1 << ", delaunay " << b.quality.crease.f1 << " ("
+              << a.result.graph_edges << " and " << b.result.graph_edges << " graph edges)\n";
+    EXPECT_GE(b.quality.crease.f1, a.quality.crease.f1 - 0.005);  // at least as good, up to sampling noise
+    EXPECT_LT(b.result.graph_edges, a.result.graph_edges);
+  }
+}
+
 }  // namespace
 }  // namespace featline

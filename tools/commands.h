@@ -21,4 +21,7 @@ using Runner = std::function<int()>;
 /// `featline extract`: detection (paper Sec. 2, 3).
 Runner add_extract(CLI::App& app, const CommonOptions& common);
 
+/// `featline triangulate`: the Delaunay-filtered triangles as a mesh (Sec. 2.1).
+Runner add_triangulate(CLI::App& app, const CommonOptions& common);
+
 }  // namespace featline::tools

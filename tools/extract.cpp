@@ -24,6 +24,7 @@ struct ExtractArgs {
   std::string directional = "along";
   std::string curvature = "spacing";
   std::string refine = "ceres";
+  std::string graph = "knn";
   std::string loss = "huber";
   ExtractOptions opt;
 };
@@ -56,7 +57,8 @@ double ms_since(std::chrono::steady_clock::time_point t) {
 
 nlohmann::ordered_json options_json(const ExtractArgs& a) {
   const ExtractOptions& o = a.opt;
-  return {{"k", o.k},
+  return {{"graph", a.graph},
+          {"k", o.k},
           {"rings", o.rings},
           {"alpha", o.alpha},
           {"gamma", o.gamma},
@@ -91,6 +93,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
   opt.curvature_scale = args.curvature == "max" ? CurvatureScale::Max : CurvatureScale::Spacing;
   if (!args.auto_parameters) opt = with_parameters(opt, AutoParameters{});  // the clean-data values
   opt.recovery.refine = args.refine == "none" ? RefineMethod::None : RefineMethod::Ceres;
+  opt.graph = args.graph == "delaunay" ? GraphKind::Delaunay : GraphKind::Knn;
   opt.recovery.refine_options.loss = args.loss == "cauchy" ? RobustLoss::Cauchy : RobustLoss::Huber;
   if ((!args.splines.empty() || !args.spline_lines.empty()) && !opt.recover)
     throw std::invalid_argument("--splines and --spline-lines need the recovery (drop --no-recover)");
@@ -114,7 +117,12 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
     std::cerr << "featline: read " << cloud.size() << " points in " << static_cast<long>(read_ms) << " ms\n";
     opt.progress = [](const std::string& stage) { std::cerr << "featline: " << stage << "...\n"; };
   }
-  const FeatureResult result = extract_features(cloud, opt);
+  FeatureResult result;
+  try {
+    result = extract_features(cloud, opt);
+  } catch (const DelaunayError& e) {
+    throw IoError(args.input + ": Delaunay graph failed: " + e.what());
+  }
 
   const auto t_write = std::chrono::steady_clock::now();
   if (progress) std::cerr << "featline: writing outputs...\n";
@@ -217,6 +225,10 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
   app.add_option("--format", args->format, "input format, overriding the extension")
       ->check(CLI::IsMember({"ply", "off", "obj", "xyz", "pts", "txt"}, CLI::ignore_case));
   app.add_flag("--drop-invalid", args->drop_invalid, "drop points with NaN/Inf coordinates instead of failing");
+  app.add_option("--graph", args->graph,
+                 "neighbor graph: knn (k nearest neighbors) or delaunay (Delaunay-filtered triangles, Sec. 2.1)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"knn", "delaunay"}));
   app.add_option("--k", o.k, "neighbors per point of the kNN graph (Sec. 2.1)")
       ->capture_default_str()
       ->check(CLI::Range(1, 256));

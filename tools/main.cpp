@@ -56,6 +56,13 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   const Runner run_extract = add_extract(*extract, common);
   extract->callback([&] { run = run_extract; });
+  CLI::App* triangulate =
+      app.add_subcommand("triangulate", "the Delaunay-filtered triangles of a cloud as a mesh (a rough scan mesh)");
+  triangulate->add_flag("-q,--quiet", common.quiet, "no summary output");
+  triangulate->add_option("--threads", common.threads, "worker threads (0: all cores); outputs do not depend on it")
+      ->check(CLI::NonNegativeNumber);
+  const Runner run_triangulate = add_triangulate(*triangulate, common);
+  triangulate->callback([&] { run = run_triangulate; });
 
   try {
     app.parse(argc, argv);

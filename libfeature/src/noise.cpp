@@ -5,37 +5,43 @@
 #include <cmath>
 
 #include "detail/parallel.h"
+#include "featline/neighborhoods.h"
 
 namespace featline {
 
 NoiseEstimate estimate_noise(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density,
-                             int stride, int threads) {
+                             int stride, int threads, int rings) {
   const std::size_t n = static_cast<std::size_t>(points.rows());
   FEATLINE_CHECK(graph.num_vertices() == n && static_cast<std::size_t>(density.size()) == n,
                  "points, graph and density differ in size");
   FEATLINE_CHECK(stride >= 1, "stride must be >= 1");
+  FEATLINE_CHECK(rings >= 1 && rings <= 16, "rings must lie in [1, 16]");
   const std::size_t m = (n + static_cast<std::size_t>(stride) - 1) / static_cast<std::size_t>(stride);
   std::vector<double> ratio(m, -1.0);
-#pragma omp parallel for num_threads(detail::resolve_threads(threads)) schedule(static)
-  for (std::int64_t s = 0; s < static_cast<std::int64_t>(m); ++s) {
-    const std::size_t i = static_cast<std::size_t>(s) * static_cast<std::size_t>(stride);
-    const double mu = density[static_cast<Eigen::Index>(i)];
-    if (!(mu > 0)) continue;
-    const Eigen::Vector3d p = points.row(static_cast<Eigen::Index>(i)).transpose();
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    std::size_t count = 1;
-    for (const std::int32_t* q = graph.begin(i); q != graph.end(i); ++q, ++count)
-      mean += points.row(*q).transpose() - p;
-    mean /= static_cast<double>(count);
-    Eigen::Matrix3d cov = mean * mean.transpose();  // the point itself, at offset 0
-    for (const std::int32_t* q = graph.begin(i); q != graph.end(i); ++q) {
-      const Eigen::Vector3d d = points.row(*q).transpose() - p - mean;
-      cov.noalias() += d * d.transpose();
+#pragma omp parallel num_threads(detail::resolve_threads(threads))
+  {
+    RingCollector collector(rings > 1 ? n : 0);
+    std::vector<std::int32_t> hood;
+#pragma omp for schedule(static)
+    for (std::int64_t s = 0; s < static_cast<std::int64_t>(m); ++s) {
+      const std::size_t i = static_cast<std::size_t>(s) * static_cast<std::size_t>(stride);
+      const double mu = density[static_cast<Eigen::Index>(i)];
+      if (!(mu > 0)) continue;
+      collector.collect(graph, static_cast<std::int32_t>(i), rings, hood);  // the point first
+      const Eigen::Vector3d p = points.row(static_cast<Eigen::Index>(i)).transpose();
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (const std::int32_t q : hood) mean += points.row(q).transpose() - p;
+      mean /= static_cast<double>(hood.size());
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (const std::int32_t q : hood) {
+        const Eigen::Vector3d d = points.row(q).transpose() - p - mean;
+        cov.noalias() += d * d.transpose();
+      }
+      cov /= static_cast<double>(hood.size());
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+      es.computeDirect(cov, Eigen::EigenvaluesOnly);
+      ratio[static_cast<std::size_t>(s)] = std::sqrt(std::max(0.0, es.eigenvalues()[0])) / mu;
     }
-    cov /= static_cast<double>(count);
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-    es.computeDirect(cov, Eigen::EigenvaluesOnly);
-    ratio[static_cast<std::size_t>(s)] = std::sqrt(std::max(0.0, es.eigenvalues()[0])) / mu;
   }
   ratio.erase(std::remove(ratio.begin(), ratio.end(), -1.0), ratio.end());
   NoiseEstimate est;

@@ -80,6 +80,7 @@ void ExtractOptions::validate() const {
   PenaltyOptions{r.rings, r.curvature_scale, r.kappa_mu_ref, r.threads}.validate();
   EdgeWeightOptions{r.alpha, r.gamma, r.tau, r.tau_border, r.directional, r.threads}.validate();
   r.prune.validate();
+  if (r.graph == GraphKind::Delaunay) r.delaunay.validate();
   if (r.recover) r.recovery.validate();
   FEATLINE_CHECK(std::isfinite(rho), "rho must be finite");
   FEATLINE_CHECK(merge_junctions >= 0 && std::isfinite(merge_junctions), "merge_junctions must be >= 0");
@@ -122,8 +123,16 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& gi
 #pragma omp parallel for num_threads(detail::resolve_threads(given.threads)) schedule(static)
   for (Eigen::Index i = 0; i < N; ++i) pts.row(i) = cloud.points.row(order[static_cast<std::size_t>(i)]);
 
-  clock.start("knn graph");
-  const NeighborGraph graph = knn_graph(pts, KnnOptions{given.k, given.threads});
+  NeighborGraph graph;
+  if (given.graph == GraphKind::Delaunay) {
+    clock.start("delaunay graph");
+    DelaunayOptions dopt = given.delaunay;
+    dopt.threads = given.threads;
+    graph = std::move(delaunay_graph(pts, dopt).graph);
+  } else {
+    clock.start("knn graph");
+    graph = knn_graph(pts, KnnOptions{given.k, given.threads});
+  }
   result.graph_edges = graph.num_edges();
 
   clock.start("density");
@@ -132,8 +141,14 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& gi
   result.mean_density = mu.mean();
 
   clock.start("noise estimate");
-  result.noise = estimate_noise(pts, graph, mu, 8, given.threads);
-  const AutoParameters chosen = choose_parameters(result.noise);
+  const bool sparse = given.graph == GraphKind::Delaunay;  // about 6 neighbors, not 14
+  result.noise = estimate_noise(pts, graph, mu, 8, given.threads, sparse ? 2 : 1);
+  AutoParameters chosen = choose_parameters(result.noise);
+  if (sparse) {  // one ring more for neighborhoods of about the same size
+    ++chosen.rings;
+    ++chosen.recovery_rings;
+    ++chosen.junction_rings;
+  }
   const ExtractOptions opt = with_parameters(given, chosen);
   result.parameters = chosen;
   result.parameters.regime =

@@ -27,8 +27,10 @@ struct NoiseEstimate {
 /// @param graph    the kNN graph of the points
 /// @param density  N, mu_i (Sec. 2.2)
 /// @throws std::invalid_argument for mismatched sizes or stride < 1.
+/// @param rings    the neighborhood, in graph edges (1 for the kNN graph; the
+///                 sparser Delaunay graph needs 2 for as many points)
 NoiseEstimate estimate_noise(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density,
-                             int stride = 8, int threads = 0);
+                             int stride = 8, int threads = 0, int rings = 1);
 
 /// Parameters chosen from a noise estimate (the `--auto` of the tool).
 struct AutoParameters {

@@ -6,6 +6,7 @@
 #include <functional>
 #include <string>
 
+#include "featline/delaunay.h"
 #include "featline/edge_weights.h"
 #include "featline/feature_result.h"
 #include "featline/neighbor_graph.h"
@@ -16,6 +17,12 @@
 #include "featline/types.h"
 
 namespace featline {
+
+/// Which neighbor graph every stage works on (Sec. 2.1).
+enum class GraphKind {
+  Knn,       ///< symmetric k nearest neighbors (the default)
+  Delaunay,  ///< edges of the Delaunay-filtered triangles (delaunay.h)
+};
 
 /// RecoveryOptions with rings, junction_rings and the loss scale left to
 /// the noise estimate (0).
@@ -33,6 +40,8 @@ inline RecoveryOptions auto_recovery_options() {
 /// noise (noise.h). Give a value to fix one.
 struct ExtractOptions {
   int k = 13;     ///< kNN graph (Sec. 2.1)
+  GraphKind graph = GraphKind::Knn;  ///< the neighbor graph (Sec. 2.1)
+  DelaunayOptions delaunay;          ///< its filters when graph == Delaunay
   int rings = 0;  ///< neighborhood radius (Sec. 3.1: 1 clean, 2-5 noisy); 0: auto
   CurvatureScale curvature_scale = CurvatureScale::Spacing;  ///< see penalties.h
   double kappa_mu_ref = 0.75;                                ///< see penalties.h
