@@ -103,7 +103,7 @@ struct DelaunayResult {
 ///    input is triangulated in 2D; collinear input (or fewer than 3
 ///    distinct points) gives no triangles and a graph without edges.
 ///    From 32768 distinct points on the cloud is cut into two slabs along
-///    the longest axis at the median, each extended into the other by 10%
+///    the longest axis at the median, each extended into the other by 5%
 ///    of its points (at least 4096), and the slabs run Qhull in parallel;
 ///    a slab keeps the triangles whose smallest sphere is centered in its
 ///    half; one whose sphere leaves the slab is confirmed against every
