@@ -53,8 +53,8 @@ using featline::testing::Shape;
 
 constexpr const char* kUsage =
     "usage: bench_extract [--shape cube|fandisk] [--n N] [--noise X] [--directional along|printed]\n"
-    "                     [--threads T] [--reps R] [--k K] [--rings R] [--tau T] [--alpha A]\n"
-    "                     [--seed S] [--tol F] [--mesh PATH] [--commit HASH] [--tsv]\n"
+    "                     [--threads T] [--reps R] [--graph knn|delaunay] [--k K] [--rings R]\n"
+    "                     [--tau T] [--alpha A] [--seed S] [--tol F] [--mesh PATH] [--commit HASH] [--tsv]\n"
     "       bench_extract --about\n"
     "  --shape        cube: surface of the cube of edge 2 (12 creases); fandisk: samples of\n"
     "                 data/fandisk.off, truth its edges sharper than 30 degrees (default cube)\n"
@@ -64,6 +64,8 @@ constexpr const char* kUsage =
     "  --directional  reading of the directional term of Sec. 3.2 (default along)\n"
     "  --threads      worker threads; 0: OpenMP's default (default: the CPUs available)\n"
     "  --reps         timed runs; stage times are their medians (default 1)\n"
+    "  --graph        neighbor graph: knn, or delaunay (Sec. 2.1's filtered Delaunay\n"
+    "                 triangles; default knn)\n"
     "  --k --rings --tau --alpha   ExtractOptions fields (defaults: the library's)\n"
     "  --tau-border --bridge --border-bridge --min-component --curvature max|spacing\n"
     "                              more ExtractOptions fields\n"
@@ -158,6 +160,14 @@ Config parse(int argc, char** argv) {
       c.opt.k = static_cast<int>(to_int(a, value()));
     } else if (a == "--rings") {
       c.opt.rings = static_cast<int>(to_int(a, value()));
+    } else if (a == "--graph") {
+      const std::string v = value();
+      if (v == "knn")
+        c.opt.graph = featline::GraphKind::Knn;
+      else if (v == "delaunay")
+        c.opt.graph = featline::GraphKind::Delaunay;
+      else
+        usage_error("--graph must be knn or delaunay");
     } else if (a == "--tau") {
       c.opt.tau = to_double(a, value());
     } else if (a == "--alpha") {
@@ -334,6 +344,7 @@ int run(int argc, char** argv) {
       {"directional", c.directional},
       {"threads", std::to_string(c.threads)},
       {"reps", std::to_string(c.reps)},
+      {"graph", c.opt.graph == featline::GraphKind::Delaunay ? "delaunay" : "knn"},
       {"k", std::to_string(c.opt.k)},
       {"rings", std::to_string(c.opt.rings)},
       {"tau", fixed(c.opt.tau, 3)},

@@ -13,9 +13,11 @@
 #include <string>
 #include <vector>
 
+#include "featline/delaunay.h"
 #include "featline/density.h"
 #include "featline/io.h"
 #include "featline/neighbor_graph.h"
+#include "featline/delaunay.h"
 #include "featline/noise.h"
 #include "featline/pipeline.h"
 #include "metrics.h"
@@ -287,6 +289,28 @@ TEST(Noise, EstimateGrowsWithNoiseAndPicksTheRegime) {
       EXPECT_EQ(regime, "very noisy");
     }
   }
+}
+
+// The Delaunay graph's estimate (2-rings, its smaller mu) picks the same
+// regime as the kNN graph's on the same cloud.
+TEST(Noise, DelaunayGraphPicksTheKnnRegime) {
+  for (const double noise : {0.0, 0.2, 0.5, 1.0}) {
+    SCOPED_TRACE(noise);
+    const Shape s = testing::sample_cube_surface(30000, 2, noise);
+    const NeighborGraph g = knn_graph(s.cloud.points);
+    const NoiseEstimate e = estimate_noise(s.cloud.points, g, sampling_density(s.cloud.points, g), 4);
+    const NeighborGraph d = delaunay_graph(s.cloud.points).graph;
+    const NoiseEstimate f = estimate_noise(s.cloud.points, d, sampling_density(s.cloud.points, d), 4, 0, 2);
+    std::cout << "cube noise " << noise << ": knn " << e.sigma << " " << choose_parameters(e).regime << ", delaunay "
+              << f.sigma << " " << choose_parameters(f, GraphKind::Delaunay).regime << '\n';
+    EXPECT_EQ(choose_parameters(f, GraphKind::Delaunay).regime, choose_parameters(e).regime);
+  }
+  NoiseEstimate e;
+  e.sigma = 0.18;  // noisy in units of the kNN graph's mu, clean in the Delaunay graph's
+  EXPECT_EQ(choose_parameters(e).regime, "noisy");
+  EXPECT_EQ(choose_parameters(e, GraphKind::Delaunay).regime, "clean");
+  EXPECT_EQ(choose_parameters(e, GraphKind::Delaunay).rings, choose_parameters(NoiseEstimate{}).rings);
+  EXPECT_GT(choose_parameters(e, GraphKind::Delaunay).tau, choose_parameters(NoiseEstimate{}).tau);
 }
 
 TEST(Noise, GivenValuesOverrideTheChoice) {

@@ -53,11 +53,14 @@ NoiseEstimate estimate_noise(const Points& points, const NeighborGraph& graph, c
   return est;
 }
 
-AutoParameters choose_parameters(const NoiseEstimate& noise) {
+AutoParameters choose_parameters(const NoiseEstimate& noise, GraphKind graph) {
+  const bool sparse = graph == GraphKind::Delaunay;
+  const double unit = sparse ? 1.0 / 0.74 : 1.0;  // the graph's mu against the kNN graph's
   AutoParameters p;
-  if (noise.sigma < 0.15) {
+  if (noise.sigma < 0.15 * unit) {
     p.regime = "clean";
-  } else if (noise.sigma < 0.35) {
+    if (sparse) p.tau = 1.2;
+  } else if (noise.sigma < 0.35 * unit) {
     p.regime = "noisy";
     p.rings = 3;
     p.tau = 0.9;
@@ -71,6 +74,11 @@ AutoParameters choose_parameters(const NoiseEstimate& noise) {
     p.bridge_hops = 0;
     p.recovery_rings = 6;
     p.junction_rings = 9;
+  }
+  if (sparse) {
+    if (p.regime != "clean") ++p.rings;
+    ++p.recovery_rings;
+    ++p.junction_rings;
   }
   p.loss_scale = std::max(0.5, 3.0 * noise.sigma);
   return p;

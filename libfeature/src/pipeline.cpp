@@ -143,12 +143,7 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& gi
   clock.start("noise estimate");
   const bool sparse = given.graph == GraphKind::Delaunay;  // about 6 neighbors, not 14
   result.noise = estimate_noise(pts, graph, mu, 8, given.threads, sparse ? 2 : 1);
-  AutoParameters chosen = choose_parameters(result.noise);
-  if (sparse) {  // one ring more for neighborhoods of about the same size
-    ++chosen.rings;
-    ++chosen.recovery_rings;
-    ++chosen.junction_rings;
-  }
+  const AutoParameters chosen = choose_parameters(result.noise, given.graph);
   const ExtractOptions opt = with_parameters(given, chosen);
   result.parameters = chosen;
   result.parameters.regime =

@@ -52,6 +52,13 @@ struct AutoParameters {
 /// their size). The loss scale is max(0.5, 3 sigma) mu.
 /// alpha stays 0.5: with the spacing-scaled curvature penalty, the paper's
 /// lower alpha for noisy data lost creases here.
-AutoParameters choose_parameters(const NoiseEstimate& noise);
+///
+/// For the Delaunay graph (about 6 neighbors a point, against about 17 for
+/// the kNN graph) sigma comes from 2-rings and is in units of that graph's
+/// mu, about 0.74 of the kNN graph's mu on the same cloud, so the
+/// thresholds are 0.2 and 0.47; the clean regime takes tau 1.2, the noisy
+/// ones one ring more, and the recovery one ring more throughout
+/// (calibrated on cubes and fandisks of 30k points; README).
+AutoParameters choose_parameters(const NoiseEstimate& noise, GraphKind graph = GraphKind::Knn);
 
 }  // namespace featline

@@ -18,12 +18,6 @@
 
 namespace featline {
 
-/// Which neighbor graph every stage works on (Sec. 2.1).
-enum class GraphKind {
-  Knn,       ///< symmetric k nearest neighbors (the default)
-  Delaunay,  ///< edges of the Delaunay-filtered triangles (delaunay.h)
-};
-
 /// RecoveryOptions with rings, junction_rings and the loss scale left to
 /// the noise estimate (0).
 inline RecoveryOptions auto_recovery_options() {

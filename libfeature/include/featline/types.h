@@ -14,6 +14,12 @@ namespace featline {
 /// N x 3 row-major positions or directions (nanoflann reads it in place).
 using Points = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 
+/// Which neighbor graph every stage works on (Sec. 2.1).
+enum class GraphKind {
+  Knn,       ///< symmetric k nearest neighbors (the default)
+  Delaunay,  ///< edges of the Delaunay-filtered triangles (delaunay.h)
+};
+
 /// A point cloud: positions and, optionally, normals.
 struct PointCloud {
   Points points;   ///< N x 3 positions.
