@@ -64,7 +64,15 @@ Runner add_triangulate(CLI::App& app, const CommonOptions& common) {
   app.add_option("--long-edge-factor", args->opt.long_edge_factor,
                  "drop triangles with an edge longer than this x the mean edge length at both its ends")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            try {
+              if (std::stod(v) > 1.0) return {};
+            } catch (const std::exception&) {
+            }
+            return "must be a number > 1, got '" + v + "'";
+          },
+          "> 1"));
   app.add_flag("!--no-umbrella", args->opt.umbrella, "skip the umbrella filter (keep every Gabriel triangle)");
   app.add_flag("!--no-long-filter", args->opt.long_triangle_filter, "skip the long-triangle filter");
   return [args, &common] { return run_triangulate(*args, common); };

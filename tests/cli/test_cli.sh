@@ -79,5 +79,27 @@ check "recovery 2 threads" 0 extract "$data/fandisk.off" -q -o "$tmp/rl2.ply" --
 check "recovery 1 thread" 0 extract "$data/fandisk.off" -q -o "$tmp/rl1.ply" --threads 1
 cmp -s "$tmp/rl1.ply" "$tmp/rl2.ply" || { echo "FAIL: recovered labels differ between 1 and 2 threads"; fail=1; }
 
+# The Delaunay-filtered graph (issue 4).
+check "extract delaunay" 0 extract "$data/fandisk.off" -q -o "$tmp/d1.ply" --graph delaunay --report "$tmp/d.json" --threads 1
+grep -q '"graph": "delaunay"' "$tmp/d.json" || { echo "FAIL: report does not name the delaunay graph"; fail=1; }
+check "extract delaunay 2 threads" 0 extract "$data/fandisk.off" -q -o "$tmp/d2.ply" --graph delaunay --threads 2
+cmp -s "$tmp/d1.ply" "$tmp/d2.ply" || { echo "FAIL: delaunay labels differ between 1 and 2 threads"; fail=1; }
+check "usage: bad graph" 2 extract "$data/fandisk.off" --graph voronoi
+check "triangulate" 0 triangulate "$data/fandisk.off" -o "$tmp/t.off"
+grep -q "Gabriel triangles" "$tmp/out" || { echo "FAIL: triangulate prints no summary"; fail=1; }
+head -n 1 "$tmp/t.off" | grep -q OFF || { echo "FAIL: triangulate wrote no OFF file"; fail=1; }
+for ext in ply obj stl; do
+  check "triangulate $ext" 0 triangulate "$data/fandisk.off" -q -o "$tmp/t.$ext"
+  [ -s "$tmp/t.$ext" ] || { echo "FAIL: triangulate wrote no $ext file"; fail=1; }
+done
+check "usage: triangulate without -o" 2 triangulate "$data/fandisk.off"
+check "usage: triangulate bad factor" 2 triangulate "$data/fandisk.off" -o "$tmp/u.off" --long-edge-factor -1
+echo keep >"$tmp/tk.off"
+check "triangulate bad input keeps old output" 3 triangulate "$tdata/bad_token.xyz" -o "$tmp/tk.off"
+[ "$(cat "$tmp/tk.off")" = keep ] || { echo "FAIL: a failed triangulate replaced the output"; fail=1; }
+printf '0 0 0\n1 0 0\n0 1 0\n' >"$tmp/three.xyz"
+check "triangulate too few points" 3 triangulate "$tmp/three.xyz" -o "$tmp/v.off"
+[ ! -e "$tmp/v.off" ] || { echo "FAIL: a failed triangulate wrote an output"; fail=1; }
+
 [ $fail -eq 0 ] && echo "cli: all checks passed"
 exit $fail
