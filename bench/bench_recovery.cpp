@@ -126,7 +126,7 @@ std::string fixed(double v, int digits) {
 }
 
 const char* const kRecoveryStages[] = {"splines",          "wedge grouping", "wedge fits",
-                                       "wedge refinement", "sides",          "junctions"};
+                                       "wedge refinement", "curved sides",   "sides", "junctions"};
 
 bool is_recovery_stage(const std::string& name) {
   for (const char* s : kRecoveryStages)

@@ -15,6 +15,7 @@ add_library(feature
   src/noise.cpp
   src/pipeline.cpp
   src/recovery/splines.cpp
+  src/recovery/patches.cpp
   src/recovery/wedges.cpp
   src/recovery/corners.cpp
   src/recovery/refine.cpp

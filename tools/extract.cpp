@@ -76,6 +76,7 @@ nlohmann::ordered_json options_json(const ExtractArgs& a) {
           {"min_component_factor", o.prune.min_component_factor},
           {"border", o.border},
           {"recover", o.recover},
+          {"curved", o.recovery.curved},
           {"refine", a.refine},
           {"loss", a.loss},
           {"loss_scale", o.recovery.refine_options.scale},
@@ -179,6 +180,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
                             {"spline_rms", st.spline_rms},
                             {"wedges", st.wedges},
                             {"wedges_failed", st.wedges_failed},
+                            {"wedges_curved", st.wedges_curved},
                             {"corners", st.corners},
                             {"corners_failed", st.corners_failed},
                             {"junction_rounds_max", st.junction_rounds_max},
@@ -280,6 +282,8 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
   app.add_flag("!--no-recover", o.recover, "skip feature recovery (Sec. 4): lines at the detected points");
   app.add_option("--splines", args->splines, "SPLINES.json: the smoothing spline of every strip (Sec. 4.1)");
   app.add_option("--spline-lines", args->spline_lines, "LINES.ply or .obj: the splines sampled every mu/2");
+  app.add_flag("!--no-curved", o.recovery.curved,
+               "keep the planes of every wedge fit: no quadratic patches over curved sides");
   app.add_option("--refine", args->refine, "refinement of the wedge and corner fits: ceres (robust) or none")
       ->capture_default_str()
       ->check(CLI::IsMember({"ceres", "none"}));

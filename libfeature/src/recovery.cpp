@@ -12,6 +12,7 @@
 #include "detail/parallel.h"
 #include "featline/neighborhoods.h"
 #include "featline/recovery/corners.h"
+#include "featline/recovery/patches.h"
 #include "featline/recovery/wedges.h"
 
 namespace featline {
@@ -98,7 +99,7 @@ struct StripWork {
   // Final groups of the neighbors: (point, group 0/1, |vote|), sorted by point.
   std::vector<std::tuple<std::int32_t, std::uint8_t, double>> groups;
   std::vector<Eigen::Vector3d> recovered;
-  std::size_t refined = 0, changed = 0, wedges = 0, failed = 0;
+  std::size_t refined = 0, changed = 0, wedges = 0, failed = 0, curved = 0;
   double cost0 = 0, cost1 = 0;
 };
 
@@ -154,6 +155,8 @@ void RecoveryOptions::validate() const {
   FEATLINE_CHECK(noise >= 0 && std::isfinite(noise), "noise must be finite and >= 0");
   FEATLINE_CHECK(min_crease_angle > 0 && min_crease_angle < 90, "min_crease_angle must lie in (0, 90) degrees");
   FEATLINE_CHECK(min_plane_rms > 0 && plane_rms_factor > 0, "min_plane_rms and plane_rms_factor must be positive");
+  FEATLINE_CHECK(curved_max_move > 0 && std::isfinite(curved_max_move), "curved_max_move must be positive");
+  FEATLINE_CHECK(curved_f >= 0 && std::isfinite(curved_f), "curved_f must be finite and >= 0");
 }
 
 RecoveryResult recover_features(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density,
@@ -372,6 +375,57 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     t0 = Clock::now();
     fit_wedges(true);
     out.timings.push_back({"wedge refinement", ms_since(t0)});
+  }
+
+  // Curved sides: quadratic patches over the two planes (recovery/patches.h).
+  if (opt.curved) {
+    t0 = Clock::now();
+#pragma omp parallel num_threads(threads)
+    {
+      std::array<std::vector<std::int32_t>, 2> side;
+#pragma omp for schedule(dynamic, 1)
+      for (std::int64_t s = 0; s < S; ++s) {
+        StripWork& w = work[static_cast<std::size_t>(s)];
+        if (!w.crease) continue;
+        const Strip& strip = strips[static_cast<std::size_t>(s)];
+        std::size_t moved = 0;
+        for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
+          const CreaseVertex& cv = w.v[i];
+          if (!cv.fitted || cv.near_junction) continue;
+          const std::int32_t p = strip.vertices[i];
+          const double mu = density[p] > 0 ? density[p] : 1.0;
+          Eigen::Vector3d point, dir;
+          if (!intersect_planes(cv.planes[0], cv.planes[1], cv.smooth, point, dir, min_angle)) continue;
+          regroup(points, cv.hood, cv.planes.data(), 2, 0.1 * mu, side.data());
+          std::array<QuadraticPatch, 2> patch;
+          bool curved = false, ok = true;
+          for (std::size_t g = 0; g < 2 && ok; ++g) {
+            ok = fit_quadratic_patch(points, side[g].data(), side[g].size(), cv.planes[g], w.recovered[i], dir,
+                                     patch[g]);
+            if (!ok) break;
+            // Keep the side's plane unless the patch explains significantly
+            // more: the F statistic of the three quadratic terms.
+            const double plane = plane_rms(points, side[g], cv.planes[g]);
+            const double k = static_cast<double>(side[g].size());
+            const double ss_plane = plane * plane * k, ss_patch = patch[g].rms * patch[g].rms * k;
+            const double f = (ss_plane - ss_patch) / 3.0 / std::max(ss_patch / (k - 6.0), 1e-300);
+            if (f > opt.curved_f) {
+              curved = true;
+            } else {
+              patch[g].c.setZero();  // the plane itself, in the patch's frame
+            }
+          }
+          Eigen::Vector3d x;
+          if (ok && curved &&
+              intersect_patches(patch[0], patch[1], w.recovered[i], dir, opt.curved_max_move * mu, min_angle, x)) {
+            w.recovered[i] = x;
+            ++moved;
+          }
+        }
+        w.curved = moved;
+      }
+    }
+    out.timings.push_back({"curved sides", ms_since(t0)});
   }
 
   // Final sides: each neighbor's nearer plane of the fits around it, by
@@ -689,6 +743,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     ++out.stats.splines;
     out.stats.wedges += w.wedges;
     out.stats.wedges_failed += w.failed;
+    out.stats.wedges_curved += w.curved;
     out.stats.refined += w.refined;
     out.stats.refine_changed += w.changed;
     out.stats.refine_initial_cost += w.cost0;

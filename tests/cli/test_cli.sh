@@ -73,6 +73,8 @@ check "splines need recovery" 2 extract "$data/fandisk.off" -q --no-recover --sp
 check "no auto" 0 extract "$data/fandisk.off" -q --report "$tmp/na.json" --no-auto --rings 3
 grep -q '"regime": "fixed (--no-auto)"' "$tmp/na.json" || { echo "FAIL: --no-auto not in the report"; fail=1; }
 grep -A2 '"parameters"' "$tmp/na.json" | grep -q '"rings": 3' || { echo "FAIL: --rings 3 not used"; fail=1; }
+check "no curved" 0 extract "$data/fandisk.off" -q --no-curved --report "$tmp/nc.json"
+grep -q '"curved": false' "$tmp/nc.json" || { echo "FAIL: report does not show --no-curved"; fail=1; }
 check "refine none" 0 extract "$data/fandisk.off" -q -o "$tmp/rn.ply" --refine none
 check "usage: bad refine" 2 extract "$data/fandisk.off" --refine lbfgs
 check "recovery 2 threads" 0 extract "$data/fandisk.off" -q -o "$tmp/rl2.ply" --threads 2

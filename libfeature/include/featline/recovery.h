@@ -45,6 +45,15 @@ struct RecoveryOptions {
   /// Two planes closer than this (degrees) give no crease line: the point
   /// keeps its spline position (their intersection would be ill-conditioned).
   double min_crease_angle = 20.0;
+  /// After the plane fits, fit a quadratic height field over each plane to
+  /// its side and move the crease point to where the two meet
+  /// (recovery/patches.h; this project's addition: planes fitted to curved
+  /// faces lie off the crease). A point moves at most `curved_max_move` mu.
+  /// A side takes its patch only when the patch's three quadratic terms
+  /// lower the residual significantly: F statistic above `curved_f`.
+  bool curved = true;
+  double curved_max_move = 1.0;
+  double curved_f = 10.0;
   RefineMethod refine = RefineMethod::Ceres;
   RefineOptions refine_options;  ///< loss and scale of the Ceres refinement
   int threads = 0;               ///< 0: OpenMP's default; results do not depend on it
