@@ -190,6 +190,7 @@ int run(int argc, char** argv) {
   f.push_back({"corner_ceres_mu", in_mu(refined.corner_recovered)});
   f.push_back({"refined", std::to_string(stats.refined)});
   f.push_back({"refine_changed", std::to_string(stats.refine_changed)});
+  f.push_back({"wedges_curved", std::to_string(stats.wedges_curved)});
   f.push_back({"refine_cost_before", fixed(stats.refine_initial_cost, 1)});
   f.push_back({"refine_cost_after", fixed(stats.refine_final_cost, 1)});
   f.push_back({"t_detection", fixed(median(detect_ms), 1)});

@@ -52,33 +52,35 @@ echo "RMS distance to the true creases, in mu, of the non-junction crease vertic
 echo "lies within 1.5 mu of a true crease (the same vertices in every column); corners: RMS distance of"
 echo "the junctions within 4.5 mu of a true corner. Noise: std. dev. along the normal, in spacings."
 echo
-echo "| shape | noise | regime | vertices | detected | splines | linear | Ceres | corners | corner detected | corner linear | corner Ceres | refined | changed |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| shape | noise | regime | vertices | detected | splines | linear | Ceres | corners | corner detected | corner linear | corner Ceres | refined | changed | curved |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 NOISES=(0 0.2 0.5 1)
 [[ $QUICK == 1 ]] && NOISES=(0 0.5)
 for shape in cube fandisk; do
   for noise in "${NOISES[@]}"; do
     line=$("$BENCH" --shape "$shape" --n 100000 --noise "$noise" --threads "$THREADS" --tsv)
-    printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$shape" "$noise" \
+    printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$shape" "$noise" \
       "$(field "$line" regime)" "$(field "$line" measured)" "$(field "$line" rms_detected_mu)" \
       "$(field "$line" rms_spline_mu)" "$(field "$line" rms_linear_mu)" "$(field "$line" rms_ceres_mu)" \
       "$(field "$line" corners)" "$(field "$line" corner_detected_mu)" "$(field "$line" corner_linear_mu)" \
-      "$(field "$line" corner_ceres_mu)" "$(field "$line" refined)" "$(field "$line" refine_changed)"
+      "$(field "$line" corner_ceres_mu)" "$(field "$line" refined)" "$(field "$line" refine_changed)" \
+      "$(field "$line" wedges_curved)"
   done
 done
 line=$("$BENCH" --shape random-cube --n 10000 --threads "$THREADS" --tsv)
-printf '| random cube (10k, paper) | 20%% | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' \
+printf '| random cube (10k, paper) | 20%% | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' \
   "$(field "$line" regime)" "$(field "$line" measured)" "$(field "$line" rms_detected_mu)" \
   "$(field "$line" rms_spline_mu)" "$(field "$line" rms_linear_mu)" "$(field "$line" rms_ceres_mu)" \
   "$(field "$line" corners)" "$(field "$line" corner_detected_mu)" "$(field "$line" corner_linear_mu)" \
-  "$(field "$line" corner_ceres_mu)" "$(field "$line" refined)" "$(field "$line" refine_changed)"
+  "$(field "$line" corner_ceres_mu)" "$(field "$line" refined)" "$(field "$line" refine_changed)" \
+  "$(field "$line" wedges_curved)"
 echo
 echo "## Recovery time (noise 0)"
 echo
 echo "Median ms over R runs; detection: all stages before recovery; ratio: recovery with Ceres / detection."
 echo
-echo "| shape | N | R | detection | splines | wedge grouping | wedge fits | wedge refinement | sides | junctions | recovery (Ceres) | recovery (linear) | ratio |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| shape | N | R | detection | splines | wedge grouping | wedge fits | wedge refinement | curved sides | sides | junctions | recovery (Ceres) | recovery (linear) | ratio |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 SIZES=(100000 1000000)
 for shape in fandisk cube; do
   for n in "${SIZES[@]}"; do
@@ -86,9 +88,9 @@ for shape in fandisk cube; do
     [[ $n == 1000000 ]] && reps=3
     [[ $QUICK == 1 ]] && reps=1
     line=$("$BENCH" --shape "$shape" --n "$n" --threads "$THREADS" --reps "$reps" --tsv)
-    printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$shape" "$n" "$reps" \
+    printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$shape" "$n" "$reps" \
       "$(field "$line" t_detection)" "$(field "$line" t_ceres_splines)" "$(field "$line" t_ceres_wedge_grouping)" \
-      "$(field "$line" t_ceres_wedge_fits)" "$(field "$line" t_ceres_wedge_refinement)" \
+      "$(field "$line" t_ceres_wedge_fits)" "$(field "$line" t_ceres_wedge_refinement)" "$(field "$line" t_ceres_curved_sides)" \
       "$(field "$line" t_ceres_sides)" "$(field "$line" t_ceres_junctions)" "$(field "$line" t_ceres_total)" \
       "$(field "$line" t_linear_total)" "$(field "$line" ceres_over_detection)"
   done
