@@ -57,6 +57,41 @@ TEST(QuadraticPatch, ExactQuadraticIsRecovered) {
   for (const auto& x : v) EXPECT_NEAR(q.value(x), 0.0, 1e-10);
 }
 
+TEST(QuadraticPatch, ProjectionAndCurvaturesOfASphereCap) {
+  // The cap of a sphere of radius 4 about its lowest point.
+  const double R = 4.0;
+  Rng rng(4);
+  std::vector<Eigen::Vector3d> v;
+  for (int i = 0; i < 200; ++i) {
+    const double a = rng.uniform(-0.3, 0.3), b = rng.uniform(-0.3, 0.3);
+    v.emplace_back(a, b, R - std::sqrt(R * R - a * a - b * b));
+  }
+  const Points p = to_points(v);
+  const auto ids = iota_ids(v.size());
+  QuadraticPatch q;
+  ASSERT_TRUE(fit_quadratic_patch(p, ids.data(), ids.size(), Plane{}, Eigen::Vector3d::Zero(),
+                                  Eigen::Vector3d::UnitX(), q));
+  const Eigen::Vector2d k = q.principal_curvatures();
+  EXPECT_NEAR(k[0], 1.0 / R, 2e-3);
+  EXPECT_NEAR(k[1], 1.0 / R, 2e-3);
+  const Eigen::Vector3d x = q.project(Eigen::Vector3d(0.1, -0.2, 5.0));
+  EXPECT_NEAR(x.x(), 0.1, 1e-12);
+  EXPECT_NEAR(x.y(), -0.2, 1e-12);
+  EXPECT_NEAR(x.z(), R - std::sqrt(R * R - 0.05), 1e-4);
+  // A cylinder: curvatures 0 and 1 / R, in either order of the axes.
+  v.clear();
+  for (int i = 0; i < 200; ++i) {
+    const double a = rng.uniform(-0.3, 0.3), b = rng.uniform(-0.3, 0.3);
+    v.emplace_back(a, b, R - std::sqrt(R * R - b * b));
+  }
+  const Points pc = to_points(v);
+  ASSERT_TRUE(fit_quadratic_patch(pc, ids.data(), ids.size(), Plane{}, Eigen::Vector3d::Zero(),
+                                  Eigen::Vector3d(1, 1, 0), q));
+  const Eigen::Vector2d kc = q.principal_curvatures();
+  EXPECT_NEAR(kc[0], 0.0, 2e-3);
+  EXPECT_NEAR(kc[1], 1.0 / R, 2e-3);
+}
+
 TEST(QuadraticPatch, PlaneGivesNoQuadraticTerms) {
   Rng rng(2);
   const Eigen::Vector3d n = Eigen::Vector3d(1, 2, 3).normalized();

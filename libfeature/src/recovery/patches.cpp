@@ -31,6 +31,27 @@ Eigen::Vector3d QuadraticPatch::gradient(const Eigen::Vector3d& x) const {
   return n - ha * u - hb * w;
 }
 
+Eigen::Vector3d QuadraticPatch::project(const Eigen::Vector3d& x) const {
+  const Eigen::Vector3d d = x - origin;
+  const double a = d.dot(u), b = d.dot(w);
+  return origin + a * u + b * w + c.dot(monomials(a, b)) * n;
+}
+
+Eigen::Vector2d QuadraticPatch::principal_curvatures() const {
+  // Shape operator of a graph z = h(a, b) at the origin: I^-1 II with
+  // I = [1 + ha^2, ha hb; ha hb, 1 + hb^2], II = Hessian / sqrt(1 + ha^2 + hb^2).
+  const double ha = c[1], hb = c[2];
+  Eigen::Matrix2d first, second;
+  first << 1 + ha * ha, ha * hb, ha * hb, 1 + hb * hb;
+  second << 2 * c[3], c[4], c[4], 2 * c[5];
+  second /= std::sqrt(1 + ha * ha + hb * hb);
+  const Eigen::Matrix2d shape = first.inverse() * second;
+  // Real eigenvalues of the (self-adjoint in I) shape operator.
+  const double tr = shape.trace(), det = shape.determinant();
+  const double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
+  return Eigen::Vector2d(0.5 * tr - disc, 0.5 * tr + disc);
+}
+
 bool fit_quadratic_patch(const Points& points, const std::int32_t* ids, std::size_t count, const Plane& plane,
                          const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, QuadraticPatch& patch) {
   if (count < 12) return false;

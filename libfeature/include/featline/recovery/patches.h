@@ -30,6 +30,11 @@ struct QuadraticPatch {
   double value(const Eigen::Vector3d& x) const;
   /// The gradient of F at x.
   Eigen::Vector3d gradient(const Eigen::Vector3d& x) const;
+  /// The surface point above or below x along n: origin + a u + b w + h(a, b) n.
+  Eigen::Vector3d project(const Eigen::Vector3d& x) const;
+  /// Principal curvatures (k1 <= k2, signed along n) of the height field at
+  /// the frame's origin, from its first and second derivatives there.
+  Eigen::Vector2d principal_curvatures() const;
 };
 
 /// Least-squares patch of the points `ids` over `plane`, in the frame with
