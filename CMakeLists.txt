@@ -30,6 +30,7 @@ target_compile_options(featline_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsh
   -Wno-sign-conversion $<$<BOOL:${FEATLINE_WERROR}>:-Werror>)
 
 add_subdirectory(libfeature)
+add_subdirectory(mesher)
 
 if(FEATLINE_BUILD_TOOLS)
   find_package(CLI11 REQUIRED)

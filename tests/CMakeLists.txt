@@ -24,6 +24,12 @@ featline_add_test(test_corners)
 featline_add_test(test_refine)
 featline_add_test(test_recovery)
 featline_add_test(test_delaunay)
+featline_add_test(test_mesh_check)
+target_link_libraries(test_mesh_check PRIVATE featline::mesher)
+featline_add_test(test_crease_graph)
+target_link_libraries(test_crease_graph PRIVATE featline::mesher)
+featline_add_test(test_mesher)
+target_link_libraries(test_mesher PRIVATE featline::mesher)
 
 if(TARGET featline)
   add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:featline>

@@ -1,0 +1,21 @@
+add_library(mesher
+  src/check.cpp
+  src/crease_graph.cpp
+  src/front.cpp
+)
+add_library(featline::mesher ALIAS mesher)
+set_target_properties(mesher PROPERTIES OUTPUT_NAME featline_mesher EXPORT_NAME mesher
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(mesher PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(mesher PUBLIC cxx_std_17)
+target_link_libraries(mesher
+  PUBLIC feature OpenMeshCore
+  PRIVATE OpenMP::OpenMP_CXX $<BUILD_INTERFACE:nanoflann::nanoflann> $<BUILD_INTERFACE:featline_warnings>)
+
+install(TARGETS mesher EXPORT featlineTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/featline DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
