@@ -1,6 +1,7 @@
 add_library(feature
   src/check.cpp
   src/io.cpp
+  src/kdtree.cpp
   src/morton.cpp
   src/neighbor_graph.cpp
   src/delaunay.cpp

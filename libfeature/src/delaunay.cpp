@@ -9,7 +9,6 @@
 #include <cstring>
 #include <limits>
 #include <memory>
-#include <nanoflann.hpp>
 #include <numeric>
 #include <parallel/algorithm>
 #include <string>
@@ -17,6 +16,7 @@
 
 #include "detail/morton.h"
 #include "detail/parallel.h"
+#include "featline/kdtree.h"
 
 extern "C" {
 #include <libqhull_r/libqhull_r.h>
@@ -458,36 +458,8 @@ void gabriel_piece(const Points& q, const std::vector<std::int32_t>& ids, const 
   }
 }
 
-// nanoflann's two-method dataset adaptor over the N x 3 array.
-struct PointsAdaptor {
-  const Points& p;
-  std::size_t kdtree_get_point_count() const { return static_cast<std::size_t>(p.rows()); }
-  double kdtree_get_pt(std::size_t i, std::size_t d) const {
-    return p(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(d));
-  }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointsAdaptor>, PointsAdaptor,
-                                                   3, std::int32_t>;
 
-// nanoflann result set that stops at the first point strictly inside.
-struct AnyInside {
-  double limit;  // squared radius times (1 - kInsideTol)
-  bool found = false;
-  std::size_t size() const { return found ? 1 : 0; }
-  bool full() const { return true; }
-  bool addPoint(double dist, std::int32_t) {
-    if (dist < limit) {
-      found = true;
-      return false;
-    }
-    return true;
-  }
-  double worstDist() const { return limit; }
-};
+
 
 // Symmetric CSR graph of the edges of `tris` on m vertices.
 NeighborGraph triangle_graph(std::size_t m, const std::vector<Tri>& tris, int threads) {
@@ -938,20 +910,16 @@ DelaunayResult delaunay_graph(const Points& points, const DelaunayOptions& opt) 
           }
           if (!uncertain.empty()) {
             // Test the rest against every point, with a kd-tree.
-            PointsAdaptor adaptor{q};
-            KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-            tree.buildIndex();
+            const KdTree3 tree(q);
             std::vector<std::uint8_t> ok(uncertain.size());
 #pragma omp parallel for num_threads(threads) schedule(dynamic, 64)
             for (std::int64_t t = 0; t < static_cast<std::int64_t>(uncertain.size()); ++t) {
               const Tri& v = uncertain[static_cast<std::size_t>(t)];
-              Vec3 c;
-              double r2;
+              Vec3 c = Vec3::Zero();
+              double r2 = 0.0;
               const auto [a, b, cc] = by_position(q, v);
               smallest_sphere(a, b, cc, &c, &r2);
-              AnyInside any{r2 * (1.0 - kInsideTol)};
-              tree.findNeighbors(any, c.data(), nanoflann::SearchParams(32, 0.0f, false));
-              ok[static_cast<std::size_t>(t)] = !any.found;
+              ok[static_cast<std::size_t>(t)] = !tree.any_closer(c.data(), r2 * (1.0 - kInsideTol));
             }
             for (std::size_t t = 0; t < uncertain.size(); ++t)
               if (ok[t]) tris.push_back(uncertain[t]);

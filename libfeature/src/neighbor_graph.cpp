@@ -3,29 +3,15 @@
 #include <algorithm>
 #include <atomic>
 #include <limits>
-#include <nanoflann.hpp>
 #include <numeric>
 
 #include "detail/parallel.h"
+#include "featline/kdtree.h"
 
 namespace featline {
 namespace {
 
-// nanoflann's two-method dataset adaptor over the N x 3 array.
-struct PointsAdaptor {
-  const Points& p;
-  std::size_t kdtree_get_point_count() const { return static_cast<std::size_t>(p.rows()); }
-  double kdtree_get_pt(std::size_t i, std::size_t d) const {
-    return p(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(d));
-  }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
 
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointsAdaptor>, PointsAdaptor,
-                                                   3, std::int32_t>;
 
 }  // namespace
 
@@ -41,8 +27,7 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
   FEATLINE_CHECK(n > static_cast<std::size_t>(k), "knn_graph needs more than k points");
   const int threads = detail::resolve_threads(opt.threads);
 
-  PointsAdaptor adaptor{points};
-  KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  const KdTree3 tree(points);
 
   // Directed lists: the k nearest other points of each point, sorted by id.
   std::vector<std::int32_t> directed(n * static_cast<std::size_t>(k));
@@ -57,8 +42,8 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
 #pragma omp for schedule(dynamic, 1024)
     for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
       const double q[3] = {points(i, 0), points(i, 1), points(i, 2)};
-      // nanoflann returns the matches sorted by distance.
-      const std::size_t found = tree.knnSearch(q, want, ids.data(), dists.data());
+      // The matches come sorted by distance.
+      const std::size_t found = tree.nearest(q, want, ids.data(), dists.data());
       std::int32_t* out = directed.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(k);
       // Squared distance of the k-th other point: self, or a duplicate of
       // it at distance 0, is among the first k+1 entries.
@@ -68,8 +53,7 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
         // A tie at the k-th distance: take every point at most that far and
         // break the tie by id, so the graph does not depend on the tree.
         matches.clear();
-        tree.radiusSearch(q, kth * (1.0 + 1e-9) + std::numeric_limits<double>::min(), matches,
-                          nanoflann::SearchParams(32, 0, false));
+        tree.within(q, kth * (1.0 + 1e-9) + std::numeric_limits<double>::min(), matches);
         cand.clear();
         for (const auto& match : matches)
           if (match.second <= kth) cand.push_back({match.second, match.first});

@@ -13,12 +13,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
-#include <nanoflann.hpp>
 #include <queue>
 #include <tuple>
 #include <unordered_map>
 #include <vector>
 
+#include "featline/kdtree.h"
 #include "featline/mesher/mesher.h"
 #include "featline/recovery/patches.h"
 #include "featline/recovery/wedges.h"
@@ -39,25 +39,11 @@ namespace {
 using Vec3 = Eigen::Vector3d;
 constexpr double kPi = 3.14159265358979323846;
 
-struct PointsAdaptor {
-  const Points& p;
-  std::size_t kdtree_get_point_count() const { return static_cast<std::size_t>(p.rows()); }
-  double kdtree_get_pt(std::size_t i, std::size_t d) const {
-    return p(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(d));
-  }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointsAdaptor>, PointsAdaptor,
-                                                   3, std::int32_t>;
 
 // The sampled surface: local quadratic patches of the k nearest points.
 class Surface {
  public:
-  Surface(const Points& points, int k) : points_(points), adaptor_{points}, tree_(3, adaptor_), k_(k) {
-    tree_.buildIndex();
+  Surface(const Points& points, int k) : points_(points), tree_(points), k_(k) {
     ids_.resize(static_cast<std::size_t>(k));
     d2_.resize(static_cast<std::size_t>(k));
     // Mean spacing: mean distance to the 13 nearest points, over every 16th point.
@@ -67,7 +53,7 @@ class Surface {
     std::size_t count = 0;
     for (Eigen::Index i = 0; i < points.rows(); i += 16) {
       const Vec3 x = points.row(i).transpose();
-      const std::size_t found = tree_.knnSearch(x.data(), 14, ids.data(), d2.data());
+      const std::size_t found = tree_.nearest(x.data(), 14, ids.data(), d2.data());
       for (std::size_t j = 1; j < found; ++j, ++count) sum += std::sqrt(d2[j]);
     }
     mu_ = count > 0 ? sum / static_cast<double>(count) : 0.0;
@@ -80,13 +66,13 @@ class Surface {
   double gap(const Vec3& x) const {
     std::int32_t id = 0;
     double d2 = 0;
-    tree_.knnSearch(x.data(), 1, &id, &d2);
+    tree_.nearest(x.data(), 1, &id, &d2);
     return std::sqrt(d2);
   }
 
   // Patch of the points nearest to x, its normal turned along `ref`.
   bool fit(const Vec3& x, const Vec3& ref, QuadraticPatch& patch) {
-    const std::size_t found = tree_.knnSearch(x.data(), static_cast<std::size_t>(k_), ids_.data(), d2_.data());
+    const std::size_t found = tree_.nearest(x.data(), static_cast<std::size_t>(k_), ids_.data(), d2_.data());
     ++fits_;
     Plane plane;
     if (!fit_plane(points_, ids_.data(), found, plane)) return false;
@@ -118,8 +104,7 @@ class Surface {
 
  private:
   const Points& points_;
-  PointsAdaptor adaptor_;
-  KdTree tree_;
+  KdTree3 tree_;
   int k_;
   std::vector<std::int32_t> ids_;
   std::vector<double> d2_;

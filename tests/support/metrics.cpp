@@ -1,9 +1,10 @@
 #include "metrics.h"
 
+#include "featline/kdtree.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <nanoflann.hpp>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -13,21 +14,6 @@ namespace {
 
 using Vec3 = Eigen::Vector3d;
 
-/// The two-method nanoflann adaptor over a contiguous N x 3 row-major array.
-struct PointsAdaptor {
-  const Points& pts;
-  std::size_t kdtree_get_point_count() const { return static_cast<std::size_t>(pts.rows()); }
-  double kdtree_get_pt(std::size_t i, std::size_t d) const {
-    return pts(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(d));
-  }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointsAdaptor>, PointsAdaptor,
-                                                   3, std::size_t>;
 
 /// Hash of an integer cell; collisions only add candidates, never lose any.
 std::uint64_t cell_key(std::int64_t x, std::int64_t y, std::int64_t z) {
@@ -127,8 +113,7 @@ LineQuality line_quality(const Points& points, const std::vector<bool>& detected
   // Recall: length-weighted coverage of the truth by detected points.
   for (const Segment& s : truth) q.true_length += (s.b - s.a).norm();
   if (q.detected > 0 && q.true_length > 0.0) {
-    const PointsAdaptor adaptor{hits};
-    const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+    const KdTree3 tree(hits);
     const double tol2 = tol * tol;
     for (const Segment& s : truth) {
       const Vec3 d = s.b - s.a;
@@ -138,10 +123,10 @@ LineQuality line_quality(const Points& points, const std::vector<bool>& detected
       const double piece = len / static_cast<double>(pieces);
       for (std::size_t j = 0; j < pieces; ++j) {
         const Vec3 m = s.a + ((static_cast<double>(j) + 0.5) / static_cast<double>(pieces)) * d;
-        std::size_t idx = 0;
+        std::int32_t idx = 0;
         double d2 = 0.0;
         const double query[3] = {m.x(), m.y(), m.z()};
-        if (tree.knnSearch(query, 1, &idx, &d2) == 1 && d2 <= tol2) q.covered_length += piece;
+        if (tree.nearest(query, 1, &idx, &d2) == 1 && d2 <= tol2) q.covered_length += piece;
       }
     }
   }
