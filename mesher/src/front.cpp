@@ -10,8 +10,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <queue>
 #include <tuple>
@@ -204,9 +202,6 @@ class Front {
           continue;
         }
       }
-      if (debug_ && ++iterations_ % 20000 == 0)
-        std::fprintf(stderr, "front: %zu iterations, %zu triangles, %zu nodes, queue %zu\n", iterations_, T.size(),
-                     nodes_.size(), queue_.size());
       const double angle = -neg_angle;
       if (angle < 75.0 * kPi / 180.0 && try_ear(i)) continue;
       if (try_grow(i)) continue;
@@ -503,8 +498,6 @@ class Front {
   std::unordered_map<std::int64_t, std::vector<std::int32_t>> vgrid_;  // all mesh vertices by cell
   std::unordered_map<std::uint64_t, int> edge_count_;                   // triangles per mesh edge
   std::priority_queue<std::tuple<double, std::int32_t, int>> queue_;
-  bool debug_ = std::getenv("FEATLINE_FRONT_DEBUG") != nullptr;
-  std::size_t iterations_ = 0;
 };
 
 }  // namespace
