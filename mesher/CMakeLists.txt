@@ -1,6 +1,7 @@
 add_library(mesher
   src/check.cpp
   src/crease_graph.cpp
+  src/feature_lines.cpp
   src/front.cpp
 )
 add_library(featline::mesher ALIAS mesher)
