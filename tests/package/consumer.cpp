@@ -1,4 +1,5 @@
 #include <featline/io.h>
+#include <featline/mesher/check.h>
 #include <featline/pipeline.h>
 
 #include <iostream>
@@ -9,5 +10,9 @@ int main(int argc, char** argv) {
   const featline::FeatureResult r = featline::extract_features(cloud);
   const featline::FeatureCounts c = featline::count_features(r);
   std::cout << c.points << " points, " << c.crease_points << " crease points\n";
-  return c.points == cloud.size() && c.crease_points > 0 ? 0 : 1;
+  // featline::mesher links too: one triangle is a valid open mesh.
+  featline::Points tri(3, 3);
+  tri << 0, 0, 0, 1, 0, 0, 0, 1, 0;
+  const featline::mesher::MeshCheck m = featline::mesher::check_mesh(tri, {{0, 1, 2}});
+  return c.points == cloud.size() && c.crease_points > 0 && m.problems.empty() && m.border_loops == 1 ? 0 : 1;
 }
