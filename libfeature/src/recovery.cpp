@@ -40,24 +40,6 @@ Eigen::Vector3d project_onto_line(const Eigen::Vector3d& x, const Eigen::Vector3
   return point + dir * dir.dot(x - point);
 }
 
-// Index of the plane nearest to x among `k`, or -1 when the two nearest
-// are within `margin` of each other.
-int nearest_plane(const Eigen::Vector3d& x, const Plane* planes, std::size_t k, double margin) {
-  int best = -1;
-  double d0 = std::numeric_limits<double>::infinity(), d1 = d0;
-  for (std::size_t t = 0; t < k; ++t) {
-    const double d = std::abs(planes[t].signed_distance(x));
-    if (d < d0) {
-      d1 = d0;
-      d0 = d;
-      best = static_cast<int>(t);
-    } else if (d < d1) {
-      d1 = d;
-    }
-  }
-  return d1 - d0 >= margin ? best : -1;
-}
-
 // RMS distance of the points `ids` to `plane` (infinity for none).
 double plane_rms(const Points& points, const std::vector<std::int32_t>& ids, const Plane& plane) {
   if (ids.empty()) return std::numeric_limits<double>::infinity();

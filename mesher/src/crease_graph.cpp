@@ -1,8 +1,9 @@
 #include "featline/mesher/crease_graph.h"
 
 #include <algorithm>
-#include <cmath>
 #include <limits>
+
+#include "featline/recovery/plane.h"
 
 namespace featline::mesher {
 
@@ -38,23 +39,6 @@ NeighborGraph crease_aware_graph(const Points& points, const NeighborGraph& grap
            junction_at[static_cast<std::size_t>(st.vertices.back())] == static_cast<std::int32_t>(j);
   };
   const double mu = result.mean_density > 0 ? result.mean_density : 1.0;
-  // Sector of junction j whose plane is nearest to x, or -1 within the margin.
-  auto nearest_sector = [&](std::size_t j, const Eigen::Vector3d& x) {
-    const auto& planes = rec.corner_planes[j];
-    int best = -1;
-    double d0 = std::numeric_limits<double>::infinity(), d1 = d0;
-    for (std::size_t t = 0; t < planes.size(); ++t) {
-      const double d = std::abs(planes[t].signed_distance(x));
-      if (d < d0) {
-        d1 = d0;
-        d0 = d;
-        best = static_cast<int>(t);
-      } else if (d < d1) {
-        d1 = d;
-      }
-    }
-    return d1 - d0 > 0.1 * mu ? best : -1;
-  };
   auto decide = [&](std::int32_t i, std::int32_t k) {
     const std::int32_t a = side[static_cast<std::size_t>(i)], b = side[static_cast<std::size_t>(k)];
     if (a < 0 || b < 0 || a == b) return Cut::Keep;
@@ -65,7 +49,8 @@ NeighborGraph crease_aware_graph(const Points& points, const NeighborGraph& grap
     const std::int32_t strip_point = a_strip ? i : k;
     const std::size_t s = static_cast<std::size_t>(strip_label / 2), j = junction_of(sector_label);
     if (j >= rec.corner_planes.size() || rec.corner_planes[j].empty() || !strip_ends_at(s, j)) return Cut::Keep;
-    const int t = nearest_sector(j, points.row(strip_point).transpose());
+    const auto& planes = rec.corner_planes[j];
+    const int t = nearest_plane(points.row(strip_point).transpose(), planes.data(), planes.size(), 0.1 * mu);
     return t >= 0 && t != sector_label - rec.sector_base[j] ? Cut::Mixed : Cut::Keep;
   };
 
