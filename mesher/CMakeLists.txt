@@ -3,6 +3,7 @@ add_library(mesher
   src/crease_graph.cpp
   src/feature_lines.cpp
   src/front.cpp
+  src/walks.cpp
 )
 add_library(featline::mesher ALIAS mesher)
 set_target_properties(mesher PROPERTIES OUTPUT_NAME featline_mesher EXPORT_NAME mesher

@@ -11,15 +11,18 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <numeric>
 #include <queue>
 #include <tuple>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "featline/kdtree.h"
 #include "featline/mesher/mesher.h"
 #include "featline/recovery/patches.h"
 #include "featline/recovery/wedges.h"
+#include "walks.h"
 
 namespace featline::mesher {
 
@@ -68,9 +71,28 @@ class Surface {
     return std::sqrt(d2);
   }
 
-  // Patch of the points nearest to x, its normal turned along `ref`.
-  bool fit(const Vec3& x, const Vec3& ref, QuadraticPatch& patch) {
-    const std::size_t found = tree_.nearest(x.data(), static_cast<std::size_t>(k_), ids_.data(), d2_.data());
+  const KdTree3& tree() const { return tree_; }
+  void set_faces(const std::vector<std::int32_t>* faces) { faces_ = faces; }
+
+  // Patch of the points nearest to x (of face `face` only, when the points
+  // have faces and face >= 0), its normal turned along `ref`.
+  bool fit(const Vec3& x, const Vec3& ref, QuadraticPatch& patch, std::int32_t face = -1) {
+    std::size_t found = 0;
+    if (faces_ && face >= 0) {
+      for (const std::size_t wide : {3, 8}) {
+        const std::size_t want = wide * static_cast<std::size_t>(k_);
+        wide_ids_.resize(want);
+        wide_d2_.resize(want);
+        const std::size_t got = tree_.nearest(x.data(), want, wide_ids_.data(), wide_d2_.data());
+        found = 0;
+        for (std::size_t j = 0; j < got && found < static_cast<std::size_t>(k_); ++j)
+          if ((*faces_)[static_cast<std::size_t>(wide_ids_[j])] == face) ids_[found++] = wide_ids_[j];
+        if (found >= static_cast<std::size_t>(k_) || got < want) break;
+      }
+      if (found < 12) return false;
+    } else {
+      found = tree_.nearest(x.data(), static_cast<std::size_t>(k_), ids_.data(), d2_.data());
+    }
     ++fits_;
     Plane plane;
     if (!fit_plane(points_, ids_.data(), found, plane)) return false;
@@ -84,11 +106,12 @@ class Surface {
 
   // x moved onto the surface (two fit-and-project steps); its normal and
   // its patch's largest absolute curvature.
-  bool project(const Vec3& x, const Vec3& ref, Vec3& out, Vec3& normal, double& curvature) {
+  bool project(const Vec3& x, const Vec3& ref, Vec3& out, Vec3& normal, double& curvature, std::int32_t face = -1,
+               int steps = 2) {
     Vec3 y = x;
     QuadraticPatch patch;
-    for (int step = 0; step < 2; ++step) {
-      if (!fit(y, ref, patch)) return false;
+    for (int step = 0; step < steps; ++step) {
+      if (!fit(y, ref, patch, face)) return false;
       y = patch.project(y);
     }
     if (!y.allFinite()) return false;
@@ -104,14 +127,17 @@ class Surface {
   const Points& points_;
   KdTree3 tree_;
   int k_;
-  std::vector<std::int32_t> ids_;
-  std::vector<double> d2_;
+  std::vector<std::int32_t> ids_, wide_ids_;
+  std::vector<double> d2_, wide_d2_;
+  const std::vector<std::int32_t>* faces_ = nullptr;
   double mu_ = 0;
   std::size_t fits_ = 0;
 };
 
 struct Node {
   std::int32_t v = -1;
+  Vec3 n = Vec3::UnitZ();  // normal of the node's face at its vertex
+  std::int32_t face = -1;
   std::int32_t prev = -1, next = -1;
   int version = 0;
   int failures = 0;
@@ -136,8 +162,9 @@ class Front {
     return std::clamp(h, opt_.min_edge * mu_, opt_.max_edge * mu_);
   }
 
-  std::int32_t add_vertex(const Vec3& x, const Vec3& n, double h) {
+  std::int32_t add_vertex(const Vec3& x, const Vec3& n, double h, std::int32_t face = -1) {
     V.push_back(x);
+    F.push_back(face);
     N.push_back(n);
     H.push_back(h);
     const auto id = static_cast<std::int32_t>(V.size() - 1);
@@ -145,8 +172,13 @@ class Front {
     return id;
   }
 
-  std::int32_t add_node(std::int32_t v) {
-    nodes_.push_back(Node{v});
+  std::int32_t add_node(std::int32_t v) { return add_node(v, N[static_cast<std::size_t>(v)], -1); }
+  std::int32_t add_node(std::int32_t v, const Vec3& n, std::int32_t face) {
+    Node nd;
+    nd.v = v;
+    nd.n = n;
+    nd.face = face;
+    nodes_.push_back(nd);
     const auto id = static_cast<std::int32_t>(nodes_.size() - 1);
     grid_[key(V[static_cast<std::size_t>(v)])].push_back(id);
     return id;
@@ -176,6 +208,93 @@ class Front {
     return true;
   }
 
+  // The feature vertices and the walks around the faces as the first
+  // fronts (the faces on their left); feature edges only ever join
+  // triangles as front edges.
+  void start(const detail::FaceWalks& fw) {
+    const std::size_t m = fw.vertices.size();
+    std::vector<double> len(m, 0.0);
+    std::vector<int> count(m, 0);
+    for (const auto& e : fw.edges) {
+      const double l = (fw.vertices[static_cast<std::size_t>(e[0])] - fw.vertices[static_cast<std::size_t>(e[1])]).norm();
+      for (const std::int32_t v : e) len[static_cast<std::size_t>(v)] += l, ++count[static_cast<std::size_t>(v)];
+      feature_edges_.insert(edge_key(e[0], e[1]));
+    }
+    fedges_ = fw.edges;
+    for (std::size_t v = 0; v < m; ++v)
+      add_vertex(fw.vertices[v], Vec3::UnitZ(), count[v] > 0 ? len[v] / count[v] : size_for(0.0));
+    for (std::size_t f = 0; f < fedges_.size(); ++f) {
+      const Vec3 &a = V[static_cast<std::size_t>(fedges_[f][0])], &b = V[static_cast<std::size_t>(fedges_[f][1])];
+      std::int64_t cells[3] = {key(a), key(b), key(0.5 * (a + b))};
+      std::sort(cells, cells + 3);
+      for (int c = 0; c < 3; ++c)
+        if (c == 0 || cells[c] != cells[c - 1]) fgrid_[cells[c]].push_back(f);
+    }
+    std::vector<char> has_normal(m, 0);
+    for (std::size_t w = 0; w < fw.walks.size(); ++w) {
+      const auto& walk = fw.walks[w];
+      std::int32_t first = -1, prev = -1;
+      for (const detail::WalkNode& wn : walk) {
+        const std::int32_t k = add_node(wn.v, wn.n, fw.walk_face[w]);
+        if (!has_normal[static_cast<std::size_t>(wn.v)]) N[static_cast<std::size_t>(wn.v)] = wn.n;
+        has_normal[static_cast<std::size_t>(wn.v)] = 1;
+        if (prev >= 0) link(prev, k);
+        if (first < 0) first = k;
+        prev = k;
+      }
+      link(prev, first);
+    }
+    for (std::size_t i = 0; i < nodes_.size(); ++i) push(static_cast<std::int32_t>(i));
+  }
+
+  // Closes the loops left open with at most `max_nodes` nodes by ears,
+  // sharpest valid ear first; returns how many it closed.
+  std::size_t fill_holes(int max_nodes) {
+    filling_ = true;
+    std::size_t filled = 0;
+    std::vector<std::uint8_t> seen(nodes_.size(), 0);
+    for (std::size_t i0 = 0; i0 < nodes_.size(); ++i0) {
+      if (!nodes_[i0].alive || seen[i0]) continue;
+      std::vector<std::int32_t> loop;
+      for (std::int32_t k = static_cast<std::int32_t>(i0); !seen[static_cast<std::size_t>(k)];
+           k = nodes_[static_cast<std::size_t>(k)].next) {
+        seen[static_cast<std::size_t>(k)] = 1;
+        loop.push_back(k);
+      }
+      if (loop.size() > static_cast<std::size_t>(max_nodes)) continue;
+      std::int32_t any = loop.front();
+      std::size_t left = loop.size();
+      while (left > 3) {
+        std::int32_t best = -1;
+        double best_angle = 1e9;
+        for (std::int32_t k = any, step = 0; step < static_cast<std::int32_t>(left); ++step, k = nodes_[static_cast<std::size_t>(k)].next) {
+          const std::int32_t p = nodes_[static_cast<std::size_t>(k)].prev, q = nodes_[static_cast<std::size_t>(k)].next;
+          const double a = angle(k);
+          if (a < best_angle && valid(vert(p), vert(k), vert(q), nn(p), nn(k), nn(q), {{vert(p), vert(k)}, {vert(k), vert(q)}}, true))
+            best_angle = a, best = k;
+        }
+        if (best < 0) break;
+        const std::int32_t p = nodes_[static_cast<std::size_t>(best)].prev, q = nodes_[static_cast<std::size_t>(best)].next;
+        add_triangle(vert(p), vert(best), vert(q));
+        kill(best);
+        link(p, q);
+        any = p;
+        --left;
+      }
+      if (left == 3) {
+        const std::int32_t p = nodes_[static_cast<std::size_t>(any)].prev, q = nodes_[static_cast<std::size_t>(any)].next;
+        if (valid(vert(p), vert(any), vert(q), nn(p), nn(any), nn(q),
+                  {{vert(p), vert(any)}, {vert(any), vert(q)}, {vert(q), vert(p)}}, true)) {
+          add_triangle(vert(p), vert(any), vert(q));
+          for (std::int32_t k : {p, any, q}) kill(k);
+          ++filled;
+        }
+      }
+    }
+    filling_ = false;
+    return filled;
+  }
+
   void run(std::size_t max_triangles) {
     while (!queue_.empty()) {
       if (T.size() >= max_triangles) {
@@ -188,14 +307,15 @@ class Front {
       Node& nd = nodes_[static_cast<std::size_t>(i)];
       if (!nd.alive || nd.version != version) continue;
       const std::int32_t p = nd.prev, q = nd.next;
-      if (p == q) {  // a loop of two: its edge has triangles on both sides
+      if (p == q && triangles_on(vert(i), vert(q)) == 2) {  // a loop of two: its edge has triangles on both sides
         kill(i);
         kill(q);
         ++closed_fronts;
         continue;
       }
       if (nodes_[static_cast<std::size_t>(q)].next == p) {  // a loop of three: the last triangle
-        if (valid(vert(p), vert(i), vert(q), {{vert(p), vert(i)}, {vert(i), vert(q)}, {vert(q), vert(p)}}, true)) {
+        if (valid(vert(p), vert(i), vert(q), nn(p), nn(i), nn(q), {{vert(p), vert(i)}, {vert(i), vert(q)}, {vert(q), vert(p)}},
+                  true)) {
           add_triangle(vert(p), vert(i), vert(q));
           for (std::int32_t k : {p, i, q}) kill(k);
           ++closed_fronts;
@@ -226,7 +346,63 @@ class Front {
     return loops;
   }
 
+  // Tangential relaxation (Sec. 5.1): every vertex from `first_free` on
+  // moves halfway to the centroid of its ring, within its tangent plane,
+  // back onto its face's patch; a move that would make the smallest angle
+  // of its triangles smaller or turn one of them is not made.
+  void relax(int sweeps, std::size_t first_free) {
+    std::vector<std::vector<std::int32_t>> ring(V.size());
+    for (std::size_t t = 0; t < T.size(); ++t)
+      for (const std::int32_t v : T[t]) ring[static_cast<std::size_t>(v)].push_back(static_cast<std::int32_t>(t));
+    auto min_angle = [&](std::size_t v, const Vec3& at, const Vec3& n) {
+      double worst = 1.0;
+      for (const std::int32_t t : ring[v]) {
+        Vec3 p[3];
+        for (int c = 0; c < 3; ++c) {
+          const auto id = static_cast<std::size_t>(T[static_cast<std::size_t>(t)][static_cast<std::size_t>(c)]);
+          p[c] = id == v ? at : V[id];
+        }
+        const Vec3 tn = (p[1] - p[0]).cross(p[2] - p[0]);
+        if (tn.dot(n) <= 0.3 * tn.norm()) return -1.0;
+        for (int c = 0; c < 3; ++c) {
+          const Vec3 e1 = (p[(c + 1) % 3] - p[c]).normalized(), e2 = (p[(c + 2) % 3] - p[c]).normalized();
+          worst = std::min(worst, std::acos(std::clamp(e1.dot(e2), -1.0, 1.0)));
+        }
+      }
+      return worst;
+    };
+    // Vertices on the mesh's border stay.
+    std::vector<char> border(V.size(), 0);
+    for (const auto& [key, count] : edge_count_)
+      if (count == 1) {
+        border[static_cast<std::size_t>(key >> 32)] = 1;
+        border[static_cast<std::size_t>(key & 0xffffffffu)] = 1;
+      }
+    for (int sweep = 0; sweep < sweeps; ++sweep)
+      for (std::size_t v = first_free; v < V.size(); ++v) {
+        if (ring[v].empty() || border[v]) continue;
+        Vec3 c = Vec3::Zero();
+        int count = 0;
+        for (const std::int32_t t : ring[v])
+          for (const std::int32_t u : T[static_cast<std::size_t>(t)])
+            if (static_cast<std::size_t>(u) != v) c += V[static_cast<std::size_t>(u)], ++count;
+        c /= count;
+        const Vec3& n = N[v];
+        const Vec3 move = 0.5 * (c - V[v] - n * n.dot(c - V[v]));
+        Vec3 y, m;
+        double k;
+        if (!s_.project(V[v] + move, n, y, m, k, F[v], 1) || (y - V[v]).norm() > 0.5 * H[v]) continue;
+        if (min_angle(v, y, n) >= min_angle(v, V[v], n)) {
+          V[v] = y;
+          N[v] = m;
+        }
+      }
+  }
+
+  const std::unordered_set<std::uint64_t>& feature_edges() const { return feature_edges_; }
+
   std::vector<Vec3> V, N;
+  std::vector<std::int32_t> F;  // face of each vertex (-1: feature vertex or no faces)
   std::vector<double> H;
   Triangles T;
   std::size_t closed_fronts = 0;
@@ -249,6 +425,7 @@ class Front {
   }
 
   std::int32_t vert(std::int32_t node) const { return nodes_[static_cast<std::size_t>(node)].v; }
+  const Vec3& nn(std::int32_t node) const { return nodes_[static_cast<std::size_t>(node)].n; }
   const Vec3& pos(std::int32_t node) const { return V[static_cast<std::size_t>(vert(node))]; }
 
   void link(std::int32_t a, std::int32_t b) {
@@ -302,7 +479,7 @@ class Front {
   // Front angle at node i, on its unmeshed side, in [0, 2 pi).
   double angle(std::int32_t i) const {
     const Node& nd = nodes_[static_cast<std::size_t>(i)];
-    const Vec3& n = N[static_cast<std::size_t>(nd.v)];
+    const Vec3& n = nd.n;
     const Vec3 v = pos(i);
     Vec3 e1 = pos(nd.next) - v, e2 = pos(nd.prev) - v;
     e1 -= n * n.dot(e1);
@@ -322,11 +499,12 @@ class Front {
   // surface) join the mesh? Its edges must not cross a front edge and no
   // front vertex may lie inside it, in its own plane; `existing` lists the
   // edges that are front edges already (not tested).
-  bool valid(std::int32_t a, std::int32_t b, std::int32_t c,
+  bool valid(std::int32_t a, std::int32_t b, std::int32_t c, const Vec3& na, const Vec3& nb, const Vec3& nc,
              std::initializer_list<std::pair<std::int32_t, std::int32_t>> existing, bool last = false) const {
     if (a == b || b == c || a == c) return false;
-    // Topology: a front edge the triangle closes has one triangle already,
-    // every other edge none (else the mesh would stop being a manifold).
+    // Topology: a front edge the triangle closes has at most one triangle
+    // already, every other edge none and is no feature edge (else the mesh
+    // would stop being a manifold or a triangle would span a feature).
     auto listed = [&](std::int32_t x, std::int32_t y) {
       for (const auto& e : existing)
         if ((e.first == x && e.second == y) || (e.first == y && e.second == x)) return true;
@@ -334,7 +512,7 @@ class Front {
     };
     for (const auto& [x, y] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}}) {
       const int t = triangles_on(x, y);
-      if (listed(x, y) ? t != 1 : t != 0) return false;
+      if (listed(x, y) ? t > 1 : (t != 0 || feature_edges_.count(edge_key(x, y)) > 0)) return false;
     }
     const Vec3 &pa = V[static_cast<std::size_t>(a)], &pb = V[static_cast<std::size_t>(b)],
                &pc = V[static_cast<std::size_t>(c)];
@@ -342,15 +520,16 @@ class Front {
     const double area2 = tn.norm();
     if (!(area2 > 0)) return false;
     tn /= area2;
-    const Vec3 n = (N[static_cast<std::size_t>(a)] + N[static_cast<std::size_t>(b)] + N[static_cast<std::size_t>(c)])
-                       .normalized();
-    if (tn.dot(n) < (last ? 0.0 : 0.3)) return false;
-    for (const std::int32_t k : {a, b, c})
-      if (tn.dot(N[static_cast<std::size_t>(k)]) < (last ? -0.2 : 0.1)) return false;
+    const Vec3 n = (na + nb + nc).normalized();
+    if (tn.dot(n) < (filling_ ? -0.3 : last ? 0.0 : 0.3)) return false;
+    for (const Vec3* nk : {&na, &nb, &nc})
+      if (tn.dot(*nk) < (filling_ ? -0.5 : last ? -0.2 : 0.1)) return false;
     // Smallest angle.
     const double la = (pb - pc).norm(), lb = (pc - pa).norm(), lc = (pa - pb).norm();
     const double longest = std::max({la, lb, lc});
-    if (area2 / (longest * longest) < (last ? 0.02 : 0.12)) return false;  // about 7 degrees
+    if (area2 / (longest * longest) < (filling_ ? 1e-4 : last ? 0.02 : 0.12)) return false;  // about 7 degrees
+    // The last triangle of a hole: the loop it closes is all there is to it.
+    if (filling_ && existing.size() == 3) return true;
     const Vec3 centroid = (pa + pb + pc) / 3.0;
     const double r = std::min(cell_, 1.5 * longest + 1e-12);
     const Vec3 u = tn.unitOrthogonal(), w = tn.cross(u);
@@ -362,6 +541,12 @@ class Front {
       const double d1 = cross2(p1 - p0, q0 - p0), d2 = cross2(p1 - p0, q1 - p0);
       const double d3 = cross2(q1 - q0, p0 - q0), d4 = cross2(q1 - q0, p1 - q0);
       return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
+    };
+    // X inside the triangle or within m of it.
+    const double margin = filling_ ? 0.0 : 0.05 * longest;
+    const double lab = (B - A).norm(), lbc = (C - B).norm(), lca = (A - C).norm();
+    auto covers = [&](const Eigen::Vector2d& X, double m) {
+      return cross2(B - A, X - A) > -m * lab && cross2(C - B, X - B) > -m * lbc && cross2(A - C, X - C) > -m * lca;
     };
     auto is_existing = [&](std::int32_t x, std::int32_t y) {
       for (const auto& e : existing)
@@ -377,7 +562,7 @@ class Front {
       if (std::abs((x - centroid).dot(tn)) > 0.5 * longest) continue;
       const Eigen::Vector2d X = flat(x);
       if (nd.v != a && nd.v != b && nd.v != c) {
-        if (cross2(B - A, X - A) > 0 && cross2(C - B, X - B) > 0 && cross2(A - C, X - C) > 0) return false;
+        if (covers(X, 0.0)) return false;
       }
       // The front edge k -> next.
       const std::int32_t m = nodes_[static_cast<std::size_t>(nd.next)].v;
@@ -389,13 +574,45 @@ class Front {
         if (crosses(*ends[e][0], *ends[e][1], X, Y)) return false;
       }
     }
+    // The feature lines are barriers for good: no triangle crosses one or
+    // covers a feature vertex, also where the line is no front any more.
+    for (const std::size_t f : features_near(centroid)) {
+      const auto [p, q] = fedges_[f];
+      const Vec3 &xp = V[static_cast<std::size_t>(p)], &xq = V[static_cast<std::size_t>(q)];
+      if (std::abs((xp - centroid).dot(tn)) > 0.5 * longest && std::abs((xq - centroid).dot(tn)) > 0.5 * longest)
+        continue;
+      const Eigen::Vector2d P = flat(xp), Q = flat(xq);
+      for (const auto& [id, X] : {std::pair{p, P}, std::pair{q, Q}})
+        if (id != a && id != b && id != c && std::abs((V[static_cast<std::size_t>(id)] - centroid).dot(tn)) <= 0.5 * longest &&
+            covers(X, margin))
+          return false;
+      for (int e = 0; e < 3; ++e) {
+        const auto [x, y] = edges[e];
+        if (x == p || x == q || y == p || y == q) continue;
+        if (crosses(*ends[e][0], *ends[e][1], P, Q)) return false;
+      }
+    }
     return true;
+  }
+
+  // Feature edges with an end or their midpoint in a cell next to x's.
+  std::vector<std::size_t> features_near(const Vec3& x) const {
+    std::vector<std::size_t> out;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = fgrid_.find(key(x + cell_ * Vec3(dx, dy, dz)));
+          if (it != fgrid_.end()) out.insert(out.end(), it->second.begin(), it->second.end());
+        }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
   }
 
   // Ear at node i: the triangle (prev, i, next); i leaves the front.
   bool try_ear(std::int32_t i) {
     const std::int32_t p = nodes_[static_cast<std::size_t>(i)].prev, q = nodes_[static_cast<std::size_t>(i)].next;
-    if (!valid(vert(p), vert(i), vert(q), {{vert(p), vert(i)}, {vert(i), vert(q)}})) return false;
+    if (!valid(vert(p), vert(i), vert(q), nn(p), nn(i), nn(q), {{vert(p), vert(i)}, {vert(i), vert(q)}})) return false;
     add_triangle(vert(p), vert(i), vert(q));
     kill(i);
     link(p, q);
@@ -409,7 +626,8 @@ class Front {
     const std::int32_t j = nodes_[static_cast<std::size_t>(i)].next;
     const std::int32_t u = vert(i), w = vert(j);
     const Vec3 &pu = V[static_cast<std::size_t>(u)], &pw = V[static_cast<std::size_t>(w)];
-    const Vec3 n = (N[static_cast<std::size_t>(u)] + N[static_cast<std::size_t>(w)]).normalized();
+    const Vec3 n = (nn(i) + nn(j)).normalized();
+    const std::int32_t face = nodes_[static_cast<std::size_t>(i)].face;
     const double h = 0.5 * (H[static_cast<std::size_t>(u)] + H[static_cast<std::size_t>(w)]);
     const Vec3 e = pw - pu;
     const Vec3 left = n.cross(e).normalized();
@@ -419,7 +637,7 @@ class Front {
     // An existing front vertex near the ideal point, nearest first.
     std::vector<std::pair<double, std::int32_t>> near;
     for (const std::int32_t k : nodes_near(ideal, std::min(cell_, 0.8 * h))) {
-      if (k == i || k == j) continue;
+      if (k == i || k == j || nodes_[static_cast<std::size_t>(k)].face != face) continue;
       near.push_back({(pos(k) - ideal).norm(), k});
     }
     std::sort(near.begin(), near.end());
@@ -427,7 +645,7 @@ class Front {
       if ((pos(k) - pu).dot(left) <= 0) continue;  // behind the edge
       const std::int32_t x = vert(k);
       if (k == nodes_[static_cast<std::size_t>(j)].next) {  // ear at j
-        if (valid(u, w, x, {{u, w}, {w, x}})) {
+        if (valid(u, w, x, nn(i), nn(j), nn(k), {{u, w}, {w, x}})) {
           add_triangle(u, w, x);
           kill(j);
           link(i, k);
@@ -438,7 +656,7 @@ class Front {
         continue;
       }
       if (k == nodes_[static_cast<std::size_t>(i)].prev) {  // ear at i
-        if (valid(u, w, x, {{u, w}, {x, u}})) {
+        if (valid(u, w, x, nn(i), nn(j), nn(k), {{u, w}, {x, u}})) {
           add_triangle(u, w, x);
           kill(i);
           link(k, j);
@@ -448,11 +666,11 @@ class Front {
         }
         continue;
       }
-      if (!valid(u, w, x, {{u, w}})) continue;
+      if (!valid(u, w, x, nn(i), nn(j), nn(k), {{u, w}})) continue;
       // Split (one loop) or merge (two loops) at x.
       add_triangle(u, w, x);
       const std::int32_t kp = nodes_[static_cast<std::size_t>(k)].prev;
-      const std::int32_t k2 = add_node(x);
+      const std::int32_t k2 = add_node(x, nn(k), nodes_[static_cast<std::size_t>(k)].face);
       link(i, k);
       link(kp, k2);
       link(k2, j);
@@ -462,7 +680,7 @@ class Front {
     // A new vertex on the surface.
     Vec3 x, nx;
     double kx;
-    if (!s_.project(ideal, n, x, nx, kx)) return false;
+    if (!s_.project(ideal, n, x, nx, kx, face)) return false;
     // A patch that throws the point far off (across a crease, a thin
     // part) or turns its normal over is not this surface.
     if ((x - ideal).norm() > 0.5 * h || nx.dot(n) < 0.5) return false;
@@ -472,17 +690,18 @@ class Front {
       if (k != i && k != j) return false;  // too close to the front: wait for a connection
     // Nor over the meshed part: no mesh vertex that close either.
     if (vertex_near(x, 0.45 * h, u, w)) return false;
-    const std::int32_t v = add_vertex(x, nx, size_for(kx));
-    if (!valid(u, w, v, {{u, w}})) {
+    const std::int32_t v = add_vertex(x, nx, size_for(kx), face);
+    if (!valid(u, w, v, nn(i), nn(j), nx, {{u, w}})) {
       auto& cell = vgrid_[key(x)];
       cell.pop_back();
       V.pop_back();
+      F.pop_back();
       N.pop_back();
       H.pop_back();
       return false;
     }
     add_triangle(u, w, v);
-    const std::int32_t k = add_node(v);
+    const std::int32_t k = add_node(v, nx, face);
     link(i, k);
     link(k, j);
     for (std::int32_t m : {i, k, j}) push(m);
@@ -497,8 +716,200 @@ class Front {
   std::unordered_map<std::int64_t, std::vector<std::int32_t>> grid_;   // live front nodes by cell
   std::unordered_map<std::int64_t, std::vector<std::int32_t>> vgrid_;  // all mesh vertices by cell
   std::unordered_map<std::uint64_t, int> edge_count_;                   // triangles per mesh edge
+  std::unordered_set<std::uint64_t> feature_edges_;                     // edges on the feature lines
+  std::vector<std::array<std::int32_t, 2>> fedges_;                    // the feature edges
+  std::unordered_map<std::int64_t, std::vector<std::size_t>> fgrid_;   // feature edges by cell
+  bool filling_ = false;                                                // closing holes: looser shape tests
   std::priority_queue<std::tuple<double, std::int32_t, int>> queue_;
 };
+
+// Triangles turned consistently across every manifold edge (breadth
+// first from the lowest triangle of each component); a closed component is
+// then turned outward (positive signed volume), an open one to agree with
+// `normals` at the nearest points when given. Returns whether every closed
+// component needed or got that.
+bool orient_triangles(const std::vector<Vec3>& V, Triangles& T, const KdTree3* tree, const Points* normals) {
+  std::unordered_map<std::uint64_t, std::vector<std::int32_t>> by_edge;
+  auto key = [](std::int32_t a, std::int32_t b) {
+    if (a > b) std::swap(a, b);
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+  };
+  for (std::size_t t = 0; t < T.size(); ++t)
+    for (int c = 0; c < 3; ++c) by_edge[key(T[t][c], T[t][(c + 1) % 3])].push_back(static_cast<std::int32_t>(t));
+  auto runs = [](const std::array<std::int32_t, 3>& t, std::int32_t a, std::int32_t b) {
+    for (int c = 0; c < 3; ++c)
+      if (t[c] == a && t[(c + 1) % 3] == b) return true;
+    return false;
+  };
+  std::vector<char> done(T.size(), 0);
+  bool outward = true;
+  for (std::size_t t0 = 0; t0 < T.size(); ++t0) {
+    if (done[t0]) continue;
+    std::vector<std::int32_t> comp{static_cast<std::int32_t>(t0)};
+    done[t0] = 1;
+    bool closed = true;
+    for (std::size_t head = 0; head < comp.size(); ++head) {
+      const auto& t = T[static_cast<std::size_t>(comp[head])];
+      for (int c = 0; c < 3; ++c) {
+        const std::int32_t a = t[c], b = t[(c + 1) % 3];
+        const auto& tris = by_edge[key(a, b)];
+        if (tris.size() != 2) {
+          if (tris.size() < 2) closed = false;
+          continue;
+        }
+        const std::int32_t o = tris[0] == comp[head] ? tris[1] : tris[0];
+        if (done[static_cast<std::size_t>(o)]) continue;
+        done[static_cast<std::size_t>(o)] = 1;
+        auto& to = T[static_cast<std::size_t>(o)];
+        if (runs(to, a, b)) std::swap(to[1], to[2]);
+        comp.push_back(o);
+      }
+    }
+    double score = 0;
+    if (closed) {
+      for (const std::int32_t t : comp) {
+        const auto& f = T[static_cast<std::size_t>(t)];
+        score += V[static_cast<std::size_t>(f[0])].dot(V[static_cast<std::size_t>(f[1])].cross(V[static_cast<std::size_t>(f[2])]));
+      }
+    } else if (tree && normals) {
+      for (const std::int32_t t : comp) {
+        const auto& f = T[static_cast<std::size_t>(t)];
+        const Vec3 &a = V[static_cast<std::size_t>(f[0])], &b = V[static_cast<std::size_t>(f[1])],
+                   &c = V[static_cast<std::size_t>(f[2])];
+        const Vec3 centroid = (a + b + c) / 3.0;
+        std::int32_t id = 0;
+        double d2 = 0;
+        tree->nearest(centroid.data(), 1, &id, &d2);
+        score += (b - a).cross(c - a).dot(normals->row(id).transpose());
+      }
+    } else {
+      score = 1;
+    }
+    if (score < 0)
+      for (const std::int32_t t : comp) std::swap(T[static_cast<std::size_t>(t)][1], T[static_cast<std::size_t>(t)][2]);
+    if (closed && score == 0) outward = false;
+  }
+  return outward;
+}
+
+// Smallest angle of the triangle (a, b, c), radians.
+double smallest_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3* p[3] = {&a, &b, &c};
+  double worst = kPi;
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 e1 = *p[(i + 1) % 3] - *p[i], e2 = *p[(i + 2) % 3] - *p[i];
+    const double n1 = e1.norm(), n2 = e2.norm();
+    if (n1 <= 0 || n2 <= 0) return 0;
+    worst = std::min(worst, std::acos(std::clamp(e1.dot(e2) / (n1 * n2), -1.0, 1.0)));
+  }
+  return worst;
+}
+
+// Edge flips that raise the smallest angle of the two triangles of an
+// interior edge (no feature edge, the two nearly coplanar, consistently
+// oriented); sweeps until none is left or `sweeps` ran. Returns the flips.
+std::size_t flip_edges(const std::vector<Vec3>& V, Triangles& T, const std::unordered_set<std::uint64_t>& fixed,
+                       int sweeps) {
+  auto key = [](std::int32_t a, std::int32_t b) {
+    if (a > b) std::swap(a, b);
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+  };
+  std::unordered_map<std::uint64_t, std::vector<std::int32_t>> by_edge;
+  for (std::size_t t = 0; t < T.size(); ++t)
+    for (int c = 0; c < 3; ++c) by_edge[key(T[t][c], T[t][(c + 1) % 3])].push_back(static_cast<std::int32_t>(t));
+  auto normal = [&](std::int32_t a, std::int32_t b, std::int32_t c) {
+    return Vec3((V[static_cast<std::size_t>(b)] - V[static_cast<std::size_t>(a)])
+                    .cross(V[static_cast<std::size_t>(c)] - V[static_cast<std::size_t>(a)]));
+  };
+  auto angle = [&](std::int32_t a, std::int32_t b, std::int32_t c) {
+    return smallest_angle(V[static_cast<std::size_t>(a)], V[static_cast<std::size_t>(b)], V[static_cast<std::size_t>(c)]);
+  };
+  auto erase = [&](std::uint64_t k, std::int32_t t) {
+    auto& v = by_edge[k];
+    v.erase(std::find(v.begin(), v.end(), t));
+  };
+  std::size_t flips = 0;
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
+    std::size_t before = flips;
+    for (std::size_t t1 = 0; t1 < T.size(); ++t1)
+      for (int c0 = 0; c0 < 3; ++c0) {
+        const std::int32_t a = T[t1][c0], b = T[t1][(c0 + 1) % 3], c = T[t1][(c0 + 2) % 3];
+        const std::uint64_t k = key(a, b);
+        if (fixed.count(k)) continue;
+        const auto& tris = by_edge[k];
+        if (tris.size() != 2) continue;
+        const std::int32_t t2 = tris[0] == static_cast<std::int32_t>(t1) ? tris[1] : tris[0];
+        auto& f2 = T[static_cast<std::size_t>(t2)];
+        int j = 0;
+        while (j < 3 && !(f2[j] == b && f2[(j + 1) % 3] == a)) ++j;
+        if (j == 3) continue;  // not consistently oriented
+        const std::int32_t d = f2[(j + 2) % 3];
+        if (c == d || (by_edge.count(key(c, d)) && !by_edge[key(c, d)].empty())) continue;
+        const Vec3 n1 = normal(a, b, c), n2 = normal(b, a, d);
+        if (n1.dot(n2) < std::cos(20.0 * kPi / 180.0) * n1.norm() * n2.norm()) continue;
+        const Vec3 m1 = normal(a, d, c), m2 = normal(d, b, c);
+        const Vec3 ref = n1.normalized() + n2.normalized();
+        if (m1.dot(ref) <= 0.5 * m1.norm() || m2.dot(ref) <= 0.5 * m2.norm()) continue;
+        if (std::min(angle(a, d, c), angle(d, b, c)) <= std::min(angle(a, b, c), angle(b, a, d)) + 1e-9) continue;
+        const auto t2s = static_cast<std::size_t>(t2);
+        const auto t1i = static_cast<std::int32_t>(t1);
+        erase(k, t1i);
+        erase(k, t2);
+        erase(key(c, a), t1i);
+        erase(key(b, d), t2);
+        T[t1] = {a, d, c};
+        T[t2s] = {d, b, c};
+        by_edge[key(a, d)].push_back(t1i);
+        erase(key(a, d), t2);
+        by_edge[key(c, a)].push_back(t1i);
+        by_edge[key(d, c)].push_back(t1i);
+        by_edge[key(d, c)].push_back(t2);
+        by_edge[key(b, d)].push_back(t2);
+        erase(key(b, c), t1i);
+        by_edge[key(b, c)].push_back(t2);
+        ++flips;
+        break;  // t1 changed
+      }
+    if (flips == before) break;
+  }
+  return flips;
+}
+
+// The front's mesh as a result: unused vertices dropped, checked.
+void finish(Front& front, const Surface& surface, const MeshOptions& opt, const KdTree3* tree, const Points* normals,
+            const detail::FaceWalks* fw, MeshResult& res) {
+  res.outward = orient_triangles(front.V, front.T, tree, normals);
+  flip_edges(front.V, front.T, front.feature_edges(), 8);
+  std::vector<std::int32_t> remap(front.V.size(), -1);
+  std::int32_t used = 0;
+  for (const auto& t : front.T)
+    for (const std::int32_t v : t)
+      if (remap[static_cast<std::size_t>(v)] < 0) remap[static_cast<std::size_t>(v)] = used++;
+  // Ids in the front's order (feature vertices first).
+  used = 0;
+  for (std::size_t v = 0; v < front.V.size(); ++v) remap[v] = remap[v] >= 0 ? used++ : -1;
+  res.vertices.resize(used, 3);
+  for (std::size_t v = 0; v < front.V.size(); ++v)
+    if (remap[v] >= 0) res.vertices.row(remap[v]) = front.V[v].transpose();
+  res.triangles = std::move(front.T);
+  for (auto& t : res.triangles)
+    for (std::int32_t& v : t) v = remap[static_cast<std::size_t>(v)];
+  if (fw) {
+    res.faces = fw->walks.size();
+    for (std::size_t e = 0; e < fw->edges.size(); ++e) {
+      const std::int32_t a = remap[static_cast<std::size_t>(fw->edges[e][0])], b = remap[static_cast<std::size_t>(fw->edges[e][1])];
+      if (a < 0 || b < 0) continue;
+      res.feature_edges.push_back({a, b});
+      res.feature_kind.push_back(fw->kind[e]);
+    }
+  }
+  res.closed_fronts = front.closed_fronts;
+  res.open_fronts = front.open_loops();
+  res.capped = front.capped;
+  res.patches = surface.fits();
+  (void)opt;
+  res.check = check_mesh(res.vertices, res.triangles, CheckOptions{});
+}
 
 }  // namespace
 
@@ -513,7 +924,6 @@ MeshResult mesh_surface(const Points& points, const MeshOptions& opt) {
   const Vec3 centroid = points.colwise().mean().transpose();
   Eigen::Index start = 0;
   (points.rowwise() - centroid.transpose()).rowwise().squaredNorm().minCoeff(&start);
-  // Outward: away from the centroid of the whole cloud, for closed surfaces.
   const Vec3 at = points.row(start).transpose();
   Vec3 outward = at - centroid;
   {
@@ -524,16 +934,33 @@ MeshResult mesh_surface(const Points& points, const MeshOptions& opt) {
   Front front(surface, opt, res.mu);
   if (front.seed(at, outward.normalized())) {
     front.run(static_cast<std::size_t>(opt.max_triangles_per_point * static_cast<double>(points.rows())) + 16);
+    res.holes_filled = front.fill_holes(opt.fill_holes);
+    front.relax(opt.relax, 0);
   }
-  res.vertices.resize(static_cast<Eigen::Index>(front.V.size()), 3);
-  for (std::size_t i = 0; i < front.V.size(); ++i) res.vertices.row(static_cast<Eigen::Index>(i)) = front.V[i];
-  res.triangles = std::move(front.T);
-  res.closed_fronts = front.closed_fronts;
-  res.open_fronts = front.open_loops();
-  res.capped = front.capped;
-  res.patches = surface.fits();
-  CheckOptions copt;
-  res.check = check_mesh(res.vertices, res.triangles, copt);
+  finish(front, surface, opt, nullptr, nullptr, nullptr, res);
+  return res;
+}
+
+MeshResult mesh_point_cloud(const Points& points, const FeatureResult& features, const MeshOptions& opt) {
+  opt.validate();
+  FEATLINE_CHECK(features.num_points() == static_cast<std::size_t>(points.rows()),
+                 "mesh_point_cloud: the feature result has another number of points");
+  if (!opt.features || !features.recovered || features.strips.empty()) return mesh_surface(points, opt);
+  FEATLINE_CHECK(points.rows() >= 10, "mesh_point_cloud needs at least 10 points");
+  FEATLINE_CHECK(points.allFinite(), "mesh_point_cloud needs finite points");
+  Surface surface(points, opt.neighbors);
+  MeshResult res;
+  res.mu = surface.mu();
+  FEATLINE_CHECK(res.mu > 0, "mesh_point_cloud: the points coincide");
+  Front front(surface, opt, res.mu);
+  const detail::FaceWalks fw =
+      detail::face_walks(points, surface.tree(), features, res.mu, [&](double k) { return front.size_for(k); });
+  surface.set_faces(&fw.point_face);
+  front.start(fw);
+  front.run(static_cast<std::size_t>(opt.max_triangles_per_point * static_cast<double>(points.rows())) + 16);
+  res.holes_filled = front.fill_holes(opt.fill_holes);
+  front.relax(opt.relax, fw.vertices.size());
+  finish(front, surface, opt, &surface.tree(), &features.normals, &fw, res);
   return res;
 }
 

@@ -4,13 +4,19 @@
 /// grown from a front over local quadratic patches fitted to the points,
 /// with edge lengths from the patches' curvature and a chordal error bound.
 ///
-/// Status: smooth surfaces only. The front starts from one seed triangle
-/// and covers the connected surface the seed lies on; fronts from the
-/// feature lines (creases kept sharp) are not written yet.
+/// mesh_point_cloud starts the fronts from the recovered feature lines:
+/// every face (a part of the surface bounded by creases and borders) is
+/// grown from the walks around it, over patches fitted to its own points
+/// only, so the creases stay sharp. mesh_surface meshes without features
+/// from one seed triangle.
 
 #include <cstddef>
 #include <string>
 
+#include <array>
+#include <vector>
+
+#include "featline/feature_result.h"
 #include "featline/mesher/check.h"
 #include "featline/types.h"
 
@@ -31,6 +37,14 @@ struct MeshOptions {
   /// Safety cap on the triangles, as a multiple of the input points
   /// (the front stops and reports when it is reached).
   double max_triangles_per_point = 8.0;
+  /// mesh_point_cloud: constrain the mesh to the feature lines; false
+  /// meshes as mesh_surface does (for comparison).
+  bool features = true;
+  /// Sweeps of tangential relaxation of the free vertices at the end.
+  int relax = 3;
+  /// Front loops left open with at most this many edges are closed at the
+  /// end (hole filling).
+  int fill_holes = 16;
   /// Throws std::invalid_argument for values out of range.
   void validate() const;
 };
@@ -45,6 +59,14 @@ struct MeshResult {
   std::size_t closed_fronts = 0;  ///< front loops closed
   std::size_t open_fronts = 0;    ///< front loops the front could not close (holes left)
   bool capped = false;            ///< stopped at the triangle cap
+  std::size_t faces = 0;          ///< face walks the fronts started from (0 without features)
+  std::size_t holes_filled = 0;   ///< leftover front loops closed at the end
+  /// Mesh edges on the feature lines (vertex ids), with their kind.
+  std::vector<std::array<std::int32_t, 2>> feature_edges;
+  std::vector<FeatureKind> feature_kind;
+  /// Closed outputs are turned so that their signed volume is positive
+  /// (outward normals); true when that was done or needed no flip.
+  bool outward = false;
 };
 
 /// Meshes the surface sampled by `points` (N >= 10 finite points, of one
@@ -52,5 +74,15 @@ struct MeshResult {
 /// point nearest to the cloud's centroid. Deterministic; prints nothing.
 /// @throws std::invalid_argument for too few points or bad options.
 MeshResult mesh_surface(const Points& points, const MeshOptions& opt = {});
+
+/// Meshes the surface sampled by `points` keeping the features of
+/// `features` (a detection result of these points, with recovery): the
+/// recovered creases and borders, resampled by the sizing, become chains
+/// of mesh edges, junctions become mesh vertices, and no triangle spans a
+/// crease. Without recovery, without strips or with opt.features false it
+/// meshes as mesh_surface does. Deterministic; prints nothing.
+/// @throws std::invalid_argument for too few points, bad options or a
+/// result of another size.
+MeshResult mesh_point_cloud(const Points& points, const FeatureResult& features, const MeshOptions& opt = {});
 
 }  // namespace featline::mesher
