@@ -18,3 +18,8 @@ target_link_libraries(bench_graph PRIVATE featline::feature featline_testing fea
 # The Morton order of extract_features (a private header of the library).
 target_include_directories(bench_graph PRIVATE ${PROJECT_SOURCE_DIR}/libfeature/src)
 target_compile_definitions(bench_graph PRIVATE FEATLINE_DATA="${PROJECT_SOURCE_DIR}/data")
+
+add_executable(bench_mesh bench_mesh.cpp)
+target_link_libraries(bench_mesh PRIVATE featline::feature featline::mesher featline_testing OpenMP::OpenMP_CXX
+  featline_warnings)
+target_compile_definitions(bench_mesh PRIVATE FEATLINE_DATA="${PROJECT_SOURCE_DIR}/data")
