@@ -12,7 +12,9 @@
 #include <cstdint>
 #include <limits>
 #include <numeric>
+#include <map>
 #include <queue>
+#include <set>
 #include <tuple>
 #include <unordered_map>
 #include <unordered_set>
@@ -107,7 +109,7 @@ class Surface {
   // x moved onto the surface (two fit-and-project steps); its normal and
   // its patch's largest absolute curvature.
   bool project(const Vec3& x, const Vec3& ref, Vec3& out, Vec3& normal, double& curvature, std::int32_t face = -1,
-               int steps = 2) {
+               int steps = 2, double* rms = nullptr) {
     Vec3 y = x;
     QuadraticPatch patch;
     for (int step = 0; step < steps; ++step) {
@@ -119,6 +121,7 @@ class Surface {
     if (normal.dot(ref) < 0) normal = -normal;
     const Eigen::Vector2d k = patch.principal_curvatures();
     curvature = std::max(std::abs(k[0]), std::abs(k[1]));
+    if (rms) *rms = patch.rms;
     out = y;
     return true;
   }
@@ -151,9 +154,12 @@ class Front {
   }
 
   // Target edge length at curvature k (chordal error bound).
-  double size_for(double k) const {
+  // Target edge length at curvature k where the points scatter by rms
+  // about their patch: the chordal error bound, but never finer than the
+  // noise (resolving the noise is no use).
+  double size_for(double k, double rms = 0.0) const {
     if (opt_.edge > 0) return opt_.edge;
-    const double eps = opt_.max_error * mu_;
+    const double eps = std::max(opt_.max_error * mu_, 2.0 * rms);
     double h = opt_.max_edge * mu_;
     if (k * eps > 1e-12) {
       const double r = 1.0 / k;
@@ -186,17 +192,18 @@ class Front {
 
   bool seed(const Vec3& at, const Vec3& outward) {
     Vec3 x, n;
-    double k;
-    if (!s_.project(at, outward, x, n, k)) return false;
-    const double h = size_for(k);
+    double k, rms = 0;
+    if (!s_.project(at, outward, x, n, k, -1, 2, &rms)) return false;
+    const double h = size_for(k, rms);
     const Vec3 u = n.unitOrthogonal(), w = n.cross(u);
     std::int32_t tri[3];
     for (int i = 0; i < 3; ++i) {
       const double a = kPi / 2 + 2 * kPi * i / 3;
       Vec3 y, m;
-      double ky;
-      if (!s_.project(x + h / std::sqrt(3.0) * (std::cos(a) * u + std::sin(a) * w), n, y, m, ky)) return false;
-      tri[i] = add_vertex(y, m, size_for(ky));
+      double ky, ry = 0;
+      if (!s_.project(x + h / std::sqrt(3.0) * (std::cos(a) * u + std::sin(a) * w), n, y, m, ky, -1, 2, &ry))
+        return false;
+      tri[i] = add_vertex(y, m, size_for(ky, ry));
     }
     add_triangle(tri[0], tri[1], tri[2]);  // counterclockwise about n
     // The front runs the other way round: the unmeshed surface on its left.
@@ -252,6 +259,28 @@ class Front {
   std::size_t fill_holes(int max_nodes) {
     filling_ = true;
     std::size_t filled = 0;
+    // A loop through one vertex twice (a pinch) is two loops.
+    for (bool split = true; split;) {
+      split = false;
+      std::vector<std::uint8_t> done(nodes_.size(), 0);
+      for (std::size_t i0 = 0; i0 < nodes_.size() && !split; ++i0) {
+        if (!nodes_[i0].alive || done[i0]) continue;
+        std::unordered_map<std::int32_t, std::int32_t> at;  // vertex -> node
+        for (std::int32_t k = static_cast<std::int32_t>(i0); !done[static_cast<std::size_t>(k)];
+             k = nodes_[static_cast<std::size_t>(k)].next) {
+          done[static_cast<std::size_t>(k)] = 1;
+          const auto [it, fresh] = at.emplace(vert(k), k);
+          if (!fresh) {
+            const std::int32_t k1 = it->second, n1 = nodes_[static_cast<std::size_t>(k1)].next,
+                               n2 = nodes_[static_cast<std::size_t>(k)].next;
+            link(k1, n2);
+            link(k, n1);
+            split = true;
+            break;
+          }
+        }
+      }
+    }
     std::vector<std::uint8_t> seen(nodes_.size(), 0);
     for (std::size_t i0 = 0; i0 < nodes_.size(); ++i0) {
       if (!nodes_[i0].alive || seen[i0]) continue;
@@ -418,6 +447,8 @@ class Front {
     return it == edge_count_.end() ? 0 : it->second;
   }
   void add_triangle(std::int32_t a, std::int32_t b, std::int32_t c) {
+    tgrid_[key((V[static_cast<std::size_t>(a)] + V[static_cast<std::size_t>(b)] + V[static_cast<std::size_t>(c)]) / 3.0)]
+        .push_back(static_cast<std::int32_t>(T.size()));
     T.push_back({a, b, c});
     ++edge_count_[edge_key(a, b)];
     ++edge_count_[edge_key(b, c)];
@@ -574,6 +605,45 @@ class Front {
         if (crosses(*ends[e][0], *ends[e][1], X, Y)) return false;
       }
     }
+    // Nor over the mesh: no overlap with a triangle of the same sheet (its
+    // normal within 60 degrees, its centroid near the plane).
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = tgrid_.find(key(centroid + cell_ * Vec3(dx, dy, dz)));
+          if (it == tgrid_.end()) continue;
+          for (const std::int32_t t : it->second) {
+            const auto& f = T[static_cast<std::size_t>(t)];
+            const Vec3 &q0 = V[static_cast<std::size_t>(f[0])], &q1 = V[static_cast<std::size_t>(f[1])],
+                       &q2 = V[static_cast<std::size_t>(f[2])];
+            const Vec3 qc = (q0 + q1 + q2) / 3.0;
+            if ((qc - centroid).norm() > 2.0 * longest || std::abs((qc - centroid).dot(tn)) > 0.5 * longest) continue;
+            const Vec3 qn = (q1 - q0).cross(q2 - q0);
+            if (qn.dot(tn) < 0.5 * qn.norm()) continue;
+            const Eigen::Vector2d Q[3] = {flat(q0), flat(q1), flat(q2)};
+            const Eigen::Vector2d* mine[3] = {&A, &B, &C};
+            const std::int32_t ids[3] = {a, b, c};
+            for (int i = 0; i < 3; ++i) {
+              // A vertex of one strictly inside the other.
+              if (f[i] != a && f[i] != b && f[i] != c && covers(Q[i], -1e-3)) return false;
+              bool shared = false;
+              for (int j = 0; j < 3; ++j) shared = shared || f[j] == ids[i];
+              if (!shared) {
+                const Eigen::Vector2d& X = *mine[i];
+                if (cross2(Q[1] - Q[0], X - Q[0]) > 0 && cross2(Q[2] - Q[1], X - Q[1]) > 0 &&
+                    cross2(Q[0] - Q[2], X - Q[2]) > 0)
+                  return false;
+              }
+              // Edges crossing.
+              for (int j = 0; j < 3; ++j) {
+                const std::int32_t p0 = f[j], p1 = f[(j + 1) % 3];
+                const auto [x, y] = edges[i];
+                if (p0 == x || p0 == y || p1 == x || p1 == y) continue;
+                if (crosses(*ends[i][0], *ends[i][1], Q[j], Q[(j + 1) % 3])) return false;
+              }
+            }
+          }
+        }
     // The feature lines are barriers for good: no triangle crosses one or
     // covers a feature vertex, also where the line is no front any more.
     for (const std::size_t f : features_near(centroid)) {
@@ -679,8 +749,8 @@ class Front {
     }
     // A new vertex on the surface.
     Vec3 x, nx;
-    double kx;
-    if (!s_.project(ideal, n, x, nx, kx, face)) return false;
+    double kx, rx = 0;
+    if (!s_.project(ideal, n, x, nx, kx, face, 2, &rx)) return false;
     // A patch that throws the point far off (across a crease, a thin
     // part) or turns its normal over is not this surface.
     if ((x - ideal).norm() > 0.5 * h || nx.dot(n) < 0.5) return false;
@@ -690,7 +760,7 @@ class Front {
       if (k != i && k != j) return false;  // too close to the front: wait for a connection
     // Nor over the meshed part: no mesh vertex that close either.
     if (vertex_near(x, 0.45 * h, u, w)) return false;
-    const std::int32_t v = add_vertex(x, nx, size_for(kx), face);
+    const std::int32_t v = add_vertex(x, nx, size_for(kx, rx), face);
     if (!valid(u, w, v, nn(i), nn(j), nx, {{u, w}})) {
       auto& cell = vgrid_[key(x)];
       cell.pop_back();
@@ -718,6 +788,7 @@ class Front {
   std::unordered_map<std::uint64_t, int> edge_count_;                   // triangles per mesh edge
   std::unordered_set<std::uint64_t> feature_edges_;                     // edges on the feature lines
   std::vector<std::array<std::int32_t, 2>> fedges_;                    // the feature edges
+  std::unordered_map<std::int64_t, std::vector<std::int32_t>> tgrid_;  // triangles by the cell of their centroid
   std::unordered_map<std::int64_t, std::vector<std::size_t>> fgrid_;   // feature edges by cell
   bool filling_ = false;                                                // closing holes: looser shape tests
   std::priority_queue<std::tuple<double, std::int32_t, int>> queue_;
@@ -875,10 +946,127 @@ std::size_t flip_edges(const std::vector<Vec3>& V, Triangles& T, const std::unor
   return flips;
 }
 
+// Holes of the oriented mesh with at most `max_edges` edges, none of them
+// in `borders`, closed by ears, sharpest first (in the plane of the
+// hole's triangles), never adding an edge the mesh has. Returns the holes
+// closed.
+std::size_t close_small_holes(const std::vector<Vec3>& V, Triangles& T, const std::unordered_set<std::uint64_t>& borders,
+                              int max_edges) {
+  auto key = [](std::int32_t a, std::int32_t b) {
+    if (a > b) std::swap(a, b);
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+  };
+  std::unordered_map<std::uint64_t, int> count;
+  for (const auto& t : T)
+    for (int c = 0; c < 3; ++c) ++count[key(t[c], t[(c + 1) % 3])];
+  // The hole runs each border edge against its triangle: b -> a for a -> b.
+  std::map<std::int32_t, std::vector<std::int32_t>> next;
+  std::map<std::int32_t, Vec3> normal;
+  for (const auto& t : T)
+    for (int c = 0; c < 3; ++c) {
+      const std::int32_t a = t[c], b = t[(c + 1) % 3];
+      if (count[key(a, b)] != 1 || borders.count(key(a, b))) continue;
+      next[b].push_back(a);
+      const Vec3 n = (V[static_cast<std::size_t>(t[1])] - V[static_cast<std::size_t>(t[0])])
+                         .cross(V[static_cast<std::size_t>(t[2])] - V[static_cast<std::size_t>(t[0])]);
+      normal[a] += n;
+      normal[b] += n;
+    }
+  std::set<std::int32_t> used;
+  std::size_t closed = 0;
+  for (const auto& [start, outs] : next) {
+    if (used.count(start) || outs.size() != 1) continue;
+    std::vector<std::int32_t> loop{start};
+    bool ok = true;
+    for (std::int32_t v = outs[0]; v != start; ) {
+      const auto it = next.find(v);
+      if (it == next.end() || it->second.size() != 1 || loop.size() > static_cast<std::size_t>(max_edges) ||
+          used.count(v)) {
+        ok = false;
+        break;
+      }
+      loop.push_back(v);
+      v = it->second[0];
+    }
+    if (!ok || loop.size() < 3 || loop.size() > static_cast<std::size_t>(max_edges)) continue;
+    for (const std::int32_t v : loop) used.insert(v);
+    Vec3 n = Vec3::Zero();
+    for (const std::int32_t v : loop) n += normal[v];
+    if (n.norm() == 0) continue;
+    n.normalize();
+    std::vector<Triangles::value_type> added;
+    while (loop.size() > 3) {
+      std::size_t best = loop.size();
+      double best_angle = 1e9;
+      for (std::size_t i = 0; i < loop.size(); ++i) {
+        const std::int32_t p = loop[(i + loop.size() - 1) % loop.size()], q = loop[(i + 1) % loop.size()];
+        if (count.count(key(p, q))) continue;
+        const Vec3& x = V[static_cast<std::size_t>(loop[i])];
+        Vec3 e1 = V[static_cast<std::size_t>(q)] - x, e2 = V[static_cast<std::size_t>(p)] - x;
+        e1 -= n * n.dot(e1);
+        e2 -= n * n.dot(e2);
+        double a = std::atan2(e1.cross(e2).dot(n), e1.dot(e2));
+        if (a < 0) a += 2 * kPi;
+        if (a < best_angle) best_angle = a, best = i;
+      }
+      if (best == loop.size() || best_angle >= kPi) break;
+      const std::int32_t p = loop[(best + loop.size() - 1) % loop.size()], q = loop[(best + 1) % loop.size()];
+      added.push_back({p, loop[best], q});
+      ++count[key(p, q)];
+      loop.erase(loop.begin() + static_cast<long>(best));
+    }
+    if (loop.size() != 3) {
+      for (const auto& t : added) --count[key(t[0], t[2])];
+      continue;
+    }
+    added.push_back({loop[0], loop[1], loop[2]});
+    T.insert(T.end(), added.begin(), added.end());
+    ++closed;
+  }
+  return closed;
+}
+
+// Holes left: connected sets of edges of one triangle, borders aside.
+std::size_t count_holes(const Triangles& T, const std::unordered_set<std::uint64_t>& borders) {
+  std::unordered_map<std::uint64_t, int> count;
+  auto key = [](std::int32_t a, std::int32_t b) {
+    if (a > b) std::swap(a, b);
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+  };
+  for (const auto& t : T)
+    for (int c = 0; c < 3; ++c) ++count[key(t[c], t[(c + 1) % 3])];
+  std::unordered_map<std::int32_t, std::int32_t> parent;
+  auto find = [&](std::int32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const auto& [k, c] : count) {
+    if (c != 1 || borders.count(k)) continue;
+    const auto a = static_cast<std::int32_t>(k >> 32), b = static_cast<std::int32_t>(k & 0xffffffffu);
+    if (!parent.count(a)) parent[a] = a;
+    if (!parent.count(b)) parent[b] = b;
+    parent[find(a)] = find(b);
+  }
+  std::size_t holes = 0;
+  for (const auto& [v, p] : parent)
+    if (find(v) == v) ++holes;
+  return holes;
+}
+
 // The front's mesh as a result: unused vertices dropped, checked.
 void finish(Front& front, const Surface& surface, const MeshOptions& opt, const KdTree3* tree, const Points* normals,
             const detail::FaceWalks* fw, MeshResult& res) {
   res.outward = orient_triangles(front.V, front.T, tree, normals);
+  std::unordered_set<std::uint64_t> borders;  // the mesh's true border: no hole
+  if (fw)
+    for (std::size_t e = 0; e < fw->edges.size(); ++e)
+      if (fw->kind[e] == FeatureKind::Border) {
+        std::int32_t a = fw->edges[e][0], b = fw->edges[e][1];
+        if (a > b) std::swap(a, b);
+        borders.insert((static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b));
+      }
+  res.holes_filled += close_small_holes(front.V, front.T, borders, opt.fill_holes);
+  res.open_fronts = count_holes(front.T, borders);
   flip_edges(front.V, front.T, front.feature_edges(), 8);
   std::vector<std::int32_t> remap(front.V.size(), -1);
   std::int32_t used = 0;
@@ -904,7 +1092,6 @@ void finish(Front& front, const Surface& surface, const MeshOptions& opt, const 
     }
   }
   res.closed_fronts = front.closed_fronts;
-  res.open_fronts = front.open_loops();
   res.capped = front.capped;
   res.patches = surface.fits();
   (void)opt;
@@ -954,7 +1141,7 @@ MeshResult mesh_point_cloud(const Points& points, const FeatureResult& features,
   FEATLINE_CHECK(res.mu > 0, "mesh_point_cloud: the points coincide");
   Front front(surface, opt, res.mu);
   const detail::FaceWalks fw =
-      detail::face_walks(points, surface.tree(), features, res.mu, [&](double k) { return front.size_for(k); });
+      detail::face_walks(points, surface.tree(), features, res.mu, [&](double k, double rms) { return front.size_for(k, rms); });
   surface.set_faces(&fw.point_face);
   front.start(fw);
   front.run(static_cast<std::size_t>(opt.max_triangles_per_point * static_cast<double>(points.rows())) + 16);

@@ -104,7 +104,7 @@ class Builder {
 
   // Tangent, side directions and curvature at x on strip s.
   void sides_at(const Vec3& x, const Vec3& t, std::int32_t strip, FeatureKind kind, bool by_gaps, Vec3 d[2],
-                bool& valid, double& k) {
+                bool& valid, double& k, double& rms) {
     // The points within 3 mu (at most 60, nearest first).
     constexpr std::size_t kn = 60;
     std::int32_t ids[kn];
@@ -146,6 +146,7 @@ class Builder {
     if (by_gaps && kind == FeatureKind::Crease) valid = split_by_gaps(all, t, d);
     // Curvature of each side's points (a quadratic patch of that side only).
     k = 0;
+    rms = 0;
     if (!valid) return;
     for (int s = 0; s < (kind == FeatureKind::Border ? 1 : 2); ++s) {
       std::vector<std::int32_t> mine;
@@ -157,6 +158,7 @@ class Builder {
       if (!fit_quadratic_patch(points_, mine.data(), mine.size(), plane, x, t, patch)) continue;
       const Eigen::Vector2d kk = patch.principal_curvatures();
       k = std::max({k, std::abs(kk[0]), std::abs(kk[1])});
+      rms = std::max(rms, patch.rms);
     }
   }
 
@@ -192,8 +194,8 @@ class Builder {
         t.normalize();
         Vec3 d[2] = {t.unitOrthogonal(), -t.unitOrthogonal()};
         bool valid = false;
-        double k = 0;
-        sides_at(at(li), t, ch.strip, ch.kind, by_gaps, d, valid, k);
+        double k = 0, rms = 0;
+        sides_at(at(li), t, ch.strip, ch.kind, by_gaps, d, valid, k, rms);
         // Near an end (a junction) the sides are its sectors': taken from further in.
         const double from_end = ch.closed ? 1e300 : std::min(arc[i], arc[n - 1] - arc[i]);
         if (from_end < 3.0 * mu_ && arc[n - 1] > 7.0 * mu_) valid = false;
@@ -206,7 +208,7 @@ class Builder {
         ch.t.push_back(t);
         ch.d[0].push_back(d[0]);
         ch.d[1].push_back(d[1]);
-        ch.h.push_back(size_for_(k));
+        ch.h.push_back(size_for_(k, rms));
         ch.valid.push_back(valid ? 1 : 0);
         if (i + 1 == n && !by_gaps && std::find(ch.valid.begin(), ch.valid.end(), 1) == ch.valid.end()) {
           by_gaps = true;  // again, by the gaps
@@ -706,18 +708,33 @@ class Builder {
           queue.push_back(*k);
         }
     }
-    // Kept and cut edges between the floods of two walks.
-    std::map<std::pair<std::int32_t, std::int32_t>, std::array<std::size_t, 2>> between;
+    // Points away from every feature line (4 mu): where two floods meet
+    // there, no feature parts them.
+    std::vector<Vec3> samples;
+    for (const Chain& ch : chains_)
+      for (std::size_t k = 0; k < ch.edges(); ++k) {
+        const Vec3 &p = pos(ch.v[k]), &q = pos(ch.v[(k + 1) % ch.size()]);
+        const int steps = std::max(1, static_cast<int>(std::ceil((q - p).norm() / mu_)));
+        for (int i = 0; i < steps; ++i) samples.push_back(p + (q - p) * (static_cast<double>(i) / steps));
+      }
+    std::vector<char> far(n, 1);
+    if (!samples.empty()) {
+      Points sp(static_cast<Eigen::Index>(samples.size()), 3);
+      for (std::size_t i = 0; i < samples.size(); ++i) sp.row(static_cast<Eigen::Index>(i)) = samples[i].transpose();
+      const KdTree3 lines(sp);
+      const double r2 = 16.0 * mu_ * mu_;
+      for (std::size_t i = 0; i < n; ++i) {
+        const Vec3 x = points_.row(static_cast<Eigen::Index>(i)).transpose();
+        far[i] = lines.any_closer(x.data(), r2) ? 0 : 1;
+      }
+    }
+    std::map<std::pair<std::int32_t, std::int32_t>, std::size_t> between;
     for (std::size_t i = 0; i < n; ++i) {
       const std::int32_t a = label[i];
-      if (a < 0) continue;
-      for (const std::int32_t* k = g.begin(i); k != g.end(i); ++k) {
-        const std::int32_t b = label[static_cast<std::size_t>(*k)];
-        if (b >= 0 && a < b) ++between[{a, b}][1];
-      }
+      if (a < 0 || !far[i]) continue;
       for (const std::int32_t* k = cg.begin(i); k != cg.end(i); ++k) {
         const std::int32_t b = label[static_cast<std::size_t>(*k)];
-        if (b >= 0 && a < b) ++between[{a, b}][0];
+        if (b >= 0 && a < b && far[static_cast<std::size_t>(*k)]) ++between[{a, b}];
       }
     }
     std::vector<std::int32_t> parent(walks_.size());
@@ -727,9 +744,8 @@ class Builder {
         x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
       return x;
     };
-    for (const auto& [ab, kc] : between) {
-      const std::size_t kept = kc[0], cut = kc[1] - kc[0];
-      if (kept >= 8 && kept > 4 * cut) {
+    for (const auto& [ab, meet] : between) {
+      if (meet >= 5) {
         const std::int32_t ra = find(ab.first), rb = find(ab.second);
         if (ra != rb) parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
       }

@@ -33,8 +33,9 @@ struct FaceWalks {
   std::vector<FeatureKind> kind;                   ///< per feature edge
 };
 
-/// Target edge length at a point of absolute surface curvature k.
-using SizeFunction = std::function<double(double k)>;
+/// Target edge length at a point of absolute surface curvature k, where the
+/// points scatter by rms about their local patch.
+using SizeFunction = std::function<double(double k, double rms)>;
 
 /// Walks of `result` (with recovery) over `points`; mu is the mean spacing.
 /// Walks are oriented so that their normals agree with result.normals.

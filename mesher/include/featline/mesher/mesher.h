@@ -57,7 +57,7 @@ struct MeshResult {
   double mu = 0.0;      ///< the mean spacing used for the relative options
   std::size_t patches = 0;        ///< local patch fits
   std::size_t closed_fronts = 0;  ///< front loops closed
-  std::size_t open_fronts = 0;    ///< front loops the front could not close (holes left)
+  std::size_t open_fronts = 0;    ///< holes left: groups of mesh border edges off the feature borders
   bool capped = false;            ///< stopped at the triangle cap
   std::size_t faces = 0;          ///< face walks the fronts started from (0 without features)
   std::size_t holes_filled = 0;   ///< leftover front loops closed at the end
