@@ -24,4 +24,7 @@ Runner add_extract(CLI::App& app, const CommonOptions& common);
 /// `featline triangulate`: the Delaunay-filtered triangles as a mesh (Sec. 2.1).
 Runner add_triangulate(CLI::App& app, const CommonOptions& common);
 
+/// `featline mesh`: an advancing-front mesh that keeps the recovered features (Sec. 5.1).
+Runner add_mesh(CLI::App& app, const CommonOptions& common);
+
 }  // namespace featline::tools

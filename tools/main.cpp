@@ -63,6 +63,12 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   const Runner run_triangulate = add_triangulate(*triangulate, common);
   triangulate->callback([&] { run = run_triangulate; });
+  CLI::App* mesh = app.add_subcommand("mesh", "a triangle mesh of a cloud that keeps its creases and borders");
+  mesh->add_flag("-q,--quiet", common.quiet, "no progress or summary output; mesh problems in one line");
+  mesh->add_option("--threads", common.threads, "worker threads (0: all cores); outputs do not depend on it")
+      ->check(CLI::NonNegativeNumber);
+  const Runner run_mesh = add_mesh(*mesh, common);
+  mesh->callback([&] { run = run_mesh; });
 
   try {
     app.parse(argc, argv);

@@ -103,5 +103,56 @@ printf '0 0 0\n1 0 0\n0 1 0\n' >"$tmp/three.xyz"
 check "triangulate too few points" 3 triangulate "$tmp/three.xyz" -o "$tmp/v.off"
 [ ! -e "$tmp/v.off" ] || { echo "FAIL: a failed triangulate wrote an output"; fail=1; }
 
+# featline mesh (Sec. 5.1). The mesher is work in progress: only the --strict
+# case on the cube below relies on a valid mesh.
+check "mesh" 0 mesh "$data/fandisk.off" -o "$tmp/m.off"
+head -n 1 "$tmp/m.off" | grep -q OFF || { echo "FAIL: mesh wrote no OFF file"; fail=1; }
+grep -q "^wrote $tmp/m.off" "$tmp/out" || { echo "FAIL: mesh does not say what it wrote"; fail=1; }
+grep -q "6475 points, .* vertices, .* triangles, .* feature edges (.* crease, .* border), .* border loops, euler" \
+  "$tmp/out" || { echo "FAIL: mesh prints no summary"; fail=1; }
+for ext in ply obj stl; do
+  check "mesh $ext" 0 mesh "$data/fandisk.off" -q -o "$tmp/m.$ext"
+  [ -s "$tmp/m.$ext" ] || { echo "FAIL: mesh wrote no $ext file"; fail=1; }
+  [ -s "$tmp/out" ] && { echo "FAIL: mesh -q printed to stdout"; fail=1; }
+  [ "$(grep -c . "$tmp/err")" -le 1 ] || { echo "FAIL: mesh -q printed more than one warning line"; fail=1; }
+done
+check "mesh features and report" 0 mesh "$data/fandisk.off" -q -o "$tmp/mf.off" --features "$tmp/mf.ply" \
+  --report "$tmp/mr.json"
+head -n 12 "$tmp/mf.ply" | grep -q "element edge" || { echo "FAIL: mesh FEATURES.ply lacks an edge element"; fail=1; }
+for key in '"triangles"' '"points": 6475' '"crease_edges"' '"border_loops"' '"euler"' '"problems"' '"outward"' \
+  '"extract"' '"mesh"'; do
+  grep -q "$key" "$tmp/mr.json" || { echo "FAIL: mesh report lacks $key"; fail=1; }
+done
+check "usage: mesh without -o" 2 mesh "$data/fandisk.off"
+check "usage: mesh bad edge" 2 mesh "$data/fandisk.off" -o "$tmp/mu.off" --edge -1
+check "usage: mesh min above max" 2 mesh "$data/fandisk.off" -o "$tmp/mu.off" --min-edge 3 --max-edge 2
+check "usage: mesh bad relax" 2 mesh "$data/fandisk.off" -o "$tmp/mu.off" --relax -1
+check "usage: mesh unknown extension" 2 mesh "$data/fandisk.off" -o "$tmp/mu.xyz"
+check "usage: mesh features not ply" 2 mesh "$data/fandisk.off" -o "$tmp/mu.off" --features "$tmp/mu.obj"
+ls "$tmp" | grep -q '^mu\.' && { echo "FAIL: a mesh usage error wrote an output"; fail=1; }
+echo keep >"$tmp/mk.off"
+check "mesh bad input keeps old output" 3 mesh "$tdata/bad_token.xyz" -o "$tmp/mk.off"
+[ "$(cat "$tmp/mk.off")" = keep ] || { echo "FAIL: a failed mesh replaced the output"; fail=1; }
+check "mesh 1 thread" 0 mesh "$data/fandisk.off" -q -o "$tmp/m1.ply" --features "$tmp/mf1.ply" --threads 1
+check "mesh 2 threads" 0 mesh "$data/fandisk.off" -q -o "$tmp/m2.ply" --features "$tmp/mf2.ply" --threads 2
+cmp -s "$tmp/m1.ply" "$tmp/m2.ply" || { echo "FAIL: meshes differ between 1 and 2 threads"; fail=1; }
+cmp -s "$tmp/mf1.ply" "$tmp/mf2.ply" || { echo "FAIL: mesh features differ between 1 and 2 threads"; fail=1; }
+check "mesh no features" 0 mesh "$data/fandisk.off" -o "$tmp/mn.off" --no-features
+grep -q " 0 feature edges" "$tmp/out" || { echo "FAIL: --no-features kept feature edges"; fail=1; }
+
+# A cube sampled on a jittered 32 x 32 grid per face (6144 points) meshes
+# cleanly: --strict passes and every edge of the OFF has two triangles.
+awk 'BEGIN { srand(7); n = 32; h = 1.0 / n
+  for (f = 0; f < 6; f++) for (i = 0; i < n; i++) for (j = 0; j < n; j++) {
+    u = (i + 0.5 + 0.4 * (rand() - 0.5)) * h; v = (j + 0.5 + 0.4 * (rand() - 0.5)) * h; w = f % 2
+    if (f < 2) print w, u, v; else if (f < 4) print u, w, v; else print u, v, w } }' >"$tmp/cube.xyz"
+check "mesh cube strict" 0 mesh "$tmp/cube.xyz" -o "$tmp/cube.off" --strict
+[ -s "$tmp/err" ] && { echo "FAIL: the cube mesh has warnings"; fail=1; }
+awk 'NR == 2 { nv = $1 } NR > 2 + nv && NF >= 4 {
+    for (i = 0; i < 3; i++) { a = $(2 + i); b = $(2 + (i + 1) % 3); c[a < b ? a " " b : b " " a]++ } }
+  END { for (e in c) { n++; if (c[e] != 2) bad++ }; exit (n == 0 || bad > 0) }' "$tmp/cube.off" ||
+  { echo "FAIL: the cube mesh is not closed"; fail=1; }
+grep -q " 0 border loops, euler 2," "$tmp/out" || { echo "FAIL: the cube mesh is no closed sphere"; fail=1; }
+
 [ $fail -eq 0 ] && echo "cli: all checks passed"
 exit $fail
