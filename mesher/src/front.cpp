@@ -14,7 +14,6 @@
 #include <numeric>
 #include <map>
 #include <queue>
-#include <set>
 #include <tuple>
 #include <unordered_map>
 #include <unordered_set>
@@ -972,24 +971,50 @@ std::size_t close_small_holes(const std::vector<Vec3>& V, Triangles& T, const st
       normal[a] += n;
       normal[b] += n;
     }
-  std::set<std::int32_t> used;
-  std::size_t closed = 0;
+  // Loops by edges (each hole edge once), cut where they pass a vertex
+  // twice (holes touching at a vertex).
+  std::vector<std::vector<std::int32_t>> loops;
+  std::map<std::int32_t, std::size_t> taken;  // outs used per vertex
   for (const auto& [start, outs] : next) {
-    if (used.count(start) || outs.size() != 1) continue;
-    std::vector<std::int32_t> loop{start};
-    bool ok = true;
-    for (std::int32_t v = outs[0]; v != start; ) {
-      const auto it = next.find(v);
-      if (it == next.end() || it->second.size() != 1 || loop.size() > static_cast<std::size_t>(max_edges) ||
-          used.count(v)) {
-        ok = false;
-        break;
+    while (taken[start] < outs.size()) {
+      std::vector<std::int32_t> walk{start};
+      std::int32_t v = start;
+      bool ok = true;
+      for (;;) {
+        auto& t = taken[v];
+        const auto& o = next[v];
+        if (t >= o.size()) {
+          ok = false;
+          break;
+        }
+        v = o[t++];
+        if (v == start) break;
+        walk.push_back(v);
+        if (walk.size() > 4 * static_cast<std::size_t>(max_edges) + 8) {
+          ok = false;
+          break;
+        }
       }
-      loop.push_back(v);
-      v = it->second[0];
+      if (!ok) break;
+      // Split at repeated vertices.
+      std::vector<std::int32_t> stack;
+      std::map<std::int32_t, std::size_t> at;
+      for (const std::int32_t x : walk) {
+        const auto it = at.find(x);
+        if (it != at.end()) {
+          loops.emplace_back(stack.begin() + static_cast<long>(it->second), stack.end());
+          for (std::size_t k = it->second; k < stack.size(); ++k) at.erase(stack[k]);
+          stack.resize(it->second);
+        }
+        at[x] = stack.size();
+        stack.push_back(x);
+      }
+      loops.push_back(stack);
     }
-    if (!ok || loop.size() < 3 || loop.size() > static_cast<std::size_t>(max_edges)) continue;
-    for (const std::int32_t v : loop) used.insert(v);
+  }
+  std::size_t closed = 0;
+  for (std::vector<std::int32_t>& loop : loops) {
+    if (loop.size() < 3 || loop.size() > static_cast<std::size_t>(max_edges)) continue;
     Vec3 n = Vec3::Zero();
     for (const std::int32_t v : loop) n += normal[v];
     if (n.norm() == 0) continue;

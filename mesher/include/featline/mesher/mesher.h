@@ -44,7 +44,7 @@ struct MeshOptions {
   int relax = 3;
   /// Front loops left open with at most this many edges are closed at the
   /// end (hole filling).
-  int fill_holes = 16;
+  int fill_holes = 48;
   /// Throws std::invalid_argument for values out of range.
   void validate() const;
 };
