@@ -1020,21 +1020,37 @@ std::size_t close_small_holes(const std::vector<Vec3>& V, Triangles& T, const st
     if (n.norm() == 0) continue;
     n.normalize();
     std::vector<Triangles::value_type> added;
+    // Ears by quality: convex, no other hole vertex inside (in the hole's
+    // plane), the largest smallest angle first.
+    const Vec3 u = n.unitOrthogonal(), w = n.cross(u);
+    auto flat = [&](std::int32_t v) {
+      const Vec3& x = V[static_cast<std::size_t>(v)];
+      return Eigen::Vector2d(x.dot(u), x.dot(w));
+    };
+    auto cross2 = [](const Eigen::Vector2d& p, const Eigen::Vector2d& q) { return p.x() * q.y() - p.y() * q.x(); };
     while (loop.size() > 3) {
       std::size_t best = loop.size();
-      double best_angle = 1e9;
+      double best_angle = -1;
       for (std::size_t i = 0; i < loop.size(); ++i) {
         const std::int32_t p = loop[(i + loop.size() - 1) % loop.size()], q = loop[(i + 1) % loop.size()];
         if (count.count(key(p, q))) continue;
-        const Vec3& x = V[static_cast<std::size_t>(loop[i])];
-        Vec3 e1 = V[static_cast<std::size_t>(q)] - x, e2 = V[static_cast<std::size_t>(p)] - x;
-        e1 -= n * n.dot(e1);
-        e2 -= n * n.dot(e2);
-        double a = std::atan2(e1.cross(e2).dot(n), e1.dot(e2));
-        if (a < 0) a += 2 * kPi;
-        if (a < best_angle) best_angle = a, best = i;
+        const Eigen::Vector2d P = flat(p), X = flat(loop[i]), Q = flat(q);
+        if (cross2(X - P, Q - X) <= 0) continue;  // reflex
+        bool empty = true;
+        for (const std::int32_t o : loop) {
+          if (o == p || o == q || o == loop[i]) continue;
+          const Eigen::Vector2d O = flat(o);
+          if (cross2(X - P, O - P) > 0 && cross2(Q - X, O - X) > 0 && cross2(P - Q, O - Q) > 0) {
+            empty = false;
+            break;
+          }
+        }
+        if (!empty) continue;
+        const double a = smallest_angle(V[static_cast<std::size_t>(p)], V[static_cast<std::size_t>(loop[i])],
+                                        V[static_cast<std::size_t>(q)]);
+        if (a > best_angle) best_angle = a, best = i;
       }
-      if (best == loop.size() || best_angle >= kPi) break;
+      if (best == loop.size()) break;
       const std::int32_t p = loop[(best + loop.size() - 1) % loop.size()], q = loop[(best + 1) % loop.size()];
       added.push_back({p, loop[best], q});
       ++count[key(p, q)];
