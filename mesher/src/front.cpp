@@ -916,11 +916,18 @@ std::size_t flip_edges(const std::vector<Vec3>& V, Triangles& T, const std::unor
         const std::int32_t d = f2[(j + 2) % 3];
         if (c == d || (by_edge.count(key(c, d)) && !by_edge[key(c, d)].empty())) continue;
         const Vec3 n1 = normal(a, b, c), n2 = normal(b, a, d);
-        if (n1.dot(n2) < std::cos(20.0 * kPi / 180.0) * n1.norm() * n2.norm()) continue;
         const Vec3 m1 = normal(a, d, c), m2 = normal(d, b, c);
-        const Vec3 ref = n1.normalized() + n2.normalized();
-        if (m1.dot(ref) <= 0.5 * m1.norm() || m2.dot(ref) <= 0.5 * m2.norm()) continue;
-        if (std::min(angle(a, d, c), angle(d, b, c)) <= std::min(angle(a, b, c), angle(b, a, d)) + 1e-9) continue;
+        // A folded pair (normals over 120 degrees apart) flips when the
+        // flipped pair is not folded; a flat pair when its smallest angle grows.
+        const bool folded = n1.dot(n2) < -0.5 * n1.norm() * n2.norm();
+        if (folded) {
+          if (m1.dot(m2) < 0.5 * m1.norm() * m2.norm()) continue;
+        } else {
+          if (n1.dot(n2) < std::cos(20.0 * kPi / 180.0) * n1.norm() * n2.norm()) continue;
+          const Vec3 ref = n1.normalized() + n2.normalized();
+          if (m1.dot(ref) <= 0.5 * m1.norm() || m2.dot(ref) <= 0.5 * m2.norm()) continue;
+          if (std::min(angle(a, d, c), angle(d, b, c)) <= std::min(angle(a, b, c), angle(b, a, d)) + 1e-9) continue;
+        }
         const auto t2s = static_cast<std::size_t>(t2);
         const auto t1i = static_cast<std::int32_t>(t1);
         erase(k, t1i);
