@@ -55,8 +55,7 @@ TEST(Mesher, SphereIsClosedManifoldAndOnTheSurface) {
     EXPECT_LT(static_cast<double>(r.check.min_angle_below_20), 0.02 * static_cast<double>(r.check.triangles));
     // Outward: positive volume.
     double vol = 0;
-    for (const auto& t : r.triangles)
-      vol += r.vertices.row(t[0]).dot(r.vertices.row(t[1]).cross(r.vertices.row(t[2])));
+    for (const auto& t : r.triangles) vol += r.vertices.row(t[0]).dot(r.vertices.row(t[1]).cross(r.vertices.row(t[2])));
     EXPECT_GT(vol, 0);
   }
 }
@@ -126,22 +125,32 @@ const TriangleMesh& fandisk_mesh() {
 
 testing::Shape sample(Kind kind, std::size_t n, std::uint64_t seed, double noise) {
   switch (kind) {
-    case Kind::Cube: return testing::sample_cube_surface(n, seed, noise);
-    case Kind::Cylinder: return testing::sample_closed_cylinder(n, seed, noise);
-    case Kind::Box: return testing::sample_open_box(n, seed, noise);
-    case Kind::Sphere: return testing::sample_sphere(n, seed, noise);
-    case Kind::Fandisk: break;
+    case Kind::Cube:
+      return testing::sample_cube_surface(n, seed, noise);
+    case Kind::Cylinder:
+      return testing::sample_closed_cylinder(n, seed, noise);
+    case Kind::Box:
+      return testing::sample_open_box(n, seed, noise);
+    case Kind::Sphere:
+      return testing::sample_sphere(n, seed, noise);
+    case Kind::Fandisk:
+      break;
   }
   return testing::sample_mesh(fandisk_mesh(), n, seed, noise);
 }
 
 testing::SurfaceDistance truth(Kind kind) {
   switch (kind) {
-    case Kind::Cube: return testing::SurfaceDistance(testing::true_surface_cube());
-    case Kind::Cylinder: return testing::SurfaceDistance(testing::closed_cylinder_distance());
-    case Kind::Box: return testing::SurfaceDistance(testing::true_surface_open_box());
-    case Kind::Sphere: return testing::SurfaceDistance(testing::sphere_distance());
-    case Kind::Fandisk: break;
+    case Kind::Cube:
+      return testing::SurfaceDistance(testing::true_surface_cube());
+    case Kind::Cylinder:
+      return testing::SurfaceDistance(testing::closed_cylinder_distance());
+    case Kind::Box:
+      return testing::SurfaceDistance(testing::true_surface_open_box());
+    case Kind::Sphere:
+      return testing::SurfaceDistance(testing::sphere_distance());
+    case Kind::Fandisk:
+      break;
   }
   return testing::SurfaceDistance(fandisk_mesh());
 }
@@ -159,13 +168,13 @@ Meshed mesh_shape(Kind kind, std::size_t n, double noise, const MeshOptions& opt
   // Truth samples: a clean sampling with another seed.
   const testing::Shape clean = sample(kind, n / 4, seed + 101, 0.0);
   std::vector<testing::Segment> sharp = s.creases;
-  m.quality = testing::mesh_quality(m.mesh.vertices, m.mesh.triangles, truth(kind), testing::as_vectors(clean.cloud.points),
-                                    sharp, m.mesh.mu);
+  m.quality = testing::mesh_quality(m.mesh.vertices, m.mesh.triangles, truth(kind),
+                                    testing::as_vectors(clean.cloud.points), sharp, m.mesh.mu);
   const testing::MeshQuality& q = m.quality;
   std::cout << "  " << m.mesh.check.triangles << " triangles, " << m.mesh.faces << " face walks, holes left "
             << m.mesh.open_fronts << ", Hausdorff " << q.hausdorff_mu << " mu, mean " << q.mean_mu
-            << " mu, sharp recall " << q.sharp_recall << ", false sharp " << q.false_sharp_length << " mu, below 20 deg "
-            << 100 * q.below20_share << "%, min angle " << q.min_angle_deg;
+            << " mu, sharp recall " << q.sharp_recall << ", false sharp " << q.false_sharp_length
+            << " mu, below 20 deg " << 100 * q.below20_share << "%, min angle " << q.min_angle_deg;
   for (const std::string& p : m.mesh.check.problems) std::cout << "; " << p;
   std::cout << '\n';
   return m;

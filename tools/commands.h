@@ -4,6 +4,9 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
+
+#include "featline/io.h"
 
 namespace featline::tools {
 
@@ -17,6 +20,14 @@ struct CommonOptions {
 };
 
 using Runner = std::function<int()>;
+
+/// Reads the point cloud at `path` (`format` overrides the extension when
+/// not empty; `drop_invalid` drops NaN/Inf points with a warning unless
+/// quiet). @throws IoError for bad input or fewer than `min_points` points
+/// ("N points, " + need). `dropped` gets the number of points dropped.
+PointCloud read_input(const std::string& path, const std::string& format, bool drop_invalid,
+                      const CommonOptions& common, std::size_t min_points, const std::string& need,
+                      std::size_t* dropped = nullptr);
 
 /// `featline extract`: detection (paper Sec. 2, 3).
 Runner add_extract(CLI::App& app, const CommonOptions& common);

@@ -99,19 +99,12 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
   if ((!args.splines.empty() || !args.spline_lines.empty()) && !opt.recover)
     throw std::invalid_argument("--splines and --spline-lines need the recovery (drop --no-recover)");
 
-  ReadOptions ropt;
-  ropt.drop_invalid = args.drop_invalid;
-  if (!args.format.empty()) ropt.format = parse_format(args.format);
-  ReadInfo info;
   const auto t_read = std::chrono::steady_clock::now();
-  const PointCloud cloud = read_point_cloud(args.input, ropt, &info);
+  std::size_t dropped_invalid = 0;
+  const PointCloud cloud =
+      read_input(args.input, args.format, args.drop_invalid, common, static_cast<std::size_t>(opt.k) + 1,
+                 "need more than k = " + std::to_string(opt.k), &dropped_invalid);
   const double read_ms = ms_since(t_read);
-  if (info.dropped_invalid > 0 && !common.quiet)
-    std::cerr << "featline: warning: " << args.input << ": dropped " << info.dropped_invalid
-              << " point(s) with non-finite values\n";
-  if (cloud.size() <= static_cast<std::size_t>(opt.k))
-    throw IoError(args.input + ": " + std::to_string(cloud.size()) +
-                  " points, need more than k = " + std::to_string(opt.k));
 
   const bool progress = !common.quiet && cloud.size() >= kProgressPoints;
   if (progress) {
@@ -151,7 +144,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
     report["status"] = result.status == Status::Ok ? "ok" : "degenerate";
     if (!result.message.empty()) report["message"] = result.message;
     report["counts"] = {{"points", c.points},
-                        {"dropped_invalid", info.dropped_invalid},
+                        {"dropped_invalid", dropped_invalid},
                         {"graph_edges", c.graph_edges},
                         {"crease_points", c.crease_points},
                         {"border_points", c.border_points},

@@ -150,19 +150,12 @@ int run_mesh(const MeshArgs& args, const CommonOptions& common) {
   eopt.threads = common.threads;
   eopt.graph = args.graph == "delaunay" ? GraphKind::Delaunay : GraphKind::Knn;
 
-  ReadOptions ropt;
-  ropt.drop_invalid = args.drop_invalid;
-  if (!args.format.empty()) ropt.format = parse_format(args.format);
-  ReadInfo info;
   const auto t_read = std::chrono::steady_clock::now();
-  const PointCloud cloud = read_point_cloud(args.input, ropt, &info);
+  std::size_t dropped_invalid = 0;
+  const PointCloud cloud =
+      read_input(args.input, args.format, args.drop_invalid, common, static_cast<std::size_t>(eopt.k) + 1,
+                 "need more than k = " + std::to_string(eopt.k), &dropped_invalid);
   const double read_ms = ms_since(t_read);
-  if (info.dropped_invalid > 0 && !common.quiet)
-    std::cerr << "featline: warning: " << args.input << ": dropped " << info.dropped_invalid
-              << " point(s) with non-finite values\n";
-  if (cloud.size() <= static_cast<std::size_t>(eopt.k))
-    throw IoError(args.input + ": " + std::to_string(cloud.size()) +
-                  " points, need more than k = " + std::to_string(eopt.k));
 
   const bool progress = !common.quiet && cloud.size() >= kProgressPoints;
   if (progress) std::cerr << "featline: extracting features...\n";
@@ -217,7 +210,7 @@ int run_mesh(const MeshArgs& args, const CommonOptions& common) {
     report["output"] = args.output;
     report["valid"] = problems.empty();
     report["counts"] = {{"points", cloud.size()},
-                        {"dropped_invalid", info.dropped_invalid},
+                        {"dropped_invalid", dropped_invalid},
                         {"mu", m.mu},
                         {"vertices", c.vertices},
                         {"unused_vertices", c.unused_vertices},

@@ -20,16 +20,8 @@ struct TriangulateArgs {
 
 int run_triangulate(const TriangulateArgs& args, const CommonOptions& common) {
   const auto t_start = std::chrono::steady_clock::now();
-  ReadOptions ropt;
-  ropt.drop_invalid = args.drop_invalid;
-  if (!args.format.empty()) ropt.format = parse_format(args.format);
-  ReadInfo info;
-  const PointCloud cloud = read_point_cloud(args.input, ropt, &info);
-  if (info.dropped_invalid > 0 && !common.quiet)
-    std::cerr << "featline: warning: " << args.input << ": dropped " << info.dropped_invalid
-              << " point(s) with non-finite values\n";
-  if (cloud.size() < 4)
-    throw IoError(args.input + ": " + std::to_string(cloud.size()) + " points, need at least 4 to triangulate");
+  const PointCloud cloud =
+      read_input(args.input, args.format, args.drop_invalid, common, 4, "need at least 4 to triangulate");
   DelaunayOptions opt = args.opt;
   opt.threads = common.threads;
   if (!common.quiet && cloud.size() >= 50000) std::cerr << "featline: Delaunay tetrahedralization...\n";

@@ -11,8 +11,8 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <numeric>
 #include <map>
+#include <numeric>
 #include <queue>
 #include <tuple>
 #include <unordered_map>
@@ -30,8 +30,7 @@ namespace featline::mesher {
 void MeshOptions::validate() const {
   FEATLINE_CHECK(edge >= 0 && std::isfinite(edge), "edge must be finite and >= 0");
   FEATLINE_CHECK(max_error > 0 && std::isfinite(max_error), "max_error must be positive");
-  FEATLINE_CHECK(min_edge > 0 && max_edge >= min_edge && std::isfinite(max_edge),
-                 "need 0 < min_edge <= max_edge");
+  FEATLINE_CHECK(min_edge > 0 && max_edge >= min_edge && std::isfinite(max_edge), "need 0 < min_edge <= max_edge");
   FEATLINE_CHECK(neighbors >= 10 && neighbors <= 256, "neighbors must lie in [10, 256]");
   FEATLINE_CHECK(max_triangles_per_point > 0, "max_triangles_per_point must be positive");
 }
@@ -40,7 +39,6 @@ namespace {
 
 using Vec3 = Eigen::Vector3d;
 constexpr double kPi = 3.14159265358979323846;
-
 
 // The sampled surface: local quadratic patches of the k nearest points.
 class Surface {
@@ -222,7 +220,8 @@ class Front {
     std::vector<double> len(m, 0.0);
     std::vector<int> count(m, 0);
     for (const auto& e : fw.edges) {
-      const double l = (fw.vertices[static_cast<std::size_t>(e[0])] - fw.vertices[static_cast<std::size_t>(e[1])]).norm();
+      const double l =
+          (fw.vertices[static_cast<std::size_t>(e[0])] - fw.vertices[static_cast<std::size_t>(e[1])]).norm();
       for (const std::int32_t v : e) len[static_cast<std::size_t>(v)] += l, ++count[static_cast<std::size_t>(v)];
       feature_edges_.insert(edge_key(e[0], e[1]));
     }
@@ -295,14 +294,17 @@ class Front {
       while (left > 3) {
         std::int32_t best = -1;
         double best_angle = 1e9;
-        for (std::int32_t k = any, step = 0; step < static_cast<std::int32_t>(left); ++step, k = nodes_[static_cast<std::size_t>(k)].next) {
+        for (std::int32_t k = any, step = 0; step < static_cast<std::int32_t>(left);
+             ++step, k = nodes_[static_cast<std::size_t>(k)].next) {
           const std::int32_t p = nodes_[static_cast<std::size_t>(k)].prev, q = nodes_[static_cast<std::size_t>(k)].next;
           const double a = angle(k);
-          if (a < best_angle && valid(vert(p), vert(k), vert(q), nn(p), nn(k), nn(q), {{vert(p), vert(k)}, {vert(k), vert(q)}}, true))
+          if (a < best_angle &&
+              valid(vert(p), vert(k), vert(q), nn(p), nn(k), nn(q), {{vert(p), vert(k)}, {vert(k), vert(q)}}, true))
             best_angle = a, best = k;
         }
         if (best < 0) break;
-        const std::int32_t p = nodes_[static_cast<std::size_t>(best)].prev, q = nodes_[static_cast<std::size_t>(best)].next;
+        const std::int32_t p = nodes_[static_cast<std::size_t>(best)].prev,
+                           q = nodes_[static_cast<std::size_t>(best)].next;
         add_triangle(vert(p), vert(best), vert(q));
         kill(best);
         link(p, q);
@@ -310,7 +312,8 @@ class Front {
         --left;
       }
       if (left == 3) {
-        const std::int32_t p = nodes_[static_cast<std::size_t>(any)].prev, q = nodes_[static_cast<std::size_t>(any)].next;
+        const std::int32_t p = nodes_[static_cast<std::size_t>(any)].prev,
+                           q = nodes_[static_cast<std::size_t>(any)].next;
         if (valid(vert(p), vert(any), vert(q), nn(p), nn(any), nn(q),
                   {{vert(p), vert(any)}, {vert(any), vert(q)}, {vert(q), vert(p)}}, true)) {
           add_triangle(vert(p), vert(any), vert(q));
@@ -342,8 +345,8 @@ class Front {
         continue;
       }
       if (nodes_[static_cast<std::size_t>(q)].next == p) {  // a loop of three: the last triangle
-        if (valid(vert(p), vert(i), vert(q), nn(p), nn(i), nn(q), {{vert(p), vert(i)}, {vert(i), vert(q)}, {vert(q), vert(p)}},
-                  true)) {
+        if (valid(vert(p), vert(i), vert(q), nn(p), nn(i), nn(q),
+                  {{vert(p), vert(i)}, {vert(i), vert(q)}, {vert(q), vert(p)}}, true)) {
           add_triangle(vert(p), vert(i), vert(q));
           for (std::int32_t k : {p, i, q}) kill(k);
           ++closed_fronts;
@@ -446,7 +449,8 @@ class Front {
     return it == edge_count_.end() ? 0 : it->second;
   }
   void add_triangle(std::int32_t a, std::int32_t b, std::int32_t c) {
-    tgrid_[key((V[static_cast<std::size_t>(a)] + V[static_cast<std::size_t>(b)] + V[static_cast<std::size_t>(c)]) / 3.0)]
+    tgrid_[key((V[static_cast<std::size_t>(a)] + V[static_cast<std::size_t>(b)] + V[static_cast<std::size_t>(c)]) /
+               3.0)]
         .push_back(static_cast<std::int32_t>(T.size()));
     T.push_back({a, b, c});
     ++edge_count_[edge_key(a, b)];
@@ -652,8 +656,8 @@ class Front {
         continue;
       const Eigen::Vector2d P = flat(xp), Q = flat(xq);
       for (const auto& [id, X] : {std::pair{p, P}, std::pair{q, Q}})
-        if (id != a && id != b && id != c && std::abs((V[static_cast<std::size_t>(id)] - centroid).dot(tn)) <= 0.5 * longest &&
-            covers(X, margin))
+        if (id != a && id != b && id != c &&
+            std::abs((V[static_cast<std::size_t>(id)] - centroid).dot(tn)) <= 0.5 * longest && covers(X, margin))
           return false;
       for (int e = 0; e < 3; ++e) {
         const auto [x, y] = edges[e];
@@ -784,12 +788,12 @@ class Front {
   std::vector<Node> nodes_;
   std::unordered_map<std::int64_t, std::vector<std::int32_t>> grid_;   // live front nodes by cell
   std::unordered_map<std::int64_t, std::vector<std::int32_t>> vgrid_;  // all mesh vertices by cell
-  std::unordered_map<std::uint64_t, int> edge_count_;                   // triangles per mesh edge
-  std::unordered_set<std::uint64_t> feature_edges_;                     // edges on the feature lines
+  std::unordered_map<std::uint64_t, int> edge_count_;                  // triangles per mesh edge
+  std::unordered_set<std::uint64_t> feature_edges_;                    // edges on the feature lines
   std::vector<std::array<std::int32_t, 2>> fedges_;                    // the feature edges
   std::unordered_map<std::int64_t, std::vector<std::int32_t>> tgrid_;  // triangles by the cell of their centroid
   std::unordered_map<std::int64_t, std::vector<std::size_t>> fgrid_;   // feature edges by cell
-  bool filling_ = false;                                                // closing holes: looser shape tests
+  bool filling_ = false;                                               // closing holes: looser shape tests
   std::priority_queue<std::tuple<double, std::int32_t, int>> queue_;
 };
 
@@ -839,7 +843,8 @@ bool orient_triangles(const std::vector<Vec3>& V, Triangles& T, const KdTree3* t
     if (closed) {
       for (const std::int32_t t : comp) {
         const auto& f = T[static_cast<std::size_t>(t)];
-        score += V[static_cast<std::size_t>(f[0])].dot(V[static_cast<std::size_t>(f[1])].cross(V[static_cast<std::size_t>(f[2])]));
+        score += V[static_cast<std::size_t>(f[0])].dot(
+            V[static_cast<std::size_t>(f[1])].cross(V[static_cast<std::size_t>(f[2])]));
       }
     } else if (tree && normals) {
       for (const std::int32_t t : comp) {
@@ -892,7 +897,8 @@ std::size_t flip_edges(const std::vector<Vec3>& V, Triangles& T, const std::unor
                     .cross(V[static_cast<std::size_t>(c)] - V[static_cast<std::size_t>(a)]));
   };
   auto angle = [&](std::int32_t a, std::int32_t b, std::int32_t c) {
-    return smallest_angle(V[static_cast<std::size_t>(a)], V[static_cast<std::size_t>(b)], V[static_cast<std::size_t>(c)]);
+    return smallest_angle(V[static_cast<std::size_t>(a)], V[static_cast<std::size_t>(b)],
+                          V[static_cast<std::size_t>(c)]);
   };
   auto erase = [&](std::uint64_t k, std::int32_t t) {
     auto& v = by_edge[k];
@@ -956,8 +962,8 @@ std::size_t flip_edges(const std::vector<Vec3>& V, Triangles& T, const std::unor
 // in `borders`, closed by ears, sharpest first (in the plane of the
 // hole's triangles), never adding an edge the mesh has. Returns the holes
 // closed.
-std::size_t close_small_holes(const std::vector<Vec3>& V, Triangles& T, const std::unordered_set<std::uint64_t>& borders,
-                              int max_edges) {
+std::size_t close_small_holes(const std::vector<Vec3>& V, Triangles& T,
+                              const std::unordered_set<std::uint64_t>& borders, int max_edges) {
   auto key = [](std::int32_t a, std::int32_t b) {
     if (a > b) std::swap(a, b);
     return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
@@ -1111,7 +1117,8 @@ void finish(Front& front, const Surface& surface, const MeshOptions& opt, const 
       if (fw->kind[e] == FeatureKind::Border) {
         std::int32_t a = fw->edges[e][0], b = fw->edges[e][1];
         if (a > b) std::swap(a, b);
-        borders.insert((static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b));
+        borders.insert((static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) |
+                       static_cast<std::uint32_t>(b));
       }
   res.holes_filled += close_small_holes(front.V, front.T, borders, opt.fill_holes);
   res.open_fronts = count_holes(front.T, borders);
@@ -1133,7 +1140,8 @@ void finish(Front& front, const Surface& surface, const MeshOptions& opt, const 
   if (fw) {
     res.faces = fw->walks.size();
     for (std::size_t e = 0; e < fw->edges.size(); ++e) {
-      const std::int32_t a = remap[static_cast<std::size_t>(fw->edges[e][0])], b = remap[static_cast<std::size_t>(fw->edges[e][1])];
+      const std::int32_t a = remap[static_cast<std::size_t>(fw->edges[e][0])],
+                         b = remap[static_cast<std::size_t>(fw->edges[e][1])];
       if (a < 0 || b < 0) continue;
       res.feature_edges.push_back({a, b});
       res.feature_kind.push_back(fw->kind[e]);
@@ -1188,8 +1196,8 @@ MeshResult mesh_point_cloud(const Points& points, const FeatureResult& features,
   res.mu = surface.mu();
   FEATLINE_CHECK(res.mu > 0, "mesh_point_cloud: the points coincide");
   Front front(surface, opt, res.mu);
-  const detail::FaceWalks fw =
-      detail::face_walks(points, surface.tree(), features, res.mu, [&](double k, double rms) { return front.size_for(k, rms); });
+  const detail::FaceWalks fw = detail::face_walks(points, surface.tree(), features, res.mu,
+                                                  [&](double k, double rms) { return front.size_for(k, rms); });
   surface.set_faces(&fw.point_face);
   front.start(fw);
   front.run(static_cast<std::size_t>(opt.max_triangles_per_point * static_cast<double>(points.rows())) + 16);

@@ -185,7 +185,8 @@ class Builder {
       // Sides from the recovery's side labels; by the angular gaps of the
       // points around the line where a whole strip has none.
       std::vector<double> arc(n, 0.0);
-      for (std::size_t i = 1; i < n; ++i) arc[i] = arc[i - 1] + (at(static_cast<long>(i)) - at(static_cast<long>(i) - 1)).norm();
+      for (std::size_t i = 1; i < n; ++i)
+        arc[i] = arc[i - 1] + (at(static_cast<long>(i)) - at(static_cast<long>(i) - 1)).norm();
       bool by_gaps = false;
       for (std::size_t i = 0; i < n; ++i) {
         const long li = static_cast<long>(i);
@@ -245,8 +246,8 @@ class Builder {
       std::vector<std::size_t> keep{0};
       for (std::size_t k = 1; k < m; ++k) {
         const double target = total * static_cast<double>(k) / static_cast<double>(m);
-        std::size_t i = static_cast<std::size_t>(std::lower_bound(u.begin(), u.begin() + static_cast<long>(last), target) -
-                                                 u.begin());
+        std::size_t i = static_cast<std::size_t>(
+            std::lower_bound(u.begin(), u.begin() + static_cast<long>(last), target) - u.begin());
         if (i > 0 && target - u[i - 1] < u[i] - target) --i;
         i = std::max(i, keep.back() + 1);
         if (i >= last) break;
@@ -534,7 +535,8 @@ class Builder {
     const std::size_t found = tree_.nearest(pos(v).data(), kn, ids, d2);
     Vec3 axis = Vec3::Zero();
     for (std::size_t j = 0; j < found; ++j) axis += result_.normals.row(ids[j]).transpose();
-    if (axis.norm() < 1e-9 && ends.size() >= 2) axis = leaving(ends[0].first, ends[0].second).cross(leaving(ends[1].first, ends[1].second));
+    if (axis.norm() < 1e-9 && ends.size() >= 2)
+      axis = leaving(ends[0].first, ends[0].second).cross(leaving(ends[1].first, ends[1].second));
     if (axis.norm() < 1e-9) axis = Vec3::UnitZ();
     axis.normalize();
     const Vec3 u = axis.unitOrthogonal(), w = axis.cross(u);

@@ -20,15 +20,15 @@
 namespace featline::mesher::detail {
 
 struct WalkNode {
-  std::int32_t v = -1;  ///< feature vertex
+  std::int32_t v = -1;                           ///< feature vertex
   Eigen::Vector3d n = Eigen::Vector3d::UnitZ();  ///< normal of the walk's face there
 };
 
 struct FaceWalks {
   std::vector<Eigen::Vector3d> vertices;  ///< feature vertices
   std::vector<std::vector<WalkNode>> walks;
-  std::vector<std::int32_t> walk_face;    ///< per walk: its face (walks of one face share it)
-  std::vector<std::int32_t> point_face;   ///< per input point: its face, -1 for none
+  std::vector<std::int32_t> walk_face;             ///< per walk: its face (walks of one face share it)
+  std::vector<std::int32_t> point_face;            ///< per input point: its face, -1 for none
   std::vector<std::array<std::int32_t, 2>> edges;  ///< feature edges (vertex ids)
   std::vector<FeatureKind> kind;                   ///< per feature edge
 };

@@ -1,5 +1,7 @@
 #include "mesh_metrics.h"
 
+#include "segment_grid.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -99,58 +101,9 @@ TriangleMesh cube_mesh(double edge, bool top) {
   return b.mesh();
 }
 
-/// Hash of an integer cell; collisions only add candidates.
-std::uint64_t cell_key(std::int64_t x, std::int64_t y, std::int64_t z) {
-  std::uint64_t h = static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ull;
-  h ^= static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4Full + (h << 6) + (h >> 2);
-  h ^= static_cast<std::uint64_t>(z) * 0x165667B19E3779F9ull + (h << 6) + (h >> 2);
-  return h;
-}
-
-std::int64_t cell_of(double v, double cell) { return static_cast<std::int64_t>(std::floor(v / cell)); }
-
-/// Segments bucketed on a grid of cell 2 r, each sampled at steps <= r / 2:
-/// a segment within r of p has a sample within 1.25 r of p, so in one of
-/// the 27 cells around p.
-class SegmentGrid {
- public:
-  SegmentGrid(const std::vector<Segment>& segs, double r) : segs_(segs), cell_(2.0 * r) {
-    for (std::size_t s = 0; s < segs.size(); ++s) {
-      const Vec3 d = segs[s].b - segs[s].a;
-      const auto steps = static_cast<std::size_t>(std::ceil(d.norm() / (0.5 * r)));
-      for (std::size_t j = 0; j <= steps; ++j) {
-        const double t = steps == 0 ? 0.0 : static_cast<double>(j) / static_cast<double>(steps);
-        const Vec3 q = segs[s].a + t * d;
-        std::vector<std::int32_t>& bucket =
-            cells_[cell_key(cell_of(q.x(), cell_), cell_of(q.y(), cell_), cell_of(q.z(), cell_))];
-        const auto id = static_cast<std::int32_t>(s);
-        if (bucket.empty() || bucket.back() != id) bucket.push_back(id);
-      }
-    }
-  }
-
-  /// True when some segment is within `limit` (<= r) of p.
-  bool near(const Vec3& p, double limit) const {
-    const double l2 = limit * limit;
-    const std::int64_t cx = cell_of(p.x(), cell_), cy = cell_of(p.y(), cell_), cz = cell_of(p.z(), cell_);
-    for (std::int64_t dx = -1; dx <= 1; ++dx)
-      for (std::int64_t dy = -1; dy <= 1; ++dy)
-        for (std::int64_t dz = -1; dz <= 1; ++dz) {
-          const auto it = cells_.find(cell_key(cx + dx, cy + dy, cz + dz));
-          if (it == cells_.end()) continue;
-          for (const std::int32_t s : it->second) {
-            const Segment& g = segs_[static_cast<std::size_t>(s)];
-            if (segment_distance2(p, g.a, g.b) <= l2) return true;
-          }
-        }
-    return false;
-  }
-
- private:
-  const std::vector<Segment>& segs_;
-  double cell_;
-  std::unordered_map<std::uint64_t, std::vector<std::int32_t>> cells_;
-};
+using grid::cell_key;
+using grid::cell_of;
+using grid::SegmentGrid;
 
 /// Sum and max of f(i) over i in [0, n), in parallel over fixed blocks
 /// combined in order (the same result for any thread count).
