@@ -995,12 +995,12 @@ std::size_t close_small_holes(const std::vector<Vec3>& V, Triangles& T,
       bool ok = true;
       for (;;) {
         auto& t = taken[v];
-        const auto& o = next[v];
-        if (t >= o.size()) {
+        const auto found = next.find(v);
+        if (found == next.end() || t >= found->second.size()) {
           ok = false;
           break;
         }
-        v = o[t++];
+        v = found->second[t++];
         if (v == start) break;
         walk.push_back(v);
         if (walk.size() > 4 * static_cast<std::size_t>(max_edges) + 8) {
@@ -1015,9 +1015,10 @@ std::size_t close_small_holes(const std::vector<Vec3>& V, Triangles& T,
       for (const std::int32_t x : walk) {
         const auto it = at.find(x);
         if (it != at.end()) {
-          loops.emplace_back(stack.begin() + static_cast<long>(it->second), stack.end());
-          for (std::size_t k = it->second; k < stack.size(); ++k) at.erase(stack[k]);
-          stack.resize(it->second);
+          const std::size_t from = it->second;
+          loops.emplace_back(stack.begin() + static_cast<long>(from), stack.end());
+          for (std::size_t k = from; k < stack.size(); ++k) at.erase(stack[k]);
+          stack.resize(from);
         }
         at[x] = stack.size();
         stack.push_back(x);
