@@ -109,6 +109,9 @@ TEST(Mesher, DeterministicAndBadInput) {
   o.min_edge = 3;
   o.max_edge = 2;
   EXPECT_THROW(mesh_surface(s.cloud.points, o), std::invalid_argument);
+  MeshOptions flat;
+  flat.gradation = 1.0;
+  EXPECT_THROW(mesh_surface(s.cloud.points, flat), std::invalid_argument);
   Points bad = s.cloud.points;
   bad(3, 1) = std::nan("");
   EXPECT_THROW(mesh_surface(bad), std::invalid_argument);

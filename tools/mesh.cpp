@@ -293,6 +293,19 @@ Runner add_mesh(CLI::App& app, const CommonOptions& common) {
   CLI::Option* max_edge = app.add_option("--max-edge", o.max_edge, "longest edge, in mu (>= --min-edge)")
                               ->capture_default_str()
                               ->check(positive());
+  app.add_option("--gradation", o.gradation, "largest ratio of a new edge to the front edge it grows from (> 1)")
+      ->capture_default_str()
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            try {
+              std::size_t end = 0;
+              const double x = std::stod(v, &end);
+              if (end == v.size() && std::isfinite(x) && x > 1) return {};
+            } catch (const std::exception&) {
+            }
+            return "must be a number > 1, got '" + v + "'";
+          },
+          "> 1"));
   app.add_option("--relax", o.relax, "sweeps of tangential relaxation at the end")
       ->capture_default_str()
       ->check(non_negative_int());

@@ -33,6 +33,7 @@ void MeshOptions::validate() const {
   FEATLINE_CHECK(min_edge > 0 && max_edge >= min_edge && std::isfinite(max_edge), "need 0 < min_edge <= max_edge");
   FEATLINE_CHECK(neighbors >= 10 && neighbors <= 256, "neighbors must lie in [10, 256]");
   FEATLINE_CHECK(max_triangles_per_point > 0, "max_triangles_per_point must be positive");
+  FEATLINE_CHECK(gradation > 1 && std::isfinite(gradation), "gradation must be finite and > 1");
 }
 
 namespace {
@@ -763,7 +764,7 @@ class Front {
       if (k != i && k != j) return false;  // too close to the front: wait for a connection
     // Nor over the meshed part: no mesh vertex that close either.
     if (vertex_near(x, 0.45 * h, u, w)) return false;
-    const std::int32_t v = add_vertex(x, nx, size_for(kx, rx), face);
+    const std::int32_t v = add_vertex(x, nx, std::min(size_for(kx, rx), opt_.gradation * h), face);
     if (!valid(u, w, v, nn(i), nn(j), nx, {{u, w}})) {
       auto& cell = vgrid_[key(x)];
       cell.pop_back();
@@ -981,8 +982,10 @@ std::size_t close_small_holes(const std::vector<Vec3>& V, Triangles& T,
       next[b].push_back(a);
       const Vec3 n = (V[static_cast<std::size_t>(t[1])] - V[static_cast<std::size_t>(t[0])])
                          .cross(V[static_cast<std::size_t>(t[2])] - V[static_cast<std::size_t>(t[0])]);
-      normal[a] += n;
-      normal[b] += n;
+      for (const std::int32_t v : {a, b}) {
+        const auto [it, fresh] = normal.emplace(v, Vec3::Zero());  // Eigen does not zero a new vector
+        it->second += n;
+      }
     }
   // Loops by edges (each hole edge once), cut where they pass a vertex
   // twice (holes touching at a vertex).
@@ -1030,7 +1033,10 @@ std::size_t close_small_holes(const std::vector<Vec3>& V, Triangles& T,
   for (std::vector<std::int32_t>& loop : loops) {
     if (loop.size() < 3 || loop.size() > static_cast<std::size_t>(max_edges)) continue;
     Vec3 n = Vec3::Zero();
-    for (const std::int32_t v : loop) n += normal[v];
+    for (const std::int32_t v : loop) {
+      const auto it = normal.find(v);
+      if (it != normal.end()) n += it->second;
+    }
     if (n.norm() == 0) continue;
     n.normalize();
     std::vector<Triangles::value_type> added;

@@ -127,6 +127,7 @@ check "usage: mesh without -o" 2 mesh "$data/fandisk.off"
 check "usage: mesh bad edge" 2 mesh "$data/fandisk.off" -o "$tmp/mu.off" --edge -1
 check "usage: mesh min above max" 2 mesh "$data/fandisk.off" -o "$tmp/mu.off" --min-edge 3 --max-edge 2
 check "usage: mesh bad relax" 2 mesh "$data/fandisk.off" -o "$tmp/mu.off" --relax -1
+check "usage: mesh bad gradation" 2 mesh "$data/fandisk.off" -o "$tmp/mu.off" --gradation 1
 check "usage: mesh unknown extension" 2 mesh "$data/fandisk.off" -o "$tmp/mu.xyz"
 check "usage: mesh features not ply" 2 mesh "$data/fandisk.off" -o "$tmp/mu.off" --features "$tmp/mu.obj"
 ls "$tmp" | grep -q '^mu\.' && { echo "FAIL: a mesh usage error wrote an output"; fail=1; }

@@ -37,6 +37,9 @@ struct MeshOptions {
   /// Safety cap on the triangles, as a multiple of the input points
   /// (the front stops and reports when it is reached).
   double max_triangles_per_point = 8.0;
+  /// Bounded gradation: a new vertex's target edge length is at most this
+  /// times that of the front edge it grows from (> 1).
+  double gradation = 1.5;
   /// mesh_point_cloud: constrain the mesh to the feature lines; false
   /// meshes as mesh_surface does (for comparison).
   bool features = true;
