@@ -210,7 +210,7 @@ TEST(FeatureMesher, ClosedCreasedShapes) {
       EXPECT_LT(m.quality.mean_mu, noise == 0 ? 0.1 : 0.2);
       EXPECT_LT(m.quality.hausdorff_mu, noise == 0 ? 0.5 : 1.5);
       EXPECT_LT(m.quality.below20_share, 0.02);
-      // Every crease edge of the result is an edge of two triangles.
+      // It has feature edges (that they are sharp mesh edges: FeatureEdgesAreMeshEdges).
       EXPECT_FALSE(m.mesh.feature_edges.empty());
     }
 }

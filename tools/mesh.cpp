@@ -5,8 +5,8 @@
 
 #include <cctype>
 #include <charconv>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -34,20 +34,22 @@ struct MeshArgs {
   mesher::MeshOptions opt;
 };
 
-// A finite number > 0, with a plain message.
-CLI::Validator positive() {
+// A finite number above `lo` (written as `name`), with a plain message.
+CLI::Validator above(double lo, const std::string& name) {
   return CLI::Validator(
-      [](std::string& v) -> std::string {
+      [lo, name](std::string& v) -> std::string {
         try {
           std::size_t end = 0;
           const double x = std::stod(v, &end);
-          if (end == v.size() && std::isfinite(x) && x > 0) return {};
+          if (end == v.size() && std::isfinite(x) && x > lo) return {};
         } catch (const std::exception&) {
         }
-        return "must be a number > 0, got '" + v + "'";
+        return "must be a number > " + name + ", got '" + v + "'";
       },
-      "> 0");
+      "> " + name);
 }
+
+CLI::Validator positive() { return above(0.0, "0"); }
 
 // An integer >= 0, with a plain message.
 CLI::Validator non_negative_int() {
@@ -109,8 +111,7 @@ void write_feature_edges_ply(const std::string& path, const mesher::MeshResult& 
     }
   std::string buf =
       "ply\nformat ascii 1.0\ncomment featline mesh features\nelement vertex " + std::to_string(used.size()) +
-      "\nproperty float x\nproperty float y\nproperty float z\nelement edge " +
-      std::to_string(m.feature_edges.size()) +
+      "\nproperty float x\nproperty float y\nproperty float z\nelement edge " + std::to_string(m.feature_edges.size()) +
       "\nproperty int vertex1\nproperty int vertex2\nproperty uchar kind\nend_header\n";
   char num[32];
   for (const std::int32_t v : used) {
@@ -133,10 +134,10 @@ void write_feature_edges_ply(const std::string& path, const mesher::MeshResult& 
 
 nlohmann::ordered_json options_json(const MeshArgs& a, int threads) {
   const mesher::MeshOptions& o = a.opt;
-  return {{"graph", a.graph},          {"features", o.features},     {"edge", o.edge},
-          {"max_error", o.max_error},  {"min_edge", o.min_edge},     {"max_edge", o.max_edge},
-          {"neighbors", o.neighbors},  {"relax", o.relax},           {"fill_holes", o.fill_holes},
-          {"strict", a.strict},        {"threads", threads}};
+  return {{"graph", a.graph},         {"features", o.features}, {"edge", o.edge},
+          {"max_error", o.max_error}, {"min_edge", o.min_edge}, {"max_edge", o.max_edge},
+          {"neighbors", o.neighbors}, {"relax", o.relax},       {"fill_holes", o.fill_holes},
+          {"strict", a.strict},       {"threads", threads}};
 }
 
 int run_mesh(const MeshArgs& args, const CommonOptions& common) {
@@ -182,8 +183,8 @@ int run_mesh(const MeshArgs& args, const CommonOptions& common) {
   const std::vector<std::string>& problems = c.problems;
   if (!problems.empty()) {
     if (common.quiet && !args.strict)
-      std::cerr << "featline: warning: " << args.output << ": " << problems.size() << " problem(s), first: "
-                << problems.front() << '\n';
+      std::cerr << "featline: warning: " << args.output << ": " << problems.size()
+                << " problem(s), first: " << problems.front() << '\n';
     else if (!common.quiet)
       for (const std::string& p : problems) std::cerr << "featline: warning: " << args.output << ": " << p << '\n';
     if (args.strict) {
@@ -259,8 +260,8 @@ int run_mesh(const MeshArgs& args, const CommonOptions& common) {
     std::cout << args.input << ": " << cloud.size() << " points, " << c.vertices << " vertices, " << c.triangles
               << " triangles";
     if (w.dropped_faces > 0) std::cout << " (" << w.dropped_faces << " non-manifold left out)";
-    std::cout << ", " << m.feature_edges.size() << " feature edges (" << crease << " crease, " << border
-              << " border), " << c.border_loops << " border loops, euler " << c.euler << ", min angle " << std::fixed
+    std::cout << ", " << m.feature_edges.size() << " feature edges (" << crease << " crease, " << border << " border), "
+              << c.border_loops << " border loops, euler " << c.euler << ", min angle " << std::fixed
               << std::setprecision(1) << c.min_angle_deg << " deg, " << under20 << "% under 20 deg ("
               << static_cast<long>(ms_since(t_start)) << " ms)\n";
   }
@@ -295,17 +296,7 @@ Runner add_mesh(CLI::App& app, const CommonOptions& common) {
                               ->check(positive());
   app.add_option("--gradation", o.gradation, "largest ratio of a new edge to the front edge it grows from (> 1)")
       ->capture_default_str()
-      ->check(CLI::Validator(
-          [](std::string& v) -> std::string {
-            try {
-              std::size_t end = 0;
-              const double x = std::stod(v, &end);
-              if (end == v.size() && std::isfinite(x) && x > 1) return {};
-            } catch (const std::exception&) {
-            }
-            return "must be a number > 1, got '" + v + "'";
-          },
-          "> 1"));
+      ->check(above(1.0, "1"));
   app.add_option("--relax", o.relax, "sweeps of tangential relaxation at the end")
       ->capture_default_str()
       ->check(non_negative_int());

@@ -135,6 +135,12 @@ class Surface {
   std::size_t fits_ = 0;
 };
 
+// Key of the undirected edge a - b.
+std::uint64_t edge_key(std::int32_t a, std::int32_t b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+}
+
 struct Node {
   std::int32_t v = -1;
   Vec3 n = Vec3::UnitZ();  // normal of the node's face at its vertex
@@ -364,20 +370,6 @@ class Front {
     }
   }
 
-  // Loops left open: returns their count.
-  std::size_t open_loops() const {
-    std::vector<std::uint8_t> seen(nodes_.size(), 0);
-    std::size_t loops = 0;
-    for (std::size_t i = 0; i < nodes_.size(); ++i) {
-      if (!nodes_[i].alive || seen[i]) continue;
-      ++loops;
-      for (std::int32_t k = static_cast<std::int32_t>(i); !seen[static_cast<std::size_t>(k)];
-           k = nodes_[static_cast<std::size_t>(k)].next)
-        seen[static_cast<std::size_t>(k)] = 1;
-    }
-    return loops;
-  }
-
   // Tangential relaxation (Sec. 5.1): every vertex from `first_free` on
   // moves halfway to the centroid of its ring, within its tangent plane,
   // back onto its face's patch; a move that would make the smallest angle
@@ -441,10 +433,6 @@ class Front {
   bool capped = false;
 
  private:
-  static std::uint64_t edge_key(std::int32_t a, std::int32_t b) {
-    if (a > b) std::swap(a, b);
-    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
-  }
   int triangles_on(std::int32_t a, std::int32_t b) const {
     const auto it = edge_count_.find(edge_key(a, b));
     return it == edge_count_.end() ? 0 : it->second;
@@ -583,11 +571,6 @@ class Front {
     auto covers = [&](const Eigen::Vector2d& X, double m) {
       return cross2(B - A, X - A) > -m * lab && cross2(C - B, X - B) > -m * lbc && cross2(A - C, X - C) > -m * lca;
     };
-    auto is_existing = [&](std::int32_t x, std::int32_t y) {
-      for (const auto& e : existing)
-        if ((e.first == x && e.second == y) || (e.first == y && e.second == x)) return true;
-      return false;
-    };
     const std::pair<std::int32_t, std::int32_t> edges[3] = {{a, b}, {b, c}, {c, a}};
     const Eigen::Vector2d* ends[3][2] = {{&A, &B}, {&B, &C}, {&C, &A}};
     for (const std::int32_t k : nodes_near(centroid, r)) {
@@ -604,7 +587,7 @@ class Front {
       const Eigen::Vector2d Y = flat(V[static_cast<std::size_t>(m)]);
       for (int e = 0; e < 3; ++e) {
         const auto [p, q] = edges[e];
-        if (is_existing(p, q)) continue;
+        if (listed(p, q)) continue;
         if (nd.v == p || nd.v == q || m == p || m == q) continue;
         if (crosses(*ends[e][0], *ends[e][1], X, Y)) return false;
       }
@@ -805,10 +788,7 @@ class Front {
 // component needed or got that.
 bool orient_triangles(const std::vector<Vec3>& V, Triangles& T, const KdTree3* tree, const Points* normals) {
   std::unordered_map<std::uint64_t, std::vector<std::int32_t>> by_edge;
-  auto key = [](std::int32_t a, std::int32_t b) {
-    if (a > b) std::swap(a, b);
-    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
-  };
+  const auto key = edge_key;
   for (std::size_t t = 0; t < T.size(); ++t)
     for (int c = 0; c < 3; ++c) by_edge[key(T[t][c], T[t][(c + 1) % 3])].push_back(static_cast<std::int32_t>(t));
   auto runs = [](const std::array<std::int32_t, 3>& t, std::int32_t a, std::int32_t b) {
@@ -886,10 +866,7 @@ double smallest_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
 // oriented); sweeps until none is left or `sweeps` ran. Returns the flips.
 std::size_t flip_edges(const std::vector<Vec3>& V, Triangles& T, const std::unordered_set<std::uint64_t>& fixed,
                        int sweeps) {
-  auto key = [](std::int32_t a, std::int32_t b) {
-    if (a > b) std::swap(a, b);
-    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
-  };
+  const auto key = edge_key;
   std::unordered_map<std::uint64_t, std::vector<std::int32_t>> by_edge;
   for (std::size_t t = 0; t < T.size(); ++t)
     for (int c = 0; c < 3; ++c) by_edge[key(T[t][c], T[t][(c + 1) % 3])].push_back(static_cast<std::int32_t>(t));
@@ -965,10 +942,7 @@ std::size_t flip_edges(const std::vector<Vec3>& V, Triangles& T, const std::unor
 // closed.
 std::size_t close_small_holes(const std::vector<Vec3>& V, Triangles& T,
                               const std::unordered_set<std::uint64_t>& borders, int max_edges) {
-  auto key = [](std::int32_t a, std::int32_t b) {
-    if (a > b) std::swap(a, b);
-    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
-  };
+  const auto key = edge_key;
   std::unordered_map<std::uint64_t, int> count;
   for (const auto& t : T)
     for (int c = 0; c < 3; ++c) ++count[key(t[c], t[(c + 1) % 3])];
@@ -1090,10 +1064,7 @@ std::size_t close_small_holes(const std::vector<Vec3>& V, Triangles& T,
 // Holes left: connected sets of edges of one triangle, borders aside.
 std::size_t count_holes(const Triangles& T, const std::unordered_set<std::uint64_t>& borders) {
   std::unordered_map<std::uint64_t, int> count;
-  auto key = [](std::int32_t a, std::int32_t b) {
-    if (a > b) std::swap(a, b);
-    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
-  };
+  const auto key = edge_key;
   for (const auto& t : T)
     for (int c = 0; c < 3; ++c) ++count[key(t[c], t[(c + 1) % 3])];
   std::unordered_map<std::int32_t, std::int32_t> parent;
@@ -1121,12 +1092,7 @@ void finish(Front& front, const Surface& surface, const MeshOptions& opt, const 
   std::unordered_set<std::uint64_t> borders;  // the mesh's true border: no hole
   if (fw)
     for (std::size_t e = 0; e < fw->edges.size(); ++e)
-      if (fw->kind[e] == FeatureKind::Border) {
-        std::int32_t a = fw->edges[e][0], b = fw->edges[e][1];
-        if (a > b) std::swap(a, b);
-        borders.insert((static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) |
-                       static_cast<std::uint32_t>(b));
-      }
+      if (fw->kind[e] == FeatureKind::Border) borders.insert(edge_key(fw->edges[e][0], fw->edges[e][1]));
   res.holes_filled += close_small_holes(front.V, front.T, borders, opt.fill_holes);
   res.open_fronts = count_holes(front.T, borders);
   flip_edges(front.V, front.T, front.feature_edges(), 8);
@@ -1157,7 +1123,6 @@ void finish(Front& front, const Surface& surface, const MeshOptions& opt, const 
   res.closed_fronts = front.closed_fronts;
   res.capped = front.capped;
   res.patches = surface.fits();
-  (void)opt;
   res.check = check_mesh(res.vertices, res.triangles, CheckOptions{});
 }
 

@@ -187,35 +187,33 @@ class Builder {
       std::vector<double> arc(n, 0.0);
       for (std::size_t i = 1; i < n; ++i)
         arc[i] = arc[i - 1] + (at(static_cast<long>(i)) - at(static_cast<long>(i) - 1)).norm();
-      bool by_gaps = false;
-      for (std::size_t i = 0; i < n; ++i) {
-        const long li = static_cast<long>(i);
-        Vec3 t = at(li + 4) - at(li - 4);  // over about 4 mu: the line's noise averages out
-        if (t.norm() < 1e-12) t = Vec3::UnitX();
-        t.normalize();
-        Vec3 d[2] = {t.unitOrthogonal(), -t.unitOrthogonal()};
-        bool valid = false;
-        double k = 0, rms = 0;
-        sides_at(at(li), t, ch.strip, ch.kind, by_gaps, d, valid, k, rms);
-        // Near an end (a junction) the sides are its sectors': taken from further in.
-        const double from_end = ch.closed ? 1e300 : std::min(arc[i], arc[n - 1] - arc[i]);
-        if (from_end < 3.0 * mu_ && arc[n - 1] > 7.0 * mu_) valid = false;
-        // The line's own curvature: the circle through points 4 apart.
-        const Vec3 a = at(li - 4), b = at(li), c = at(li + 4);
-        const double area2 = (b - a).cross(c - a).norm();
-        const double abc = (b - a).norm() * (c - b).norm() * (c - a).norm();
-        if (abc > 0) k = std::max(k, 2.0 * area2 / abc);
-        ch.v.push_back(fc[i]);
-        ch.t.push_back(t);
-        ch.d[0].push_back(d[0]);
-        ch.d[1].push_back(d[1]);
-        ch.h.push_back(size_for_(k, rms));
-        ch.valid.push_back(valid ? 1 : 0);
-        if (i + 1 == n && !by_gaps && std::find(ch.valid.begin(), ch.valid.end(), 1) == ch.valid.end()) {
-          by_gaps = true;  // again, by the gaps
-          ch.v.clear(), ch.t.clear(), ch.d[0].clear(), ch.d[1].clear(), ch.h.clear(), ch.valid.clear();
-          i = static_cast<std::size_t>(-1);
+      for (const bool by_gaps : {false, true}) {
+        ch.v.clear(), ch.t.clear(), ch.d[0].clear(), ch.d[1].clear(), ch.h.clear(), ch.valid.clear();
+        for (std::size_t i = 0; i < n; ++i) {
+          const long li = static_cast<long>(i);
+          Vec3 t = at(li + 4) - at(li - 4);  // over about 4 mu: the line's noise averages out
+          if (t.norm() < 1e-12) t = Vec3::UnitX();
+          t.normalize();
+          Vec3 d[2] = {t.unitOrthogonal(), -t.unitOrthogonal()};
+          bool valid = false;
+          double k = 0, rms = 0;
+          sides_at(at(li), t, ch.strip, ch.kind, by_gaps, d, valid, k, rms);
+          // Near an end (a junction) the sides are its sectors': taken from further in.
+          const double from_end = ch.closed ? 1e300 : std::min(arc[i], arc[n - 1] - arc[i]);
+          if (from_end < 3.0 * mu_ && arc[n - 1] > 7.0 * mu_) valid = false;
+          // The line's own curvature: the circle through points 4 apart.
+          const Vec3 a = at(li - 4), b = at(li), c = at(li + 4);
+          const double area2 = (b - a).cross(c - a).norm();
+          const double abc = (b - a).norm() * (c - b).norm() * (c - a).norm();
+          if (abc > 0) k = std::max(k, 2.0 * area2 / abc);
+          ch.v.push_back(fc[i]);
+          ch.t.push_back(t);
+          ch.d[0].push_back(d[0]);
+          ch.d[1].push_back(d[1]);
+          ch.h.push_back(size_for_(k, rms));
+          ch.valid.push_back(valid ? 1 : 0);
         }
+        if (std::find(ch.valid.begin(), ch.valid.end(), 1) != ch.valid.end()) break;
       }
       fill_invalid(ch);
       // Median sizing over 9 vertices: the curvature estimates are noisy.
@@ -460,7 +458,6 @@ class Builder {
     for (Chain& ch : chains_) {
       const std::size_t n = ch.size();
       auto branch = [&](std::size_t i) { return degree[static_cast<std::size_t>(ch.v[i])] != 2; };
-      std::size_t start = 0;
       if (ch.closed) {
         std::size_t b = 0;
         while (b < n && !branch(b)) ++b;
@@ -475,7 +472,7 @@ class Builder {
         ch = std::move(open);
       }
       Chain piece;
-      for (std::size_t i = start; i < ch.size(); ++i) {
+      for (std::size_t i = 0; i < ch.size(); ++i) {
         piece.push(ch, i);
         if (piece.size() >= 2 && (i + 1 == ch.size() || branch(i))) {
           piece.kind = ch.kind;
@@ -567,7 +564,10 @@ class Builder {
   void walk_all(std::size_t c0) {
     if (visited_.size() < chains_.size()) {
       visited_.resize(chains_.size());
-      for (std::size_t c = 0; c < chains_.size(); ++c) visited_[c].assign(chains_[c].edges() * 2, 0);
+      for (std::size_t c = 0; c < chains_.size(); ++c) {
+        visited_[c].assign(chains_[c].edges() * 2, 0);
+        sides_ += visited_[c].size();
+      }
       ends_at_.assign(verts_.size(), {});
       for (std::size_t c = 0; c < chains_.size(); ++c)
         if (!chains_[c].closed) {
@@ -588,10 +588,8 @@ class Builder {
     std::vector<Seed> seeds;
     std::size_t c = c0, k = k0;
     int dir = 1, s = s0;
-    std::size_t total = 0;
-    for (const auto& v : visited_) total += v.size();
     for (std::size_t step = 0;; ++step) {
-      if (step > total + 2) return;  // not a loop: drop it
+      if (step > sides_ + 2) return;  // not a loop: drop it
       char& seen = visited_[c][2 * k + static_cast<std::size_t>(s)];
       if (seen) {
         if (c == c0 && k == k0 && s == s0 && dir == 1 && step > 0) break;
@@ -779,6 +777,7 @@ class Builder {
   std::vector<Vec3> verts_;
   std::vector<Chain> chains_;
   std::vector<std::vector<char>> visited_;
+  std::size_t sides_ = 0;  // chain edge sides in all: no walk is longer
   std::vector<std::vector<std::pair<std::size_t, int>>> ends_at_;
   std::map<std::int32_t, Rotation> rotations_;
   std::vector<std::vector<WalkNode>> walks_;
