@@ -24,6 +24,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(nanoflann REQUIRED)  # cmake/Findnanoflann.cmake: Debian ships no config
 find_package(Ceres 2 REQUIRED)
 find_package(Qhull REQUIRED CONFIG)  # Debian libqhull-dev: the reentrant C API, Qhull::qhull_r
+find_package(PNG REQUIRED)  # featline::render writes PNG
 
 add_library(featline_warnings INTERFACE)
 target_compile_options(featline_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
@@ -31,6 +32,7 @@ target_compile_options(featline_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsh
 
 add_subdirectory(libfeature)
 add_subdirectory(mesher)
+add_subdirectory(render)
 
 if(FEATLINE_BUILD_TOOLS)
   find_package(CLI11 REQUIRED)

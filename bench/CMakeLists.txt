@@ -23,3 +23,12 @@ add_executable(bench_mesh bench_mesh.cpp)
 target_link_libraries(bench_mesh PRIVATE featline::feature featline::mesher featline_testing OpenMP::OpenMP_CXX
   featline_warnings)
 target_compile_definitions(bench_mesh PRIVATE FEATLINE_DATA="${PROJECT_SOURCE_DIR}/data")
+
+add_executable(bench_enrich bench_enrich.cpp)
+target_link_libraries(bench_enrich PRIVATE featline::feature featline_testing OpenMP::OpenMP_CXX featline_warnings)
+target_compile_definitions(bench_enrich PRIVATE FEATLINE_DATA="${PROJECT_SOURCE_DIR}/data")
+
+add_executable(bench_render bench_render.cpp)
+target_link_libraries(bench_render PRIVATE featline::feature featline::render featline_testing OpenMP::OpenMP_CXX
+  featline_warnings)
+target_compile_definitions(bench_render PRIVATE FEATLINE_DATA="${PROJECT_SOURCE_DIR}/data")

@@ -21,6 +21,9 @@ add_library(feature
   src/recovery/corners.cpp
   src/recovery/refine.cpp
   src/recovery.cpp
+  src/feature_lines.cpp
+  src/triangles.cpp
+  src/enrich.cpp
 )
 add_library(featline::feature ALIAS feature)
 set_target_properties(feature PROPERTIES OUTPUT_NAME featline_feature EXPORT_NAME feature

@@ -1,7 +1,6 @@
 add_library(mesher
   src/check.cpp
   src/crease_graph.cpp
-  src/feature_lines.cpp
   src/front.cpp
   src/walks.cpp
 )

@@ -31,8 +31,10 @@ target_link_libraries(test_crease_graph PRIVATE featline::mesher)
 featline_add_test(test_mesher)
 target_link_libraries(test_mesher PRIVATE featline::mesher)
 featline_add_test(test_feature_lines)
-target_link_libraries(test_feature_lines PRIVATE featline::mesher)
 featline_add_test(test_mesh_metrics)
+featline_add_test(test_enrich)
+featline_add_test(test_render)
+target_link_libraries(test_render PRIVATE featline::render PNG::PNG)
 
 if(TARGET featline)
   add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:featline>

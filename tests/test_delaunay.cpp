@@ -20,6 +20,7 @@
 
 #include "featline/delaunay.h"
 #include "featline/density.h"
+#include "featline/triangles.h"
 #include "shapes.h"
 
 namespace featline {
@@ -531,6 +532,51 @@ TEST(DelaunayGraph, PiecesFindTheSameGabrielTriangles) {
   opt.pieces = 2;
   const DelaunayResult two = delaunay_graph(s.cloud.points, opt);
   EXPECT_EQ(one.triangles, two.triangles);
+}
+
+// Whether every edge of exactly two triangles is run both ways.
+bool consistent(const Triangles& tris) {
+  std::map<std::pair<std::int32_t, std::int32_t>, int> directed, undirected;
+  for (const auto& t : tris)
+    for (int e = 0; e < 3; ++e) {
+      const std::int32_t a = t[static_cast<std::size_t>(e)], b = t[static_cast<std::size_t>((e + 1) % 3)];
+      ++directed[{a, b}];
+      ++undirected[{std::min(a, b), std::max(a, b)}];
+    }
+  for (const auto& [e, n] : undirected)
+    if (n == 2 && (directed[{e.first, e.second}] != 1 || directed[{e.second, e.first}] != 1)) return false;
+  return true;
+}
+
+TEST(OrientConsistently, DelaunaySphereTrianglesAgree) {
+  const testing::Shape s = testing::sample_sphere(3000, 9, 0.0);
+  Triangles tris = delaunay_graph(s.cloud.points).triangles;
+  ASSERT_FALSE(consistent(tris));  // ascending ids: not oriented
+  const Triangles before = tris;
+  orient_consistently(tris);
+  EXPECT_TRUE(consistent(tris));
+  ASSERT_EQ(tris.size(), before.size());
+  for (std::size_t t = 0; t < tris.size(); ++t) {  // the same triangles, at most flipped
+    auto a = tris[t], b = before[t];
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    EXPECT_EQ(a, b);
+  }
+  // The first triangle keeps its orientation.
+  EXPECT_EQ(tris[0], before[0]);
+}
+
+TEST(OrientConsistently, NonManifoldEdgesDoNotConstrain) {
+  // Three triangles on the edge 0-1 (a fin), all running it the same way.
+  Triangles tris = {{0, 1, 2}, {0, 1, 3}, {0, 1, 4}};
+  const Triangles before = tris;
+  orient_consistently(tris);
+  EXPECT_EQ(tris, before);
+  // Two on one edge: the second is flipped.
+  Triangles pair = {{0, 1, 2}, {0, 1, 3}};
+  orient_consistently(pair);
+  EXPECT_EQ(pair[0], (std::array<std::int32_t, 3>{0, 1, 2}));
+  EXPECT_EQ(pair[1], (std::array<std::int32_t, 3>{0, 3, 1}));
 }
 
 }  // namespace

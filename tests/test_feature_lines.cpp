@@ -8,11 +8,11 @@
 #include <map>
 #include <vector>
 
-#include "featline/mesher/feature_lines.h"
+#include "featline/feature_lines.h"
 #include "featline/pipeline.h"
 #include "shapes.h"
 
-namespace featline::mesher {
+namespace featline {
 namespace {
 
 double distance_to(const std::vector<testing::Segment>& segs, const Eigen::Vector3d& p) {
@@ -29,7 +29,7 @@ TEST(FeatureLines, CubeEdgesMeetAtSharedCorners) {
   const testing::Shape s = testing::sample_cube_surface(40000, 3, 0.0);
   const FeatureResult r = extract_features(s.cloud);
   const double h = 3.0 * r.mean_density;
-  const FeatureLines f = resample_feature_lines(s.cloud.points, r, h);
+  const ResampledLines f = resample_feature_lines(s.cloud.points, r, h);
   ASSERT_EQ(f.chains.size(), 12u);
   ASSERT_EQ(f.junction_vertex.size(), 8u);
   std::map<std::int32_t, int> ends;
@@ -64,7 +64,7 @@ TEST(FeatureLines, CylinderLoopsAreClosedChains) {
   const testing::Shape s = testing::sample_closed_cylinder(40000, 4, 0.0, 1.0, 2.0);
   const FeatureResult r = extract_features(s.cloud);
   const double h = 4.0 * r.mean_density;
-  const FeatureLines f = resample_feature_lines(s.cloud.points, r, h);
+  const ResampledLines f = resample_feature_lines(s.cloud.points, r, h);
   ASSERT_EQ(f.chains.size(), 2u);
   for (std::size_t c = 0; c < 2; ++c) {
     EXPECT_TRUE(f.closed[c]);
@@ -79,4 +79,4 @@ TEST(FeatureLines, CylinderLoopsAreClosedChains) {
 }
 
 }  // namespace
-}  // namespace featline::mesher
+}  // namespace featline

@@ -38,4 +38,10 @@ Runner add_triangulate(CLI::App& app, const CommonOptions& common);
 /// `featline mesh`: an advancing-front mesh that keeps the recovered features (Sec. 5.1).
 Runner add_mesh(CLI::App& app, const CommonOptions& common);
 
+/// `featline enrich`: the cloud with new points along its features (Sec. 5.2).
+Runner add_enrich(CLI::App& app, const CommonOptions& common);
+
+/// `featline render`: a picture of the cloud or a mesh with its feature lines (Fig. 1).
+Runner add_render(CLI::App& app, const CommonOptions& common);
+
 }  // namespace featline::tools

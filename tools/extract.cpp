@@ -7,15 +7,14 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli_util.h"
 #include "commands.h"
+#include "extraction.h"
 #include "featline/io.h"
 #include "featline/pipeline.h"
 
 namespace featline::tools {
 namespace {
-
-// Inputs at least this large print a progress line per stage.
-constexpr std::size_t kProgressPoints = 50000;
 
 struct ExtractArgs {
   std::string input, labels, lines, report, format, splines, spline_lines;
@@ -49,10 +48,6 @@ nlohmann::ordered_json splines_json(const FeatureResult& r) {
   return {{"format", "featline splines 1"},
           {"note", "uniform B-splines, chord-length parameters; closed: periodic, control point j mod m"},
           {"splines", list}};
-}
-
-double ms_since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
 
 nlohmann::ordered_json options_json(const ExtractArgs& a) {
@@ -107,16 +102,9 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
   const double read_ms = ms_since(t_read);
 
   const bool progress = !common.quiet && cloud.size() >= kProgressPoints;
-  if (progress) {
+  if (progress)
     std::cerr << "featline: read " << cloud.size() << " points in " << static_cast<long>(read_ms) << " ms\n";
-    opt.progress = [](const std::string& stage) { std::cerr << "featline: " << stage << "...\n"; };
-  }
-  FeatureResult result;
-  try {
-    result = extract_features(cloud, opt);
-  } catch (const DelaunayError& e) {
-    throw IoError(args.input + ": Delaunay graph failed: " + e.what());
-  }
+  const FeatureResult result = extract_for_command(args.input, cloud, opt, common, progress);
 
   const auto t_write = std::chrono::steady_clock::now();
   if (progress) std::cerr << "featline: writing outputs...\n";

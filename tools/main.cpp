@@ -69,6 +69,18 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   const Runner run_mesh = add_mesh(*mesh, common);
   mesh->callback([&] { run = run_mesh; });
+  CLI::App* enrich = app.add_subcommand("enrich", "the cloud with new points on its feature lines and beside them");
+  enrich->add_flag("-q,--quiet", common.quiet, "no progress or summary output");
+  enrich->add_option("--threads", common.threads, "worker threads (0: all cores); outputs do not depend on it")
+      ->check(CLI::NonNegativeNumber);
+  const Runner run_enrich = add_enrich(*enrich, common);
+  enrich->callback([&] { run = run_enrich; });
+  CLI::App* render = app.add_subcommand("render", "a PNG picture of a cloud or a mesh with its feature lines");
+  render->add_flag("-q,--quiet", common.quiet, "no progress or summary output");
+  render->add_option("--threads", common.threads, "worker threads (0: all cores); the picture does not depend on it")
+      ->check(CLI::NonNegativeNumber);
+  const Runner run_render = add_render(*render, common);
+  render->callback([&] { run = run_render; });
 
   try {
     app.parse(argc, argv);

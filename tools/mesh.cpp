@@ -14,16 +14,15 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli_util.h"
 #include "commands.h"
+#include "extraction.h"
 #include "featline/io.h"
 #include "featline/mesher/mesher.h"
 #include "featline/pipeline.h"
 
 namespace featline::tools {
 namespace {
-
-// Inputs at least this large print a progress line per stage.
-constexpr std::size_t kProgressPoints = 50000;
 
 struct MeshArgs {
   std::string input, output, features, report, format;
@@ -33,47 +32,6 @@ struct MeshArgs {
   bool min_edge_given = false, max_edge_given = false;
   mesher::MeshOptions opt;
 };
-
-// A finite number above `lo` (written as `name`), with a plain message.
-CLI::Validator above(double lo, const std::string& name) {
-  return CLI::Validator(
-      [lo, name](std::string& v) -> std::string {
-        try {
-          std::size_t end = 0;
-          const double x = std::stod(v, &end);
-          if (end == v.size() && std::isfinite(x) && x > lo) return {};
-        } catch (const std::exception&) {
-        }
-        return "must be a number > " + name + ", got '" + v + "'";
-      },
-      "> " + name);
-}
-
-CLI::Validator positive() { return above(0.0, "0"); }
-
-// An integer >= 0, with a plain message.
-CLI::Validator non_negative_int() {
-  return CLI::Validator(
-      [](std::string& v) -> std::string {
-        try {
-          std::size_t end = 0;
-          if (std::stol(v, &end) >= 0 && end == v.size()) return {};
-        } catch (const std::exception&) {
-        }
-        return "must be an integer >= 0, got '" + v + "'";
-      },
-      ">= 0");
-}
-
-double ms_since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
-}
-
-std::string lower_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
 
 // Usage errors found before any work (main turns invalid_argument into exit 2).
 void validate_args(const MeshArgs& a) {
@@ -147,29 +105,11 @@ int run_mesh(const MeshArgs& args, const CommonOptions& common) {
   if (common.threads > 0) omp_set_num_threads(common.threads);
 
   // Detection with recovery at featline extract's defaults.
-  ExtractOptions eopt;
-  eopt.threads = common.threads;
-  eopt.graph = args.graph == "delaunay" ? GraphKind::Delaunay : GraphKind::Knn;
+  const CommandInput in = read_and_extract(args.input, args.format, args.drop_invalid, args.graph, common);
+  const PointCloud& cloud = in.cloud;
+  const FeatureResult& features = in.features;
 
-  const auto t_read = std::chrono::steady_clock::now();
-  std::size_t dropped_invalid = 0;
-  const PointCloud cloud =
-      read_input(args.input, args.format, args.drop_invalid, common, static_cast<std::size_t>(eopt.k) + 1,
-                 "need more than k = " + std::to_string(eopt.k), &dropped_invalid);
-  const double read_ms = ms_since(t_read);
-
-  const bool progress = !common.quiet && cloud.size() >= kProgressPoints;
-  if (progress) std::cerr << "featline: extracting features...\n";
-  const auto t_extract = std::chrono::steady_clock::now();
-  FeatureResult features;
-  try {
-    features = extract_features(cloud, eopt);
-  } catch (const DelaunayError& e) {
-    throw IoError(args.input + ": Delaunay graph failed: " + e.what());
-  }
-  const double extract_ms = ms_since(t_extract);
-
-  if (progress) std::cerr << "featline: meshing...\n";
+  if (in.progress) std::cerr << "featline: meshing...\n";
   const auto t_mesh = std::chrono::steady_clock::now();
   mesher::MeshResult m;
   try {
@@ -211,7 +151,7 @@ int run_mesh(const MeshArgs& args, const CommonOptions& common) {
     report["output"] = args.output;
     report["valid"] = problems.empty();
     report["counts"] = {{"points", cloud.size()},
-                        {"dropped_invalid", dropped_invalid},
+                        {"dropped_invalid", in.dropped_invalid},
                         {"mu", m.mu},
                         {"vertices", c.vertices},
                         {"unused_vertices", c.unused_vertices},
@@ -246,8 +186,8 @@ int run_mesh(const MeshArgs& args, const CommonOptions& common) {
     report["outward"] = m.outward;
     report["capped"] = m.capped;
     report["options"] = options_json(args, common.threads);
-    report["time_ms"] = {{"read", read_ms},
-                         {"extract", extract_ms},
+    report["time_ms"] = {{"read", in.read_ms},
+                         {"extract", in.extract_ms},
                          {"mesh", mesh_ms},
                          {"write", write_ms},
                          {"total", ms_since(t_start)}};

@@ -6,6 +6,7 @@
 /// C locale. The writers build the whole file in memory and write it once.
 
 #include "featline/io.h"
+#include "featline/triangles.h"
 
 // OpenMesh's VectorT default constructor leaves its components uninitialized
 // on purpose; GCC 12 then flags the property containers' push_back(T()).
@@ -1318,6 +1319,42 @@ void write_labels_ply(const std::string& path, const PointCloud& cloud, const Fe
                         [&](std::ostream& os) { os.write(buf.data(), static_cast<std::streamsize>(buf.size())); });
 }
 
+void write_enriched_ply(const std::string& path, const Points& points, const Points& normals,
+                        const std::vector<std::uint8_t>& added) {
+  const auto n = static_cast<std::size_t>(points.rows());
+  FEATLINE_CHECK(static_cast<std::size_t>(normals.rows()) == n && added.size() == n,
+                 "write_enriched_ply: points, normals and added must have one row per point");
+  std::string header =
+      "ply\n"
+      "format binary_little_endian 1.0\n"
+      "comment featline enriched\n"
+      "element vertex ";
+  append_number(header, n);
+  header +=
+      "\n"
+      "property float x\n"
+      "property float y\n"
+      "property float z\n"
+      "property float nx\n"
+      "property float ny\n"
+      "property float nz\n"
+      "property uchar added\n"
+      "end_header\n";
+  constexpr std::size_t kRecord = 6 * 4 + 1;
+  std::string buf(header.size() + kRecord * n, '\0');
+  std::memcpy(buf.data(), header.data(), header.size());
+  char* const records = buf.data() + header.size();
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(n); ++i) {
+    char* p = records + static_cast<std::size_t>(i) * kRecord;
+    for (int c = 0; c < 3; ++c) p = put_f32(p, points(i, c));
+    for (int c = 0; c < 3; ++c) p = put_f32(p, normals(i, c));
+    *p = static_cast<char>(added[static_cast<std::size_t>(i)]);
+  }
+  write_file_atomically(path,
+                        [&](std::ostream& os) { os.write(buf.data(), static_cast<std::streamsize>(buf.size())); });
+}
+
 void write_lines(const std::string& path, const PointCloud& cloud, const FeatureResult& result) {
   const std::string ext = extension_of(path);
   if (ext != ".ply" && ext != ".obj") {
@@ -1479,54 +1516,8 @@ MeshWriteInfo write_triangle_mesh(const std::string& path, const Points& vertice
   for (const auto& t : triangles)
     for (const std::int32_t v : t)
       FEATLINE_CHECK(v >= 0 && static_cast<std::size_t>(v) < nv, "write_triangle_mesh: vertex id out of range");
-  // Orient the triangles consistently where they share edges: breadth-first
-  // over the triangles, each neighbor across an edge traversed the other way.
-  const std::size_t nt = triangles.size();
   std::vector<std::array<std::int32_t, 3>> tri = triangles;
-  std::vector<std::tuple<std::int32_t, std::int32_t, std::size_t>> half;  // (min, max, triangle)
-  half.reserve(3 * nt);
-  for (std::size_t t = 0; t < nt; ++t)
-    for (int e = 0; e < 3; ++e) {
-      const std::int32_t a = tri[t][e], b = tri[t][(e + 1) % 3];
-      half.emplace_back(std::min(a, b), std::max(a, b), t);
-    }
-  std::sort(half.begin(), half.end());
-  const auto same_direction = [&](std::size_t t, std::size_t u, std::int32_t a, std::int32_t b) {
-    // Does triangle u traverse a -> b in the same direction as t?
-    const auto dir = [&](std::size_t x) {
-      for (int e = 0; e < 3; ++e)
-        if (tri[x][e] == a && tri[x][(e + 1) % 3] == b) return 1;
-      return -1;
-    };
-    return dir(t) == dir(u);
-  };
-  std::vector<char> seen(nt, 0);
-  std::vector<std::size_t> queue;
-  for (std::size_t start = 0; start < nt; ++start) {
-    if (seen[start]) continue;
-    seen[start] = 1;
-    queue.assign(1, start);
-    for (std::size_t head = 0; head < queue.size(); ++head) {
-      const std::size_t t = queue[head];
-      for (int e = 0; e < 3; ++e) {
-        const std::int32_t a = tri[t][e], b = tri[t][(e + 1) % 3];
-        auto it =
-            std::lower_bound(half.begin(), half.end(), std::make_tuple(std::min(a, b), std::max(a, b), std::size_t{0}));
-        std::size_t count = 0;
-        for (auto jt = it; jt != half.end() && std::get<0>(*jt) == std::min(a, b) && std::get<1>(*jt) == std::max(a, b);
-             ++jt)
-          ++count;
-        if (count != 2) continue;  // a border or a non-manifold edge: no constraint
-        for (; it != half.end() && std::get<0>(*it) == std::min(a, b) && std::get<1>(*it) == std::max(a, b); ++it) {
-          const std::size_t u = std::get<2>(*it);
-          if (u == t || seen[u]) continue;
-          if (same_direction(t, u, a, b)) std::swap(tri[u][1], tri[u][2]);
-          seen[u] = 1;
-          queue.push_back(u);
-        }
-      }
-    }
-  }
+  orient_consistently(tri);
   MeshWriteInfo info;
   OmMesh mesh;
   {

@@ -7,7 +7,7 @@
 #include <numeric>
 
 #include "featline/mesher/crease_graph.h"
-#include "featline/mesher/feature_lines.h"
+#include "featline/feature_lines.h"
 #include "featline/neighbor_graph.h"
 #include "featline/recovery/patches.h"
 #include "featline/recovery/wedges.h"
@@ -165,7 +165,7 @@ class Builder {
   // Every strip resampled finely, its vertices described, then thinned to
   // the sizing's spacing (vertices of the fine chain kept).
   void resample() {
-    const FeatureLines fine = resample_feature_lines(points_, result_, 0.5 * mu_);
+    const ResampledLines fine = resample_feature_lines(points_, result_, 0.5 * mu_);
     std::vector<Vec3> fv(static_cast<std::size_t>(fine.vertices.rows()));
     for (std::size_t i = 0; i < fv.size(); ++i) fv[i] = fine.vertices.row(static_cast<Eigen::Index>(i)).transpose();
     std::vector<std::int32_t> remap(fv.size(), -1);

@@ -155,5 +155,65 @@ awk 'NR == 2 { nv = $1 } NR > 2 + nv && NF >= 4 {
   { echo "FAIL: the cube mesh is not closed"; fail=1; }
 grep -q " 0 border loops, euler 2," "$tmp/out" || { echo "FAIL: the cube mesh is no closed sphere"; fail=1; }
 
+# featline enrich (Sec. 5.2): the input points first, then the new ones.
+check "enrich" 0 enrich "$data/fandisk_points.ply" -o "$tmp/e.ply" --report "$tmp/e.json"
+head -c 400 "$tmp/e.ply" | grep -q "property uchar added" || { echo "FAIL: ENRICHED.ply lacks added"; fail=1; }
+grep -q "^wrote $tmp/e.ply" "$tmp/out" || { echo "FAIL: enrich does not say what it wrote"; fail=1; }
+for key in '"line_points"' '"crease_plane_points"' '"corner_plane_points"' '"spacing"' '"enrich"'; do
+  grep -q "$key" "$tmp/e.json" || { echo "FAIL: enrich report lacks $key"; fail=1; }
+done
+n_in=$(head -c 600 "$data/fandisk_points.ply" | awk '/^element vertex/ { print $3; exit }')
+n_out=$(head -c 400 "$tmp/e.ply" | awk '/^element vertex/ { print $3; exit }')
+added=$(awk -F': ' '/"added"/ { gsub(/,/, "", $2); print $2; exit }' "$tmp/e.json")
+[ "$n_out" -eq $((n_in + added)) ] && [ "$added" -gt 0 ] ||
+  { echo "FAIL: ENRICHED.ply has $n_out points, want $n_in + $added"; fail=1; }
+check "enrich snap quiet" 0 enrich "$data/fandisk_points.ply" -q --snap -o "$tmp/es.ply"
+[ -s "$tmp/out" ] || [ -s "$tmp/err" ] && { echo "FAIL: enrich -q printed"; fail=1; }
+check "triangulate enriched" 0 triangulate "$tmp/e.ply" -q -o "$tmp/et.off"
+check "enrich 1 thread" 0 enrich "$data/fandisk_points.ply" -q --snap -o "$tmp/e1.ply" --threads 1
+check "enrich 2 threads" 0 enrich "$data/fandisk_points.ply" -q --snap -o "$tmp/e2.ply" --threads 2
+cmp -s "$tmp/e1.ply" "$tmp/e2.ply" || { echo "FAIL: enriched clouds differ between 1 and 2 threads"; fail=1; }
+check "usage: enrich not ply" 2 enrich "$data/fandisk_points.ply" -o "$tmp/eu.xyz"
+check "usage: enrich band below spacing" 2 enrich "$data/fandisk_points.ply" -o "$tmp/eu.ply" --band 0.2
+check "usage: enrich bad spacing" 2 enrich "$data/fandisk_points.ply" -o "$tmp/eu.ply" --line-spacing 0
+ls "$tmp" | grep -q '^eu\.' && { echo "FAIL: an enrich usage error wrote an output"; fail=1; }
+echo keep >"$tmp/ek.ply"
+check "enrich bad input keeps old output" 3 enrich "$tdata/bad_token.xyz" -o "$tmp/ek.ply"
+[ "$(cat "$tmp/ek.ply")" = keep ] || { echo "FAIL: a failed enrich replaced the output"; fail=1; }
+
+# featline render (Fig. 1): a PNG picture; usage and input errors write nothing.
+check "render" 0 render "$data/fandisk.off" -o "$tmp/v.png" --size 320x240 --threads 1
+printf '\x89PNG\r\n\x1a\n' >"$tmp/png_signature"
+cmp -s -n 8 "$tmp/v.png" "$tmp/png_signature" || { echo "FAIL: render wrote no PNG"; fail=1; }
+[ "$(od -An -tu1 -j16 -N8 "$tmp/v.png" | tr -s ' ')" = " 0 0 1 64 0 0 0 240" ] ||
+  { echo "FAIL: the PNG is not 320x240"; fail=1; }
+grep -q "^wrote $tmp/v.png" "$tmp/out" || { echo "FAIL: render does not say what it wrote"; fail=1; }
+grep -q "6475 points; drew .* crease lines, 0 border lines and .* junctions; view iso, 320x240" "$tmp/out" ||
+  { echo "FAIL: render prints no summary"; fail=1; }
+check "render 2 threads" 0 render "$data/fandisk.off" -q -o "$tmp/v2.png" --size 320x240 --threads 2
+cmp -s "$tmp/v.png" "$tmp/v2.png" || { echo "FAIL: pictures differ between 1 and 2 threads"; fail=1; }
+[ -s "$tmp/out" ] && { echo "FAIL: render -q printed to stdout"; fail=1; }
+check "render options" 0 render "$data/fandisk.off" -q -o "$tmp/v3.png" --size 200x100 --view 30/20 --splat 1.5 \
+  --line-width 3
+cmp -s -n 8 "$tmp/v3.png" "$tmp/png_signature" || { echo "FAIL: render with options wrote no PNG"; fail=1; }
+check "render mesh" 0 render "$data/fandisk.off" -q -o "$tmp/vm.png" --mesh "$data/fandisk.off" --view front \
+  --size 200x150
+cmp -s -n 8 "$tmp/vm.png" "$tmp/png_signature" || { echo "FAIL: render --mesh wrote no PNG"; fail=1; }
+check "render no features" 0 render "$data/fandisk.off" -q -o "$tmp/vn.png" --no-features --size 200x150
+check "usage: render bad size" 2 render "$data/fandisk.off" -o "$tmp/vs.png" --size 12x
+grep -q "size" "$tmp/err" || { echo "FAIL: a bad --size is not named"; fail=1; }
+check "usage: render zero size" 2 render "$data/fandisk.off" -o "$tmp/vs.png" --size 0x100
+check "usage: render bad view" 2 render "$data/fandisk.off" -o "$tmp/vs.png" --view sideways
+check "usage: render not png" 2 render "$data/fandisk.off" -o "$tmp/vs.jpg"
+check "usage: render bad splat" 2 render "$data/fandisk.off" -o "$tmp/vs.png" --splat 0
+check "render missing mesh" 3 render "$data/fandisk.off" -o "$tmp/vs.png" --mesh "$tmp/none.off"
+check "render missing input" 3 render "$tmp/none.ply" -o "$tmp/vs.png"
+check "render too few points" 3 render "$tdata/cube.off" -o "$tmp/vs.png"
+ls "$tmp" | grep -q '^vs\.' && { echo "FAIL: a failed render wrote a picture"; fail=1; }
+echo keep >"$tmp/vk.png"
+check "render bad input keeps old output" 3 render "$tdata/bad_token.xyz" -o "$tmp/vk.png"
+[ "$(cat "$tmp/vk.png")" = keep ] || { echo "FAIL: a failed render replaced the picture"; fail=1; }
+ls "$tmp" | grep -q '\.tmp\.' && { echo "FAIL: render left a temporary file"; fail=1; }
+
 [ $fail -eq 0 ] && echo "cli: all checks passed"
 exit $fail

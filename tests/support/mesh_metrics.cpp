@@ -1,7 +1,5 @@
 #include "mesh_metrics.h"
 
-#include "segment_grid.h"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -9,6 +7,8 @@
 #include <stdexcept>
 #include <unordered_map>
 #include <utility>
+
+#include "segment_grid.h"
 
 namespace featline::testing {
 
@@ -175,8 +175,8 @@ TriangleMesh true_surface_sphere(double radius, int subdivisions) {
   if (!(radius > 0.0) || subdivisions < 0 || subdivisions > 10)
     throw std::invalid_argument("true_surface_sphere: need radius > 0 and 0 <= subdivisions <= 10");
   const double g = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Vec3> v = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},
-                         {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
+  std::vector<Vec3> v = {{-1, g, 0},  {1, g, 0},  {-1, -g, 0}, {1, -g, 0}, {0, -1, g},  {0, 1, g},
+                         {0, -1, -g}, {0, 1, -g}, {g, 0, -1},  {g, 0, 1},  {-g, 0, -1}, {-g, 0, 1}};
   for (Vec3& p : v) p.normalize();
   std::vector<std::array<int, 3>> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
                                        {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
@@ -346,6 +346,88 @@ std::vector<Vec3> as_vectors(const Points& points) {
   return out;
 }
 
+namespace {
+
+// Share of the length of `truth` whose pieces (length <= tol / 4) have their
+// midpoint within tol of a segment of `grid`.
+double covered_share(const std::vector<Segment>& truth, const SegmentGrid& grid, double tol) {
+  double covered = 0.0, total = 0.0;
+  for (const Segment& s : truth) {
+    const Vec3 d = s.b - s.a;
+    const double len = d.norm();
+    total += len;
+    const auto pieces = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(len / (0.25 * tol))));
+    std::size_t near = 0;
+    for (std::size_t k = 0; k < pieces; ++k)
+      near += grid.near(s.a + (static_cast<double>(k) + 0.5) / static_cast<double>(pieces) * d, tol);
+    covered += len * static_cast<double>(near) / static_cast<double>(pieces);
+  }
+  return total > 0.0 ? covered / total : 1.0;
+}
+
+}  // namespace
+
+std::vector<Segment> sharp_mesh_edges(const Points& vertices, const mesher::Triangles& tris, double dihedral_deg) {
+  check_ids(vertices, tris, "sharp_mesh_edges");
+  auto pos = [&](std::int32_t v) { return row(vertices, v); };
+  // Sharp edges: edges of exactly two triangles; the second normal is turned
+  // when both triangles run the edge the same way.
+  struct Use {
+    std::uint64_t key;
+    std::int32_t tri;
+    bool forward;  ///< runs the edge from its smaller id to its larger one
+  };
+  std::vector<Use> uses;
+  uses.reserve(3 * tris.size());
+  std::vector<Vec3> normal(tris.size());
+  for (std::size_t t = 0; t < tris.size(); ++t) {
+    const auto& f = tris[t];
+    normal[t] = (pos(f[1]) - pos(f[0])).cross(pos(f[2]) - pos(f[0]));
+    if (f[0] == f[1] || f[1] == f[2] || f[2] == f[0]) continue;
+    for (int j = 0; j < 3; ++j) {
+      const std::int32_t a = f[static_cast<std::size_t>(j)], b = f[static_cast<std::size_t>((j + 1) % 3)];
+      const auto lo = static_cast<std::uint64_t>(std::min(a, b)), hi = static_cast<std::uint64_t>(std::max(a, b));
+      uses.push_back({lo << 32 | hi, static_cast<std::int32_t>(t), a < b});
+    }
+  }
+  std::sort(uses.begin(), uses.end(),
+            [](const Use& x, const Use& y) { return x.key < y.key || (x.key == y.key && x.tri < y.tri); });
+  const double cos_limit = std::cos(dihedral_deg * kPi / 180.0);
+  std::vector<Segment> sharp;
+  for (std::size_t i = 0; i < uses.size();) {
+    std::size_t j = i;
+    while (j < uses.size() && uses[j].key == uses[i].key) ++j;
+    if (j - i == 2) {
+      const Vec3& n0 = normal[static_cast<std::size_t>(uses[i].tri)];
+      Vec3 n1 = normal[static_cast<std::size_t>(uses[i + 1].tri)];
+      if (uses[i].forward == uses[i + 1].forward) n1 = -n1;
+      const double len = n0.norm() * n1.norm();
+      if (len > 0.0 && n0.dot(n1) < cos_limit * len) {
+        const auto a = static_cast<std::int32_t>(uses[i].key >> 32);
+        const auto b = static_cast<std::int32_t>(uses[i].key & 0xffffffffull);
+        sharp.push_back({pos(a), pos(b)});
+      }
+    }
+    i = j;
+  }
+  return sharp;
+}
+
+double sharp_edge_share(const Points& vertices, const mesher::Triangles& tris, const std::vector<Segment>& sharp_truth,
+                        double mu, double dihedral_deg, double tol_mu) {
+  if (!(mu > 0.0) || !(tol_mu > 0.0)) throw std::invalid_argument("sharp_edge_share: mu and tol_mu must be positive");
+  const double tol = tol_mu * mu;
+  if (sharp_truth.empty()) return 1.0;
+  // The sharp edges that run along the truth: both ends and the midpoint within tol.
+  std::vector<Segment> along;
+  {
+    const SegmentGrid truth(sharp_truth, tol);
+    for (const Segment& e : sharp_mesh_edges(vertices, tris, dihedral_deg))
+      if (truth.near(e.a, tol) && truth.near(e.b, tol) && truth.near(0.5 * (e.a + e.b), tol)) along.push_back(e);
+  }
+  return covered_share(sharp_truth, SegmentGrid(along, tol), tol);
+}
+
 MeshQuality mesh_quality(const Points& vertices, const mesher::Triangles& tris, const SurfaceDistance& truth,
                          const std::vector<Vec3>& truth_samples, const std::vector<Segment>& sharp_truth, double mu,
                          double dihedral_deg, double tol_mu) {
@@ -406,67 +488,13 @@ MeshQuality mesh_quality(const Points& vertices, const mesher::Triangles& tris, 
   q.hausdorff_mu = std::max(q.mesh_to_truth_max_mu, q.truth_to_mesh_max_mu);
   q.mean_mu = 0.5 * (q.mesh_to_truth_mean_mu + q.truth_to_mesh_mean_mu);
 
-  // Sharp edges: edges of exactly two triangles; the second normal is turned
-  // when both triangles run the edge the same way.
-  struct Use {
-    std::uint64_t key;
-    std::int32_t tri;
-    bool forward;  ///< runs the edge from its smaller id to its larger one
-  };
-  std::vector<Use> uses;
-  uses.reserve(3 * tris.size());
-  std::vector<Vec3> normal(tris.size());
-  for (std::size_t t = 0; t < tris.size(); ++t) {
-    const auto& f = tris[t];
-    normal[t] = (pos(f[1]) - pos(f[0])).cross(pos(f[2]) - pos(f[0]));
-    if (f[0] == f[1] || f[1] == f[2] || f[2] == f[0]) continue;
-    for (int j = 0; j < 3; ++j) {
-      const std::int32_t a = f[static_cast<std::size_t>(j)], b = f[static_cast<std::size_t>((j + 1) % 3)];
-      const auto lo = static_cast<std::uint64_t>(std::min(a, b)), hi = static_cast<std::uint64_t>(std::max(a, b));
-      uses.push_back({lo << 32 | hi, static_cast<std::int32_t>(t), a < b});
-    }
-  }
-  std::sort(uses.begin(), uses.end(), [](const Use& x, const Use& y) {
-    return x.key < y.key || (x.key == y.key && x.tri < y.tri);
-  });
-  const double cos_limit = std::cos(dihedral_deg * kPi / 180.0);
-  std::vector<Segment> sharp;
-  for (std::size_t i = 0; i < uses.size();) {
-    std::size_t j = i;
-    while (j < uses.size() && uses[j].key == uses[i].key) ++j;
-    if (j - i == 2) {
-      const Vec3& n0 = normal[static_cast<std::size_t>(uses[i].tri)];
-      Vec3 n1 = normal[static_cast<std::size_t>(uses[i + 1].tri)];
-      if (uses[i].forward == uses[i + 1].forward) n1 = -n1;
-      const double len = n0.norm() * n1.norm();
-      if (len > 0.0 && n0.dot(n1) < cos_limit * len) {
-        const auto a = static_cast<std::int32_t>(uses[i].key >> 32);
-        const auto b = static_cast<std::int32_t>(uses[i].key & 0xffffffffull);
-        sharp.push_back({pos(a), pos(b)});
-      }
-    }
-    i = j;
-  }
+  const std::vector<Segment> sharp = sharp_mesh_edges(vertices, tris, dihedral_deg);
   q.sharp_edges = sharp.size();
   for (const Segment& s : sharp) q.sharp_length += (s.b - s.a).norm();
   q.sharp_length /= mu;
 
   // Recall: pieces of the true segments near a sharp edge.
-  if (!sharp_truth.empty()) {
-    const SegmentGrid grid(sharp, tol);
-    double covered = 0.0, total = 0.0;
-    for (const Segment& s : sharp_truth) {
-      const Vec3 d = s.b - s.a;
-      const double len = d.norm();
-      total += len;
-      const auto pieces = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(len / (0.25 * tol))));
-      std::size_t near = 0;
-      for (std::size_t k = 0; k < pieces; ++k)
-        near += grid.near(s.a + (static_cast<double>(k) + 0.5) / static_cast<double>(pieces) * d, tol);
-      covered += near == pieces ? len : len * static_cast<double>(near) / static_cast<double>(pieces);
-    }
-    q.sharp_recall = total > 0.0 ? covered / total : 1.0;
-  }
+  if (!sharp_truth.empty()) q.sharp_recall = covered_share(sharp_truth, SegmentGrid(sharp, tol), tol);
   // False sharp length: sharp edges whose midpoint is far from every true one.
   {
     const SegmentGrid grid(sharp_truth, 2.0 * tol);

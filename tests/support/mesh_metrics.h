@@ -8,7 +8,6 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -129,6 +128,25 @@ struct MeshQuality {
 MeshQuality mesh_quality(const Points& vertices, const mesher::Triangles& tris, const SurfaceDistance& truth,
                          const std::vector<Eigen::Vector3d>& truth_samples, const std::vector<Segment>& sharp_truth,
                          double mu, double dihedral_deg = 30.0, double tol_mu = 1.0);
+
+/// The sharp edges of a mesh: edges of exactly two triangles whose normals
+/// make an angle above `dihedral_deg` (the second normal turned when both
+/// triangles run the edge the same way, so any orientation works;
+/// zero-area triangles make none).
+/// @throws std::invalid_argument for ids out of range.
+std::vector<Segment> sharp_mesh_edges(const Points& vertices, const mesher::Triangles& tris,
+                                      double dihedral_deg = 30.0);
+
+/// Share of the length of `sharp_truth` that runs along sharp mesh edges
+/// (sharp_mesh_edges): an edge runs along the truth when its ends and its
+/// midpoint lie within tol = tol_mu * mu of it, and a piece of the truth
+/// (length <= tol / 4) is covered when its midpoint lies within tol of such
+/// an edge. Stricter than MeshQuality::sharp_recall, which any sharp edge
+/// near the truth satisfies (the zigzag of a triangulation across a crease).
+/// 1 without truth.
+/// @throws std::invalid_argument for mu or tol_mu <= 0 or ids out of range.
+double sharp_edge_share(const Points& vertices, const mesher::Triangles& tris, const std::vector<Segment>& sharp_truth,
+                        double mu, double dihedral_deg = 30.0, double tol_mu = 0.5);
 
 /// The rows of a cloud as vectors (for truth_samples).
 std::vector<Eigen::Vector3d> as_vectors(const Points& points);

@@ -97,6 +97,15 @@ void write_file_atomically(const std::string& path, const std::function<void(std
 /// cloud.size() entries.
 void write_labels_ply(const std::string& path, const PointCloud& cloud, const FeatureResult& result);
 
+/// Writes ENRICHED.ply (binary little endian, `comment featline enriched`):
+/// per point float x y z, float nx ny nz and uchar added (enrich.h's
+/// Added: 0 input, 1 line, 2 crease plane, 3 corner plane), 25 bytes, in
+/// the order given. Written atomically.
+/// @throws IoError when writing fails; std::invalid_argument when the
+///         arrays differ in length.
+void write_enriched_ply(const std::string& path, const Points& points, const Points& normals,
+                        const std::vector<std::uint8_t>& added);
+
 /// Writes the pruned patterns as polylines, by extension (case-insensitive):
 /// - .ply: binary little endian; `vertex` (float x y z) and `edge`
 ///   (int vertex1, int vertex2, uchar kind: 1 crease, 2 border), crease

@@ -1,8 +1,8 @@
 #pragma once
 /// @file feature_lines.h
-/// The recovered feature lines as the mesher's constrained edges: every
-/// strip resampled by arc length, junctions shared by the strips that meet
-/// there (Sec. 5.1: "the recovered feature lines become constrained edges").
+/// The recovered feature lines resampled by arc length, junctions shared by
+/// the strips that meet there: the mesher's constrained edges (Sec. 5.1)
+/// and the enrichment's line samples (Sec. 5.2).
 
 #include <cstdint>
 #include <vector>
@@ -10,15 +10,15 @@
 #include "featline/feature_result.h"
 #include "featline/types.h"
 
-namespace featline::mesher {
+namespace featline {
 
 /// Resampled feature lines.
-struct FeatureLines {
+struct ResampledLines {
   Points vertices;  ///< M x 3
   /// Per strip of the result (same order): its vertex chain; a closed strip
   /// does not repeat its first vertex.
   std::vector<std::vector<std::int32_t>> chains;
-  std::vector<bool> closed;      ///< per strip
+  std::vector<bool> closed;       ///< per strip
   std::vector<FeatureKind> kind;  ///< per strip
   /// Vertex of each junction (RecoveryResult::junctions order), the
   /// recovered corner; -1 for a junction no strip ends at.
@@ -31,6 +31,6 @@ struct FeatureLines {
 /// junction share one vertex at the recovered corner; other ends keep their
 /// own. Deterministic.
 /// @throws std::invalid_argument unless spacing > 0.
-FeatureLines resample_feature_lines(const Points& points, const FeatureResult& result, double spacing);
+ResampledLines resample_feature_lines(const Points& points, const FeatureResult& result, double spacing);
 
-}  // namespace featline::mesher
+}  // namespace featline

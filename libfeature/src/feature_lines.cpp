@@ -1,9 +1,9 @@
-#include "featline/mesher/feature_lines.h"
+#include "featline/feature_lines.h"
 
 #include <algorithm>
 #include <cmath>
 
-namespace featline::mesher {
+namespace featline {
 
 namespace {
 
@@ -21,9 +21,9 @@ Vec3 at_length(const std::vector<Vec3>& p, const std::vector<double>& cum, doubl
 
 }  // namespace
 
-FeatureLines resample_feature_lines(const Points& points, const FeatureResult& result, double spacing) {
+ResampledLines resample_feature_lines(const Points& points, const FeatureResult& result, double spacing) {
   FEATLINE_CHECK(spacing > 0 && std::isfinite(spacing), "spacing must be positive");
-  FeatureLines out;
+  ResampledLines out;
   std::vector<Vec3> verts;
   const RecoveryResult& rec = result.recovery;
   const bool recovered = result.recovered && rec.lines.size() == result.strips.size();
@@ -70,8 +70,8 @@ FeatureLines resample_feature_lines(const Points& points, const FeatureResult& r
       std::vector<double> cum(p.size(), 0.0);
       for (std::size_t i = 1; i < p.size(); ++i) cum[i] = cum[i - 1] + (p[i] - p[i - 1]).norm();
       const double length = cum.back();
-      const auto segments = std::max<std::size_t>(strip.closed ? 3 : 1,
-                                                  static_cast<std::size_t>(std::lround(length / spacing)));
+      const auto segments =
+          std::max<std::size_t>(strip.closed ? 3 : 1, static_cast<std::size_t>(std::lround(length / spacing)));
       if (strip.closed) {
         for (std::size_t k = 0; k < segments; ++k) {
           chain.push_back(static_cast<std::int32_t>(verts.size()));
@@ -95,4 +95,4 @@ FeatureLines resample_feature_lines(const Points& points, const FeatureResult& r
   return out;
 }
 
-}  // namespace featline::mesher
+}  // namespace featline

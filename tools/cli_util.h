@@ -1,0 +1,58 @@
+#pragma once
+// Small helpers shared by the subcommands: option validators with plain
+// messages, timing and extensions.
+
+#include <CLI/CLI.hpp>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+namespace featline::tools {
+
+/// A finite number above `lo` (written as `name`).
+inline CLI::Validator above(double lo, const std::string& name) {
+  return CLI::Validator(
+      [lo, name](std::string& v) -> std::string {
+        try {
+          std::size_t end = 0;
+          const double x = std::stod(v, &end);
+          if (end == v.size() && std::isfinite(x) && x > lo) return {};
+        } catch (const std::exception&) {
+        }
+        return "must be a number > " + name + ", got '" + v + "'";
+      },
+      "> " + name);
+}
+
+/// A finite number > 0.
+inline CLI::Validator positive() { return above(0.0, "0"); }
+
+/// An integer >= 0.
+inline CLI::Validator non_negative_int() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        try {
+          std::size_t end = 0;
+          if (std::stol(v, &end) >= 0 && end == v.size()) return {};
+        } catch (const std::exception&) {
+        }
+        return "must be an integer >= 0, got '" + v + "'";
+      },
+      ">= 0");
+}
+
+/// Milliseconds since t.
+inline double ms_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+/// The extension of a path, lower case, with its dot ("" for none).
+inline std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+}  // namespace featline::tools
