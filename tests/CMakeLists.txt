@@ -33,6 +33,8 @@ target_link_libraries(test_mesher PRIVATE featline::mesher)
 featline_add_test(test_feature_lines)
 featline_add_test(test_mesh_metrics)
 featline_add_test(test_enrich)
+featline_add_test(test_hostile)
+target_link_libraries(test_hostile PRIVATE featline::mesher)
 featline_add_test(test_render)
 target_link_libraries(test_render PRIVATE featline::render PNG::PNG)
 

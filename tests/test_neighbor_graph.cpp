@@ -205,6 +205,45 @@ NeighborGraph make_graph(std::size_t n, std::vector<std::pair<int, int>> edges) 
   return g;
 }
 
+TEST(DropLongEdges, CutsFarOutliersOffAndKeepsTheSurface) {
+  const testing::Shape s = testing::sample_plane(4000, 41, 0.05);
+  const Eigen::Index n = s.cloud.points.rows();
+  Points pts(n + 3, 3);
+  pts.topRows(n) = s.cloud.points;
+  pts.row(n) = Eigen::RowVector3d(0.1, 0.2, 0.6);  // three outliers far above the plane
+  pts.row(n + 1) = Eigen::RowVector3d(-0.3, 0.1, 0.8);
+  pts.row(n + 2) = Eigen::RowVector3d(-0.3, 0.12, 0.8);
+  const int k = 13;
+  const NeighborGraph g = knn_graph(pts, {k, 2});
+  const NeighborGraph h = drop_long_edges(pts, g, k, 4.0, 2);
+  ASSERT_EQ(h.num_vertices(), g.num_vertices());
+  // Symmetric, a subgraph of g.
+  for (std::size_t i = 0; i < h.num_vertices(); ++i)
+    for (const std::int32_t* j = h.begin(i); j != h.end(i); ++j) {
+      EXPECT_TRUE(std::binary_search(h.begin(static_cast<std::size_t>(*j)), h.end(static_cast<std::size_t>(*j)),
+                                     static_cast<std::int32_t>(i)));
+      EXPECT_TRUE(std::binary_search(g.begin(i), g.end(i), *j));
+    }
+  // The outliers lose their edges to the plane and keep those among themselves.
+  for (Eigen::Index o = n; o < n + 3; ++o) {
+    EXPECT_EQ(h.degree(static_cast<std::size_t>(o)), 2);
+    for (const std::int32_t* j = h.begin(static_cast<std::size_t>(o)); j != h.end(static_cast<std::size_t>(o)); ++j)
+      EXPECT_GE(*j, n);
+  }
+  // The plane's own edges all stay.
+  std::size_t plane_g = 0, plane_h = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (const std::int32_t* j = g.begin(static_cast<std::size_t>(i)); j != g.end(static_cast<std::size_t>(i)); ++j)
+      plane_g += *j < n;
+    for (const std::int32_t* j = h.begin(static_cast<std::size_t>(i)); j != h.end(static_cast<std::size_t>(i)); ++j)
+      plane_h += *j < n;
+  }
+  EXPECT_EQ(plane_h, plane_g);
+  EXPECT_GT(g.degree(static_cast<std::size_t>(n)), 0);
+  EXPECT_THROW(drop_long_edges(pts, g, k, 0.5), std::invalid_argument);
+  EXPECT_THROW(drop_long_edges(pts.topRows(10), g, k, 4.0), std::invalid_argument);
+}
+
 TEST(SamplingDensity, StarGraphMeans) {
   Points p(4, 3);
   p << 0, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0, 3;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <limits>
 #include <numeric>
 
@@ -9,11 +10,7 @@
 #include "featline/kdtree.h"
 
 namespace featline {
-namespace {
-
-
-
-}  // namespace
+namespace {}  // namespace
 
 void KnnOptions::validate() const {
   FEATLINE_CHECK(k >= 1 && k <= 256, "k must lie in [1, 256]");
@@ -84,8 +81,8 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
 #pragma omp for schedule(static)
       for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i)
         for (int j = 0; j < k; ++j) {
-          const auto t = static_cast<std::size_t>(directed[static_cast<std::size_t>(i) * static_cast<std::size_t>(k) +
-                                                           static_cast<std::size_t>(j)]);
+          const auto t = static_cast<std::size_t>(
+              directed[static_cast<std::size_t>(i) * static_cast<std::size_t>(k) + static_cast<std::size_t>(j)]);
           incoming[static_cast<std::size_t>(fill[t].fetch_add(1, std::memory_order_relaxed))] =
               static_cast<std::int32_t>(i);
         }
@@ -129,6 +126,54 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i)
     merge_row(static_cast<std::size_t>(i), g.targets.data() + g.offsets[static_cast<std::size_t>(i)]);
+  return g;
+}
+
+NeighborGraph drop_long_edges(const Points& points, const NeighborGraph& graph, int k, double factor, int threads) {
+  const std::size_t n = graph.num_vertices();
+  FEATLINE_CHECK(static_cast<std::size_t>(points.rows()) == n, "drop_long_edges: points and graph differ in size");
+  FEATLINE_CHECK(k >= 1 && factor >= 1 && std::isfinite(factor), "drop_long_edges: need k >= 1 and factor >= 1");
+  const int team = detail::resolve_threads(threads);
+  // r_i^2: the k-th smallest squared edge length at i.
+  std::vector<double> r2(n, 0.0);
+#pragma omp parallel num_threads(team)
+  {
+    std::vector<double> d2;
+#pragma omp for schedule(static)
+    for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
+      const auto v = static_cast<std::size_t>(i);
+      d2.clear();
+      for (const std::int32_t* j = graph.begin(v); j != graph.end(v); ++j)
+        d2.push_back((points.row(i) - points.row(*j)).squaredNorm());
+      if (d2.empty()) continue;
+      const std::size_t kk = std::min(d2.size(), static_cast<std::size_t>(k)) - 1;
+      std::nth_element(d2.begin(), d2.begin() + static_cast<std::ptrdiff_t>(kk), d2.end());
+      r2[v] = d2[kk];
+    }
+  }
+  const double f2 = factor * factor;
+  auto keep = [&](std::size_t i, std::int32_t j) {
+    const double d2 = (points.row(static_cast<Eigen::Index>(i)) - points.row(j)).squaredNorm();
+    return d2 <= f2 * std::min(r2[i], r2[static_cast<std::size_t>(j)]);
+  };
+  NeighborGraph g;
+  g.offsets.assign(n + 1, 0);
+#pragma omp parallel for num_threads(team) schedule(static)
+  for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
+    const auto v = static_cast<std::size_t>(i);
+    std::int64_t m = 0;
+    for (const std::int32_t* j = graph.begin(v); j != graph.end(v); ++j) m += keep(v, *j);
+    g.offsets[v + 1] = m;
+  }
+  std::partial_sum(g.offsets.begin(), g.offsets.end(), g.offsets.begin());
+  g.targets.resize(static_cast<std::size_t>(g.offsets[n]));
+#pragma omp parallel for num_threads(team) schedule(static)
+  for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
+    const auto v = static_cast<std::size_t>(i);
+    std::int32_t* out = g.targets.data() + g.offsets[v];
+    for (const std::int32_t* j = graph.begin(v); j != graph.end(v); ++j)
+      if (keep(v, *j)) *out++ = *j;
+  }
   return g;
 }
 

@@ -77,6 +77,8 @@ void ExtractOptions::validate() const {
                      recovery.refine_options.scale >= 0,
                  "rings, tau, the recovery rings and the loss scale must be >= 0 (0: auto)");
   KnnOptions{r.k, r.threads}.validate();
+  FEATLINE_CHECK(long_edge_factor == 0 || (long_edge_factor >= 1 && std::isfinite(long_edge_factor)),
+                 "long_edge_factor must be 0 (off) or at least 1");
   PenaltyOptions{r.rings, r.curvature_scale, r.kappa_mu_ref, r.threads}.validate();
   EdgeWeightOptions{r.alpha, r.gamma, r.tau, r.tau_border, r.directional, r.threads}.validate();
   r.prune.validate();
@@ -107,8 +109,9 @@ FeatureCounts count_features(const FeatureResult& result) {
   return c;
 }
 
-FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& given) {
-  given.validate();
+namespace {
+
+FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& given) {
   const std::size_t n = cloud.size();
   FEATLINE_CHECK(n > static_cast<std::size_t>(given.k), "extract_features needs more than k points");
   FEATLINE_CHECK(cloud.normals.rows() == 0 || cloud.has_normals(), "normals must be given for every point or none");
@@ -132,6 +135,7 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& gi
   } else {
     clock.start("knn graph");
     graph = knn_graph(pts, KnnOptions{given.k, given.threads});
+    if (given.long_edge_factor > 0) graph = drop_long_edges(pts, graph, given.k, given.long_edge_factor, given.threads);
   }
   result.graph_edges = graph.num_edges();
 
@@ -308,6 +312,109 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& gi
     result.recovered = true;
   }
   return result;
+}
+
+// The first occurrence of each point's position (exact equality), as an
+// index into the distinct points (in order of first occurrence); `first`
+// gets the input id of each distinct point.
+std::vector<std::int32_t> distinct_points(const Points& p, std::vector<std::int32_t>& first) {
+  const auto n = static_cast<std::size_t>(p.rows());
+  std::vector<std::int32_t> ids(n);
+  for (std::size_t i = 0; i < n; ++i) ids[i] = static_cast<std::int32_t>(i);
+  const auto less = [&](std::int32_t a, std::int32_t b) {
+    for (int c = 0; c < 3; ++c)
+      if (p(a, c) != p(b, c)) return p(a, c) < p(b, c);
+    return a < b;
+  };
+  std::sort(ids.begin(), ids.end(), less);
+  std::vector<std::int32_t> rep(n);  // input id -> input id of its first copy
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::int32_t i = ids[k];
+    const bool same = k > 0 && p.row(i) == p.row(ids[k - 1]);
+    rep[static_cast<std::size_t>(i)] = same ? rep[static_cast<std::size_t>(ids[k - 1])] : i;
+  }
+  std::vector<std::int32_t> index(n, -1);
+  first.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto r = static_cast<std::size_t>(rep[i]);
+    if (index[r] < 0) {
+      index[r] = static_cast<std::int32_t>(first.size());
+      first.push_back(static_cast<std::int32_t>(i));
+    }
+    index[i] = index[r];
+  }
+  return index;
+}
+
+}  // namespace
+
+FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& given) {
+  given.validate();
+  const std::size_t n = cloud.size();
+  FEATLINE_CHECK(n > static_cast<std::size_t>(given.k), "extract_features needs more than k points");
+  FEATLINE_CHECK(cloud.normals.rows() == 0 || cloud.has_normals(), "normals must be given for every point or none");
+  FEATLINE_CHECK(cloud.points.allFinite(), "extract_features needs finite points");
+  // Exact copies of a point would fill its neighborhoods (Sec. 2.1) with
+  // zero-length edges: detection runs on the distinct points, and each copy
+  // takes its first occurrence's values.
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::int32_t> first;
+  const std::vector<std::int32_t> index = distinct_points(cloud.points, first);
+  const std::size_t m = first.size();
+  if (m == n || m <= static_cast<std::size_t>(given.k)) return extract_distinct(cloud, given);
+  PointCloud distinct;
+  distinct.points.resize(static_cast<Eigen::Index>(m), 3);
+  if (cloud.has_normals()) distinct.normals.resize(static_cast<Eigen::Index>(m), 3);
+  for (std::size_t u = 0; u < m; ++u) {
+    distinct.points.row(static_cast<Eigen::Index>(u)) = cloud.points.row(first[u]);
+    if (cloud.has_normals()) distinct.normals.row(static_cast<Eigen::Index>(u)) = cloud.normals.row(first[u]);
+  }
+  const double merge_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  FeatureResult d = extract_distinct(distinct, given);
+
+  // Back to the input: per-point values by copy, point ids of the patterns
+  // to the first occurrences (ascending with the distinct ids, so edges and
+  // junctions keep their order).
+  const auto N = static_cast<Eigen::Index>(n);
+  FeatureResult r = d;
+  const auto spread = [&](const Eigen::VectorXd& v) {
+    Eigen::VectorXd out(N);
+    for (std::size_t i = 0; i < n; ++i) out[static_cast<Eigen::Index>(i)] = v[index[i]];
+    return out;
+  };
+  const auto spread_rows = [&](const Points& v) {
+    Points out(N, 3);
+    for (std::size_t i = 0; i < n; ++i) out.row(static_cast<Eigen::Index>(i)) = v.row(index[i]);
+    return out;
+  };
+  r.normals = spread_rows(d.normals);
+  r.density = spread(d.density);
+  r.curvature = spread(d.curvature);
+  r.crease_penalty = spread(d.crease_penalty);
+  r.border_penalty = spread(d.border_penalty);
+  r.corner_penalty = spread(d.corner_penalty);
+  r.labels.assign(n, 0);
+  // A copy lies on its first occurrence's crease or border, but a junction
+  // or an end is the one vertex of the pattern.
+  constexpr auto kVertexBits = static_cast<std::uint8_t>(kLabelJunction | kLabelEnd);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t l = d.labels[static_cast<std::size_t>(index[i])];
+    r.labels[i] = first[static_cast<std::size_t>(index[i])] == static_cast<std::int32_t>(i)
+                      ? l
+                      : static_cast<std::uint8_t>(l & ~kVertexBits);
+  }
+  for (Edge& e : r.crease_edges) e = {first[static_cast<std::size_t>(e.a)], first[static_cast<std::size_t>(e.b)]};
+  for (Edge& e : r.border_edges) e = {first[static_cast<std::size_t>(e.a)], first[static_cast<std::size_t>(e.b)]};
+  for (Strip& st : r.strips)
+    for (std::int32_t& v : st.vertices) v = first[static_cast<std::size_t>(v)];
+  if (d.recovered) {
+    r.recovery.positions = spread_rows(d.recovery.positions);
+    r.recovery.side.assign(n, -1);
+    for (std::size_t i = 0; i < n; ++i) r.recovery.side[i] = d.recovery.side[static_cast<std::size_t>(index[i])];
+    for (std::int32_t& j : r.recovery.junctions) j = first[static_cast<std::size_t>(j)];
+  }
+  r.timings.insert(r.timings.begin(), StageTime{"duplicates", merge_ms});
+  return r;
 }
 
 }  // namespace featline

@@ -34,6 +34,10 @@ inline RecoveryOptions auto_recovery_options() {
 /// noise (noise.h). Give a value to fix one.
 struct ExtractOptions {
   int k = 13;     ///< kNN graph (Sec. 2.1)
+  /// kNN graph: drop the edges longer than this times the k-th-neighbor
+  /// distance at either end (drop_long_edges: what joins a far outlier to
+  /// the surface); 0 keeps them all.
+  double long_edge_factor = 4.0;
   GraphKind graph = GraphKind::Knn;  ///< the neighbor graph (Sec. 2.1)
   DelaunayOptions delaunay;          ///< its filters when graph == Delaunay
   int rings = 0;  ///< neighborhood radius (Sec. 3.1: 1 clean, 2-5 noisy); 0: auto
@@ -68,8 +72,13 @@ ExtractOptions with_parameters(const ExtractOptions& opt, const AutoParameters& 
 
 /// Runs detection on a cloud (N > k points). Internally reorders the points
 /// along a Morton curve for locality; all results are in input order and do
-/// not depend on `threads`.
-/// @throws std::invalid_argument for invalid options or N <= k.
+/// not depend on `threads`. Exact duplicates are merged first (when more
+/// than k distinct points remain): detection runs on the distinct points,
+/// and every copy takes the values of its first occurrence (penalties,
+/// normal, recovered position and side; the crease and border label bits,
+/// not the junction and end bits), while edges, strips and junctions name
+/// first occurrences only.
+/// @throws std::invalid_argument for invalid options, non-finite points or N <= k.
 FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& opt = {});
 
 }  // namespace featline
