@@ -16,9 +16,9 @@
 #include <functional>
 #include <iterator>
 #include <limits>
+#include <set>
 #include <sstream>
 #include <stdexcept>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -714,6 +714,54 @@ TEST(WriteFileAtomically, MissingDirectory) {
   const std::string msg = io_error([&] { write_file_atomically(path, [](std::ostream& os) { os << "x"; }); });
   EXPECT_CONTAINS(msg, path + ": cannot write: ");
   EXPECT_TRUE(dir.entries().empty());
+}
+
+TEST(OutputBatch, CommitsAllOrNothing) {
+  TempDir dir;
+  const std::string a = dir.write("a.txt", "old a"), b = dir.file("b.txt");
+  {
+    OutputBatch batch;
+    write_file_atomically(a, [](std::ostream& os) { os << "new a"; });
+    write_file_atomically(b, [](std::ostream& os) { os << "new b"; });
+    EXPECT_EQ(slurp(a), "old a");  // not yet
+    EXPECT_FALSE(fs::exists(b));
+    batch.commit();
+  }
+  EXPECT_EQ(slurp(a), "new a");
+  EXPECT_EQ(slurp(b), "new b");
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"a.txt", "b.txt"}));
+  // A failure on the second output: the first is not replaced either.
+  try {
+    OutputBatch batch;
+    write_file_atomically(a, [](std::ostream& os) { os << "newer a"; });
+    write_file_atomically(dir.file("no/such/dir/c.txt"), [](std::ostream& os) { os << "c"; });
+    batch.commit();
+    ADD_FAILURE() << "no exception";
+  } catch (const IoError& e) {
+    EXPECT_CONTAINS(std::string(e.what()), "c.txt: cannot write");
+  }
+  EXPECT_EQ(slurp(a), "new a");
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"a.txt", "b.txt"}));
+  // After the batch, writes rename at once again.
+  write_file_atomically(b, [](std::ostream& os) { os << "direct"; });
+  EXPECT_EQ(slurp(b), "direct");
+}
+
+TEST(OutputBatch, NestedBatchesCommitInnermostFirst) {
+  TempDir dir;
+  const std::string a = dir.file("a.txt"), b = dir.file("b.txt");
+  OutputBatch outer;
+  write_file_atomically(a, [](std::ostream& os) { os << "a"; });
+  {
+    OutputBatch inner;
+    write_file_atomically(b, [](std::ostream& os) { os << "b"; });
+    EXPECT_THROW(outer.commit(), std::invalid_argument);
+    inner.commit();
+  }
+  EXPECT_EQ(slurp(b), "b");
+  EXPECT_FALSE(fs::exists(a));
+  outer.commit();
+  EXPECT_EQ(slurp(a), "a");
 }
 
 TEST(WriteFileAtomically, RenameOntoADirectoryFails) {

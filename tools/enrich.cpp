@@ -52,6 +52,7 @@ int run_enrich(const EnrichArgs& args, const CommonOptions& common) {
   const EnrichResult e = enrich_point_cloud(cloud, features, opt);
   const double enrich_ms = ms_since(t_enrich);
 
+  OutputBatch outputs;  // every output, or none
   const auto t_write = std::chrono::steady_clock::now();
   write_enriched_ply(args.output, e.points, e.normals, e.added);
   const double write_ms = ms_since(t_write);
@@ -80,6 +81,7 @@ int run_enrich(const EnrichArgs& args, const CommonOptions& common) {
                          {"total", ms_since(t_start)}};
     write_file_atomically(args.report, [&](std::ostream& os) { os << report.dump(2) << '\n'; });
   }
+  outputs.commit();
 
   if (!common.quiet) {
     for (const std::string* path : {&args.output, &args.report})

@@ -106,6 +106,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
     std::cerr << "featline: read " << cloud.size() << " points in " << static_cast<long>(read_ms) << " ms\n";
   const FeatureResult result = extract_for_command(args.input, cloud, opt, common, progress);
 
+  OutputBatch outputs;  // every output, or none
   const auto t_write = std::chrono::steady_clock::now();
   if (progress) std::cerr << "featline: writing outputs...\n";
   if (!args.labels.empty()) write_labels_ply(args.labels, cloud, result);
@@ -178,6 +179,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
     report["time_ms"] = times;
     write_file_atomically(args.report, [&](std::ostream& os) { os << report.dump(2) << '\n'; });
   }
+  outputs.commit();
 
   if (!common.quiet) {
     for (const std::string* path : {&args.labels, &args.lines, &args.splines, &args.spline_lines, &args.report})

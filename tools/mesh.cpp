@@ -135,6 +135,7 @@ int run_mesh(const MeshArgs& args, const CommonOptions& common) {
   if (m.capped && !common.quiet)
     std::cerr << "featline: warning: " << args.output << ": the front stopped at the triangle cap\n";
 
+  OutputBatch outputs;  // every output, or none
   const auto t_write = std::chrono::steady_clock::now();
   const MeshWriteInfo w = write_triangle_mesh(args.output, m.vertices, m.triangles);
   if (!args.features.empty()) write_feature_edges_ply(args.features, m);
@@ -193,6 +194,7 @@ int run_mesh(const MeshArgs& args, const CommonOptions& common) {
                          {"total", ms_since(t_start)}};
     write_file_atomically(args.report, [&](std::ostream& os) { os << report.dump(2) << '\n'; });
   }
+  outputs.commit();
 
   if (!common.quiet) {
     for (const std::string* path : {&args.output, &args.features, &args.report})

@@ -6,6 +6,7 @@
 /// C locale. The writers build the whole file in memory and write it once.
 
 #include "featline/io.h"
+
 #include "featline/triangles.h"
 
 // OpenMesh's VectorT default constructor leaves its components uninitialized
@@ -1221,10 +1222,37 @@ void write_file_atomically(const std::string& path, const std::function<void(std
     discard();
     throw IoError(path + ": cannot write: " + (err != 0 ? errno_text(err) : "error closing the file"));
   }
+  if (OutputBatch::current_ != nullptr) {  // renamed with the batch
+    OutputBatch::current_->pending_.emplace_back(tmp, path);
+    return;
+  }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const int err = errno;
     discard();
     throw IoError(path + ": cannot write: " + errno_text(err));
+  }
+}
+
+thread_local OutputBatch* OutputBatch::current_ = nullptr;
+
+OutputBatch::OutputBatch() : outer_(current_) { current_ = this; }
+
+OutputBatch::~OutputBatch() {
+  current_ = outer_;
+  for (const auto& [tmp, path] : pending_) std::remove(tmp.c_str());
+}
+
+void OutputBatch::commit() {
+  FEATLINE_CHECK(current_ == this, "OutputBatch::commit: not the innermost batch");
+  current_ = outer_;
+  std::vector<std::pair<std::string, std::string>> pending;
+  pending.swap(pending_);
+  for (std::size_t i = 0; i < pending.size(); ++i) {
+    if (std::rename(pending[i].first.c_str(), pending[i].second.c_str()) != 0) {
+      const int err = errno;
+      for (std::size_t j = i; j < pending.size(); ++j) std::remove(pending[j].first.c_str());
+      throw IoError(pending[i].second + ": cannot write: " + errno_text(err));
+    }
   }
 }
 

@@ -215,5 +215,26 @@ check "render bad input keeps old output" 3 render "$tdata/bad_token.xyz" -o "$t
 [ "$(cat "$tmp/vk.png")" = keep ] || { echo "FAIL: a failed render replaced the picture"; fail=1; }
 ls "$tmp" | grep -q '\.tmp\.' && { echo "FAIL: render left a temporary file"; fail=1; }
 
+# All outputs or none: a command whose last output cannot be written leaves
+# the earlier ones untouched (new ones unwritten, old ones as they were).
+echo keep >"$tmp/all1.ply"
+check "extract fails on its second output" 3 extract "$data/fandisk.off" -q -o "$tmp/all1.ply" --lines "$tmp/none/x.obj"
+[ "$(cat "$tmp/all1.ply")" = keep ] || { echo "FAIL: extract replaced an output although another failed"; fail=1; }
+check "mesh fails on its report" 3 mesh "$data/fandisk.off" -q -o "$tmp/all2.off" --report "$tmp/none/r.json"
+[ -e "$tmp/all2.off" ] && { echo "FAIL: mesh wrote its mesh although the report failed"; fail=1; }
+check "enrich fails on its report" 3 enrich "$data/fandisk.off" -q -o "$tmp/all3.ply" --report "$tmp/none/r.json"
+[ -e "$tmp/all3.ply" ] && { echo "FAIL: enrich wrote its cloud although the report failed"; fail=1; }
+ls "$tmp" | grep -q '\.tmp\.' && { echo "FAIL: a temporary file was left behind"; fail=1; }
+
+# Repeated runs give the same bytes (2 threads, as the first runs above).
+check "extract again" 0 extract "$data/fandisk.off" -q -o "$tmp/l2b.ply" --lines "$tmp/x2b.obj" --threads 2
+cmp -s "$tmp/l2.ply" "$tmp/l2b.ply" && cmp -s "$tmp/x2.obj" "$tmp/x2b.obj" ||
+  { echo "FAIL: extract differs between two runs"; fail=1; }
+check "mesh again" 0 mesh "$data/fandisk.off" -q -o "$tmp/m2b.ply" --features "$tmp/mf2b.ply" --threads 2
+cmp -s "$tmp/m2.ply" "$tmp/m2b.ply" && cmp -s "$tmp/mf2.ply" "$tmp/mf2b.ply" ||
+  { echo "FAIL: mesh differs between two runs"; fail=1; }
+check "enrich again" 0 enrich "$data/fandisk_points.ply" -q --snap -o "$tmp/e2b.ply" --threads 2
+cmp -s "$tmp/e2.ply" "$tmp/e2b.ply" || { echo "FAIL: enrich differs between two runs"; fail=1; }
+
 [ $fail -eq 0 ] && echo "cli: all checks passed"
 exit $fail

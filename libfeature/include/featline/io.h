@@ -15,6 +15,8 @@
 #include <functional>
 #include <iosfwd>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "featline/feature_result.h"
 #include "featline/types.h"
@@ -86,6 +88,30 @@ TriangleMesh read_triangle_mesh(const std::string& path);
 /// temporary is removed, an existing `path` is left untouched, and IoError
 /// (or the exception `write` threw) propagates.
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
+
+/// All or none of several outputs: while a batch is alive, every
+/// write_file_atomically on this thread (so every writer of this header and
+/// of featline::render) leaves its file complete under its temporary name;
+/// commit() then renames them all. A batch destroyed without commit (an
+/// exception on the way) removes its temporaries, so no output is touched.
+/// Batches nest; commit the innermost first.
+class OutputBatch {
+ public:
+  OutputBatch();
+  ~OutputBatch();
+  OutputBatch(const OutputBatch&) = delete;
+  OutputBatch& operator=(const OutputBatch&) = delete;
+  /// Renames every file written since the batch began over its target.
+  /// @throws IoError when a rename fails (the files not yet renamed are
+  ///         removed; those renamed before stay).
+  void commit();
+
+ private:
+  friend void write_file_atomically(const std::string&, const std::function<void(std::ostream&)>&);
+  static thread_local OutputBatch* current_;
+  OutputBatch* outer_;
+  std::vector<std::pair<std::string, std::string>> pending_;  // (temporary, target)
+};
 
 /// Writes LABELS.ply (binary little endian, `comment featline labels`), one
 /// 41-byte vertex per input point in input order: float x y z (cloud.points),
