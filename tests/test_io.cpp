@@ -380,6 +380,35 @@ TEST(ReadPly, BinaryEmptyBodyAndHugeCount) {
   EXPECT_CONTAINS(read_error(path), path + ": vertex 0: unexpected end of data");
 }
 
+// Counts from a header never size an allocation before the data is there:
+// absurd counts and element sizes fail with a clear error (the fuzzers'
+// memory limit watches the allocations).
+TEST(ReadPly, AbsurdHeaderCountsFailFast) {
+  TempDir dir;
+  struct Case {
+    std::string name, format, body, data, want;
+  };
+  const std::vector<Case> cases = {
+      {"ascii_huge.ply", "ascii", "element vertex 1000000000000\n" + kXyzFloat, "1 2 3\n",
+       ":9: unexpected end of file at vertex 1"},
+      {"max_count.ply", "binary_little_endian", "element vertex 18446744073709551615\n" + kXyzFloat, "",
+       ": vertex 0: unexpected end of data"},
+      // 2^62 faces of 16 bytes: the element's byte size overflows 64 bits.
+      {"overflow.ply", "binary_little_endian",
+       "element face 4611686018427387904\nproperty double a\nproperty double b\nelement vertex 3\n" + kXyzFloat,
+       std::string(64, '\0'), ": face 4: unexpected end of data"},
+      // A list of 2^31 - 1 ints before the vertices.
+      {"huge_list.ply", "binary_little_endian",
+       "element face 1\nproperty list uint int vertex_indices\nelement vertex 1\n" + kXyzFloat,
+       std::string("\xff\xff\xff\x7f", 4) + std::string(12, '\0'), ": face 0: unexpected end of data"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const std::string path = dir.write(c.name, ply_header(c.format, c.body) + c.data);
+    EXPECT_CONTAINS(read_error(path), path + c.want);
+  }
+}
+
 TEST(ReadPly, BinaryNonFinite) {
   TempDir dir;
   Bytes b(false);
