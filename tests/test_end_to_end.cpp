@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <ostream>
 #include <cstring>
 #include <iomanip>
@@ -319,6 +320,26 @@ TEST(EndToEnd, AllPointsCoincide) {
   EXPECT_EQ(r.status, Status::Degenerate);
   EXPECT_TRUE(all_finite(r));
   EXPECT_EQ(count_features(r).crease_points + count_features(r).border_points, 0u);
+}
+
+/// A cloud a few subnormal units wide (found by fuzz_extract: the spatial
+/// order's scale was infinite and cast NaN to an integer) still gives a
+/// finite result; beyond kMaxCoordinate, where squared distances would
+/// overflow, the cloud is rejected.
+TEST(EndToEnd, ExtremeScales) {
+  const Shape s = testing::sample_cube_surface(2000, 31);
+  PointCloud tiny = s.cloud;
+  tiny.points *= std::ldexp(1.0, -1060);
+  const FeatureResult r = extract_features(tiny);
+  EXPECT_EQ(r.labels.size(), tiny.size());
+  EXPECT_TRUE(all_finite(r));
+  PointCloud big = s.cloud;
+  big.points *= 0.5 * kMaxCoordinate;
+  const FeatureResult b = extract_features(big);
+  EXPECT_TRUE(all_finite(b));
+  EXPECT_EQ(count_features(b).junctions, 8u);
+  big.points *= 4.0;
+  EXPECT_THROW(extract_features(big), std::invalid_argument);
 }
 
 /// Without input normals, e0 is oriented outward over a closed surface,

@@ -29,14 +29,18 @@ std::vector<std::int32_t> morton_order(const Points& points, int threads) {
   const Eigen::RowVector3d lo = points.colwise().minCoeff();
   const Eigen::RowVector3d hi = points.colwise().maxCoeff();
   const double extent = (hi - lo).maxCoeff();
-  const double scale = extent > 0 ? double((1 << 21) - 1) / extent : 0.0;
+  const double top = double((1 << 21) - 1);
+  const double scale = extent > 0 ? top / extent : 0.0;
 
   std::vector<std::pair<std::uint64_t, std::int32_t>> keys(static_cast<std::size_t>(n));
 #pragma omp parallel for num_threads(resolve_threads(threads)) schedule(static)
   for (Eigen::Index i = 0; i < n; ++i) {
     std::uint64_t code = 0;
     for (int d = 0; d < 3; ++d) {
-      const auto q = static_cast<std::uint64_t>(std::floor((points(i, d) - lo[d]) * scale));
+      // A subnormal extent makes the scale infinite and an overflowing one
+      // the offset: clamp, so that NaN and Inf never reach the cast.
+      const double x = std::floor((points(i, d) - lo[d]) * scale);
+      const auto q = static_cast<std::uint64_t>(x >= 0 ? std::min(x, top) : 0.0);
       code |= spread_bits(q) << d;
     }
     keys[static_cast<std::size_t>(i)] = {code, static_cast<std::int32_t>(i)};

@@ -354,6 +354,8 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& gi
   FEATLINE_CHECK(n > static_cast<std::size_t>(given.k), "extract_features needs more than k points");
   FEATLINE_CHECK(cloud.normals.rows() == 0 || cloud.has_normals(), "normals must be given for every point or none");
   FEATLINE_CHECK(cloud.points.allFinite(), "extract_features needs finite points");
+  FEATLINE_CHECK(cloud.points.cwiseAbs().maxCoeff() <= kMaxCoordinate,
+                 "extract_features needs coordinates of magnitude at most 1e150 (kMaxCoordinate)");
   // Exact copies of a point would fill its neighborhoods (Sec. 2.1) with
   // zero-length edges: detection runs on the distinct points, and each copy
   // takes its first occurrence's values.

@@ -70,6 +70,10 @@ struct ExtractOptions {
 /// recovery's rings, junction_rings and loss scale) set from `p`.
 ExtractOptions with_parameters(const ExtractOptions& opt, const AutoParameters& p);
 
+/// Largest coordinate magnitude extract_features takes: squared distances
+/// and their sums over a neighborhood must stay finite.
+inline constexpr double kMaxCoordinate = 1e150;
+
 /// Runs detection on a cloud (N > k points). Internally reorders the points
 /// along a Morton curve for locality; all results are in input order and do
 /// not depend on `threads`. Exact duplicates are merged first (when more
@@ -78,7 +82,8 @@ ExtractOptions with_parameters(const ExtractOptions& opt, const AutoParameters& 
 /// normal, recovered position and side; the crease and border label bits,
 /// not the junction and end bits), while edges, strips and junctions name
 /// first occurrences only.
-/// @throws std::invalid_argument for invalid options, non-finite points or N <= k.
+/// @throws std::invalid_argument for invalid options, non-finite points,
+///         coordinates beyond +-kMaxCoordinate or N <= k.
 FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& opt = {});
 
 }  // namespace featline
