@@ -14,6 +14,7 @@ option(FEATLINE_BUILD_TOOLS "Build the featline command" ON)
 option(FEATLINE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FEATLINE_BUILD_BENCH "Build the benchmarks" ON)
 option(FEATLINE_WERROR "Treat warnings as errors" OFF)
+option(FEATLINE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
@@ -52,4 +53,8 @@ endif()
 
 if(FEATLINE_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(FEATLINE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -536,6 +536,21 @@ TEST(ComputePenalties, SphereCurvatureScalesInversely) {
   EXPECT_LT((b.pen.corner - a.pen.corner).cwiseAbs().maxCoeff(), 1e-9);
 }
 
+/// A spacing whose square underflows leaves kappa finite (found by
+/// fuzz_extract: 0 / 0). The median mu is about 1e-160 here; the copies of
+/// a point have mu 0, floored to 1e-3 of the median, whose square is 0.
+TEST(ComputePenalties, TinySpacingStaysFinite) {
+  Shape s = testing::sample_sphere(2000, 17);
+  Points& p = s.cloud.points;
+  p *= std::ldexp(1.0, -526);
+  const Eigen::Index n = p.rows();
+  p.conservativeResize(n + 20, 3);
+  for (Eigen::Index i = n; i < n + 20; ++i) p.row(i) = p.row(0);
+  const Analysis a = analyze(std::move(s));
+  EXPECT_TRUE(a.pen.curvature.allFinite());
+  expect_ranges(a.pen, n + 20);
+}
+
 // The scale-free curvature penalty: 1 - min(1, kappa mu / ref). A smooth
 // sphere keeps it high everywhere; Eq. (4) would put its minimum at 0.
 TEST(ComputePenalties, SpacingCurvatureScaleOnSphereAndCube) {

@@ -154,6 +154,7 @@ class InputFile {
 
  private:
   static constexpr std::size_t kChunk = std::size_t{1} << 20;
+  static constexpr std::size_t kMinChunk = std::size_t{1} << 12;
 
   /// Moves the unread bytes to the front (growing the buffer when they fill
   /// it) and reads what fits.
@@ -164,7 +165,10 @@ class InputFile {
       begin_ = 0;
     }
     if (end_ == cap_) {
-      const std::size_t cap = std::max(kChunk, 2 * cap_);
+      // The first buffer takes a small file whole (one byte more, so that
+      // its end is seen at once) instead of a full chunk.
+      const std::size_t first = size_hint_ > 0 ? std::clamp(size_hint_ + 1, kMinChunk, kChunk) : kChunk;
+      const std::size_t cap = cap_ == 0 ? first : std::max(kChunk, 2 * cap_);
       std::unique_ptr<char[]> bigger(new char[cap]);
       if (end_ > 0) std::memcpy(bigger.get(), buf_.get(), end_);
       buf_ = std::move(bigger);

@@ -193,7 +193,11 @@ PointPenalties compute_penalties(const Points& points, const NeighborGraph& grap
 
       const double mu = density[i];
       const double dist = std::abs(e.col(0).dot(-mean));         // |e0 . (p - c)|
-      pen.curvature[i] = mu > 0 ? 2.0 * dist / (mu * mu) : 0.0;  // Eq. (3)
+      // mu * mu underflows for spacings under about 1e-154; dividing twice
+      // keeps kappa finite there.
+      const double mu2 = mu * mu;
+      const bool tiny = mu2 < std::numeric_limits<double>::min();
+      pen.curvature[i] = mu > 0 ? (tiny ? 2.0 * (dist / mu) / mu : 2.0 * dist / mu2) : 0.0;  // Eq. (3)
       if (l2 > 0) {
         pen.crease[i] = clamp01(std::max(l1 - l0, std::abs(l2 - (l0 + l1))) / l2);  // Eq. (5)
         pen.border1[i] = clamp01(std::abs(l2 - 2.0 * l1) / l2);                     // Eq. (6)
