@@ -2,19 +2,20 @@
 /// The kNN graph against brute force, its CSR invariants and determinism,
 /// and the sampling density (paper Sec. 2.1, 2.2).
 
-#include "featline/density.h"
-#include "featline/neighbor_graph.h"
-#include "shapes.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <random>
 #include <set>
 #include <stdexcept>
 #include <utility>
 #include <vector>
+
+#include "featline/density.h"
+#include "featline/neighbor_graph.h"
+#include "shapes.h"
 
 namespace featline {
 namespace {
@@ -79,7 +80,9 @@ void expect_csr_invariants(const NeighborGraph& g, std::size_t n, int min_degree
       ASSERT_GE(*t, 0);
       ASSERT_LT(static_cast<std::size_t>(*t), n);
       EXPECT_NE(static_cast<std::size_t>(*t), i) << "self loop at " << i;
-      if (t + 1 != g.end(i)) { EXPECT_LT(*t, *(t + 1)) << "row " << i << " not strictly ascending"; }
+      if (t + 1 != g.end(i)) {
+        EXPECT_LT(*t, *(t + 1)) << "row " << i << " not strictly ascending";
+      }
       const auto j = static_cast<std::size_t>(*t);
       EXPECT_TRUE(std::binary_search(g.begin(j), g.end(j), static_cast<std::int32_t>(i)))
           << "edge " << i << "-" << j << " not symmetric";
@@ -87,8 +90,7 @@ void expect_csr_invariants(const NeighborGraph& g, std::size_t n, int min_degree
   }
 }
 
-void expect_sorted_rows_equal(std::vector<std::vector<std::int32_t>> a,
-                              std::vector<std::vector<std::int32_t>> b) {
+void expect_sorted_rows_equal(std::vector<std::vector<std::int32_t>> a, std::vector<std::vector<std::int32_t>> b) {
   ASSERT_EQ(a.size(), b.size());
   std::size_t mismatches = 0;
   for (std::size_t i = 0; i < a.size(); ++i) {
@@ -242,6 +244,32 @@ TEST(DropLongEdges, CutsFarOutliersOffAndKeepsTheSurface) {
   EXPECT_GT(g.degree(static_cast<std::size_t>(n)), 0);
   EXPECT_THROW(drop_long_edges(pts, g, k, 0.5), std::invalid_argument);
   EXPECT_THROW(drop_long_edges(pts.topRows(10), g, k, 4.0), std::invalid_argument);
+  // Built in one pass by knn_graph, the same graph.
+  const NeighborGraph fused = knn_graph(pts, {k, 2, 4.0});
+  EXPECT_EQ(fused.offsets, h.offsets);
+  EXPECT_EQ(fused.targets, h.targets);
+  EXPECT_THROW(knn_graph(pts, {k, 2, 0.5}), std::invalid_argument);
+}
+
+// The fused drop gives drop_long_edges' graph on a cloud with many outliers
+// and on a tight factor that removes surface edges too.
+TEST(DropLongEdges, FusedIntoKnnGraphGivesTheSameGraph) {
+  testing::Shape s = testing::sample_cube_surface(6000, 7, 0.2);
+  Points& p = s.cloud.points;
+  const Eigen::Index n = p.rows();
+  p.conservativeResize(n + 300, 3);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (Eigen::Index i = n; i < n + 300; ++i) p.row(i) = Eigen::RowVector3d(u(rng), u(rng), u(rng));
+  for (const double factor : {1.0, 1.5, 4.0}) {
+    const NeighborGraph a = drop_long_edges(p, knn_graph(p, {13, 2}), 13, factor, 2);
+    const NeighborGraph b = knn_graph(p, {13, 1, factor});
+    EXPECT_EQ(a.offsets, b.offsets) << factor;
+    EXPECT_EQ(a.targets, b.targets) << factor;
+    if (factor == 1.0) {
+      EXPECT_LT(b.num_edges(), knn_graph(p, {13, 2}).num_edges());
+    }
+  }
 }
 
 TEST(SamplingDensity, StarGraphMeans) {
@@ -283,9 +311,9 @@ TEST(SamplingDensity, FloorForCoincidentPoints) {
   // 0 and 1 coincide and only see each other; the chain 2-3-4-5 has edge
   // lengths 1, 2, 2 (mu = 1, 1.5, 2, 2); the pair 6-7 is 4 apart (mu = 4).
   Points p(8, 3);
-  p << 5, 5, 5, 5, 5, 5,  // 0, 1
+  p << 5, 5, 5, 5, 5, 5,                   // 0, 1
       0, 0, 0, 1, 0, 0, 3, 0, 0, 5, 0, 0,  // 2..5
-      0, 9, 0, 4, 9, 0;  // 6, 7
+      0, 9, 0, 4, 9, 0;                    // 6, 7
   const NeighborGraph g = make_graph(8, {{0, 1}, {2, 3}, {3, 4}, {4, 5}, {6, 7}});
   const Eigen::VectorXd mu = sampling_density(p, g);
   // Positive values 1, 1.5, 2, 2, 4, 4: both middle ones are 2, so the

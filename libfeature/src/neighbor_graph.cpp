@@ -15,6 +15,8 @@ namespace {}  // namespace
 void KnnOptions::validate() const {
   FEATLINE_CHECK(k >= 1 && k <= 256, "k must lie in [1, 256]");
   FEATLINE_CHECK(threads >= 0, "threads must be >= 0");
+  FEATLINE_CHECK(long_edge_factor == 0 || (long_edge_factor >= 1 && std::isfinite(long_edge_factor)),
+                 "long_edge_factor must be 0 or a finite value >= 1");
 }
 
 NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
@@ -29,6 +31,8 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
   // Directed lists: the k nearest other points of each point, sorted by id.
   std::vector<std::int32_t> directed(n * static_cast<std::size_t>(k));
   std::vector<std::atomic<std::int32_t>> in_degree(n);
+  const bool drop = opt.long_edge_factor > 0;
+  std::vector<double> r2(drop ? n : 0);  // squared distance to the k-th nearest neighbor
 #pragma omp parallel num_threads(threads)
   {
     const std::size_t want = static_cast<std::size_t>(k) + 2;  // self, k others, one to detect a tie
@@ -60,6 +64,11 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
       } else {
         for (std::size_t j = 0; j < found && m < static_cast<std::size_t>(k); ++j)
           if (ids[j] != static_cast<std::int32_t>(i)) out[m++] = ids[j];
+      }
+      if (drop) {
+        double r = 0;
+        for (int j = 0; j < k; ++j) r = std::max(r, (points.row(i) - points.row(out[j])).squaredNorm());
+        r2[static_cast<std::size_t>(i)] = r;
       }
       std::sort(out, out + k);
       for (int j = 0; j < k; ++j) in_degree[static_cast<std::size_t>(out[j])].fetch_add(1, std::memory_order_relaxed);
@@ -93,6 +102,14 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
     }
   }
 
+  // drop_long_edges' test, with r_i the k-th nearest neighbor's distance.
+  const double f2 = opt.long_edge_factor * opt.long_edge_factor;
+  auto keep = [&](std::size_t i, std::int32_t j) {
+    if (!drop) return true;
+    const double d2 = (points.row(static_cast<Eigen::Index>(i)) - points.row(j)).squaredNorm();
+    return d2 <= f2 * std::min(r2[i], r2[static_cast<std::size_t>(j)]);
+  };
+
   // Row i = sorted union of its outgoing and incoming lists.
   auto merge_row = [&](std::size_t i, std::int32_t* out) -> std::int64_t {
     const std::int32_t* a = directed.data() + i * static_cast<std::size_t>(k);
@@ -110,6 +127,7 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
         v = *a++;
         ++b;
       }
+      if (!keep(i, v)) continue;
       if (out) out[m] = v;
       ++m;
     }

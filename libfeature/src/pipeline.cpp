@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "detail/morton.h"
@@ -134,8 +135,7 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
     graph = std::move(delaunay_graph(pts, dopt).graph);
   } else {
     clock.start("knn graph");
-    graph = knn_graph(pts, KnnOptions{given.k, given.threads});
-    if (given.long_edge_factor > 0) graph = drop_long_edges(pts, graph, given.k, given.long_edge_factor, given.threads);
+    graph = knn_graph(pts, KnnOptions{given.k, given.threads, given.long_edge_factor});
   }
   result.graph_edges = graph.num_edges();
 
@@ -314,34 +314,43 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
   return result;
 }
 
+// A hash of a point's exact position; -0 and +0, equal as coordinates,
+// hash alike.
+std::uint64_t position_hash(const Points& p, Eigen::Index i) {
+  std::uint64_t h = 0x9e3779b97f4a7c15ULL;
+  for (int c = 0; c < 3; ++c) {
+    const double v = p(i, c) + 0.0;  // -0 + 0 = +0
+    std::uint64_t b = 0;
+    std::memcpy(&b, &v, sizeof b);
+    h ^= b + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
+    h ^= h >> 31;
+    h *= 0xbf58476d1ce4e5b9ULL;
+    h ^= h >> 29;
+  }
+  return h;
+}
+
 // The first occurrence of each point's position (exact equality), as an
 // index into the distinct points (in order of first occurrence); `first`
-// gets the input id of each distinct point.
+// gets the input id of each distinct point. One pass over an open-addressing
+// table of at least twice the points.
 std::vector<std::int32_t> distinct_points(const Points& p, std::vector<std::int32_t>& first) {
   const auto n = static_cast<std::size_t>(p.rows());
-  std::vector<std::int32_t> ids(n);
-  for (std::size_t i = 0; i < n; ++i) ids[i] = static_cast<std::int32_t>(i);
-  const auto less = [&](std::int32_t a, std::int32_t b) {
-    for (int c = 0; c < 3; ++c)
-      if (p(a, c) != p(b, c)) return p(a, c) < p(b, c);
-    return a < b;
-  };
-  std::sort(ids.begin(), ids.end(), less);
-  std::vector<std::int32_t> rep(n);  // input id -> input id of its first copy
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::int32_t i = ids[k];
-    const bool same = k > 0 && p.row(i) == p.row(ids[k - 1]);
-    rep[static_cast<std::size_t>(i)] = same ? rep[static_cast<std::size_t>(ids[k - 1])] : i;
-  }
-  std::vector<std::int32_t> index(n, -1);
+  std::size_t cap = 16;
+  while (cap < 2 * n) cap *= 2;
+  const std::size_t mask = cap - 1;
+  std::vector<std::int32_t> table(cap, -1);  // distinct id, or -1 for an empty slot
+  std::vector<std::int32_t> index(n);
   first.clear();
   for (std::size_t i = 0; i < n; ++i) {
-    const auto r = static_cast<std::size_t>(rep[i]);
-    if (index[r] < 0) {
-      index[r] = static_cast<std::int32_t>(first.size());
+    const auto row = static_cast<Eigen::Index>(i);
+    std::size_t s = static_cast<std::size_t>(position_hash(p, row)) & mask;
+    while (table[s] >= 0 && p.row(first[static_cast<std::size_t>(table[s])]) != p.row(row)) s = (s + 1) & mask;
+    if (table[s] < 0) {
+      table[s] = static_cast<std::int32_t>(first.size());
       first.push_back(static_cast<std::int32_t>(i));
     }
-    index[i] = index[r];
+    index[i] = table[s];
   }
   return index;
 }

@@ -331,22 +331,19 @@ std::vector<Edge> prune_pattern(std::size_t num_vertices, const std::vector<Edge
   }
   std::sort(global.begin(), global.end());
   global.erase(std::unique(global.begin(), global.end()), global.end());
-  std::vector<std::int32_t> local(graph ? num_vertices : 0, -1);
-  auto to_local = [&](std::int32_t v) {
-    return static_cast<std::int32_t>(std::lower_bound(global.begin(), global.end(), v) - global.begin());
-  };
-  for (std::size_t i = 0; i < global.size() && graph; ++i)
+  std::vector<std::int32_t> local(num_vertices, -1);  // -1 off the pattern
+  for (std::size_t i = 0; i < global.size(); ++i)
     local[static_cast<std::size_t>(global[i])] = static_cast<std::int32_t>(i);
   std::vector<Edge> local_pattern;
   local_pattern.reserve(pattern.size());
-  for (const Edge& e : pattern) local_pattern.push_back({to_local(e.a), to_local(e.b)});
+  for (const Edge& e : pattern)
+    local_pattern.push_back({local[static_cast<std::size_t>(e.a)], local[static_cast<std::size_t>(e.b)]});
+  // The candidates are most of the graph's edges; few touch the pattern.
   std::vector<WeightedEdge> local_weights;
   for (const WeightedEdge& e : weights) {
-    const auto a = std::lower_bound(global.begin(), global.end(), e.a);
-    const auto b = std::lower_bound(global.begin(), global.end(), e.b);
-    if (a == global.end() || *a != e.a || b == global.end() || *b != e.b) continue;
-    local_weights.push_back(
-        {static_cast<std::int32_t>(a - global.begin()), static_cast<std::int32_t>(b - global.begin()), e.weight});
+    if (std::min(e.a, e.b) < 0 || static_cast<std::size_t>(std::max(e.a, e.b)) >= num_vertices) continue;
+    const std::int32_t a = local[static_cast<std::size_t>(e.a)], b = local[static_cast<std::size_t>(e.b)];
+    if (a >= 0 && b >= 0) local_weights.push_back({a, b, e.weight});
   }
   Pattern p(global.size(), local_pattern, local_weights);
   const double limit = rho * opt.branch_factor;

@@ -10,6 +10,10 @@ namespace featline {
 struct KnnOptions {
   int k = 13;       ///< neighbors per point (paper Sec. 2.1, Table 1: 10-16)
   int threads = 0;  ///< 0: OpenMP's default
+  /// When positive, the edges drop_long_edges(points, graph, k, factor)
+  /// would remove are left out as the graph is built (the same graph, one
+  /// pass less); 0 keeps every edge.
+  double long_edge_factor = 0;
   void validate() const;
 };
 
