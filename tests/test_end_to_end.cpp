@@ -3,21 +3,22 @@
 /// shapes with known features, and its invariance to point order, threads,
 /// scale and rigid motion. Tolerances are in units of mu = mean_density.
 
-#include "featline/io.h"
-#include "featline/pipeline.h"
-#include "metrics.h"
-#include "shapes.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
-#include <ostream>
 #include <cstring>
 #include <iomanip>
 #include <iostream>
+#include <ostream>
+#include <random>
 #include <string>
 #include <vector>
+
+#include "featline/io.h"
+#include "featline/pipeline.h"
+#include "metrics.h"
+#include "shapes.h"
 
 #ifndef FEATLINE_DATA
 #error "FEATLINE_DATA must name the data/ directory"
@@ -60,13 +61,13 @@ Outcome detect(const std::string& name, const Shape& s, const ExtractOptions& op
   const auto& q = r.quality;
   std::cout << std::fixed << std::setprecision(3) << name << ": " << c.points << " points, mu/spacing "
             << r.result.mean_density / s.spacing << ", rho " << r.result.rho << "\n"
-            << "  crease points " << c.crease_points << ", strips " << c.crease_strips << ", loops "
-            << c.crease_loops << ", junctions " << c.junctions << ", ends " << c.ends << "\n"
-            << "  border points " << c.border_points << ", strips " << c.border_strips << ", loops "
-            << c.border_loops << "\n"
-            << "  crease precision " << q.crease.precision << " recall " << q.crease.recall << " F1 "
-            << q.crease.f1 << " | border precision " << q.border.precision << " recall " << q.border.recall
-            << " F1 " << q.border.f1 << " (tol 1.5 mu)\n";
+            << "  crease points " << c.crease_points << ", strips " << c.crease_strips << ", loops " << c.crease_loops
+            << ", junctions " << c.junctions << ", ends " << c.ends << "\n"
+            << "  border points " << c.border_points << ", strips " << c.border_strips << ", loops " << c.border_loops
+            << "\n"
+            << "  crease precision " << q.crease.precision << " recall " << q.crease.recall << " F1 " << q.crease.f1
+            << " | border precision " << q.border.precision << " recall " << q.border.recall << " F1 " << q.border.f1
+            << " (tol 1.5 mu)\n";
   std::cout << "  junction degrees:";
   for (const int d : junction_degrees(r.result)) std::cout << ' ' << d;
   std::cout << "\n";
@@ -79,7 +80,9 @@ Outcome detect(const std::string& name, const Shape& s, const ExtractOptions& op
 /// with these seeds.
 constexpr std::uint64_t kSeeds[] = {1, 2, 3};
 
-std::string seeded(const std::string& name, std::uint64_t seed) { return name + " (seed " + std::to_string(seed) + ")"; }
+std::string seeded(const std::string& name, std::uint64_t seed) {
+  return name + " (seed " + std::to_string(seed) + ")";
+}
 
 TEST(EndToEnd, CubeSurface) {
   for (const std::uint64_t seed : kSeeds) {
@@ -162,8 +165,8 @@ TEST(EndToEnd, PlaneWithHoleHasTwoBorderLoops) {
 TEST(EndToEnd, Fandisk) {
   const TriangleMesh mesh = read_triangle_mesh(std::string(FEATLINE_DATA) + "/fandisk.off");
   const Shape s = testing::sample_mesh(mesh, 30000, 6, 0.0, 30.0);
-  std::cout << "fandisk truth: " << s.creases.size() << " crease edges (dihedral > 30 deg), "
-            << s.borders.size() << " border edges, " << s.corners.size() << " corners\n";
+  std::cout << "fandisk truth: " << s.creases.size() << " crease edges (dihedral > 30 deg), " << s.borders.size()
+            << " border edges, " << s.corners.size() << " corners\n";
   ASSERT_GT(s.creases.size(), 0u);
   const Outcome r = detect("fandisk", s);
   // Floors 0.03 below the values measured with the default options
@@ -290,10 +293,9 @@ TEST(EndToEnd, RigidMotionGivesSameLabels) {
   expect_similar(a, b, "rigid motion");
 }
 
-
 bool all_finite(const FeatureResult& r) {
-  return r.normals.allFinite() && r.density.allFinite() && r.curvature.allFinite() &&
-         r.crease_penalty.allFinite() && r.border_penalty.allFinite() && r.corner_penalty.allFinite();
+  return r.normals.allFinite() && r.density.allFinite() && r.curvature.allFinite() && r.crease_penalty.allFinite() &&
+         r.border_penalty.allFinite() && r.corner_penalty.allFinite();
 }
 
 /// Exact duplicates and a coincident cluster change nothing essential and
@@ -364,12 +366,46 @@ TEST(EndToEnd, NormalsOrientedOrPassedThrough) {
   }
 }
 
+/// Several components (three spheres far apart, the cloud shuffled): each
+/// is oriented from its own top, outward.
+TEST(EndToEnd, NormalsOrientedPerComponent) {
+  testing::SampleOptions with_normals;
+  with_normals.normals = true;
+  PointCloud cloud;
+  Points truth;
+  const Eigen::RowVector3d centers[3] = {{0, 0, 0}, {10, 0, -5}, {-10, 3, 8}};
+  for (int c = 0; c < 3; ++c) {
+    const Shape s = testing::sample_sphere(6000, 30 + static_cast<std::uint64_t>(c), 0.0, 1.0, with_normals);
+    const Eigen::Index at = cloud.points.rows();
+    cloud.points.conservativeResize(at + s.cloud.points.rows(), 3);
+    truth.conservativeResize(at + s.cloud.points.rows(), 3);
+    cloud.points.bottomRows(s.cloud.points.rows()) = s.cloud.points.rowwise() + centers[c];
+    truth.bottomRows(s.cloud.points.rows()) = s.cloud.normals;
+  }
+  std::vector<Eigen::Index> perm(static_cast<std::size_t>(cloud.points.rows()));
+  for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = static_cast<Eigen::Index>(i);
+  std::shuffle(perm.begin(), perm.end(), std::mt19937(5));
+  PointCloud shuffled;
+  shuffled.points.resize(cloud.points.rows(), 3);
+  Points shuffled_truth(cloud.points.rows(), 3);
+  for (std::size_t i = 0; i < perm.size(); ++i) {
+    shuffled.points.row(static_cast<Eigen::Index>(i)) = cloud.points.row(perm[i]);
+    shuffled_truth.row(static_cast<Eigen::Index>(i)) = truth.row(perm[i]);
+  }
+  ExtractOptions opt;
+  opt.recover = false;
+  const FeatureResult r = extract_features(shuffled, opt);
+  std::size_t outward = 0;
+  for (Eigen::Index i = 0; i < r.normals.rows(); ++i) outward += r.normals.row(i).dot(shuffled_truth.row(i)) > 0;
+  EXPECT_GE(outward, static_cast<std::size_t>(0.999 * static_cast<double>(r.normals.rows())));
+}
+
 // Sec. 2.1's second graph: detection on the Delaunay-filtered triangles'
 // edges reaches at least the crease F1 of the kNN graph.
 TEST(EndToEnd, DelaunayGraphReachesTheKnnF1) {
   const TriangleMesh mesh = read_triangle_mesh(FEATLINE_DATA "/fandisk.off");
-  const std::vector<std::pair<std::string, Shape>> shapes = {
-      {"cube 30k", testing::sample_cube_surface(30000, 1, 0.0)}, {"fandisk 30k", testing::sample_mesh(mesh, 30000, 1)}};
+  const std::vector<std::pair<std::string, Shape>> shapes = {{"cube 30k", testing::sample_cube_surface(30000, 1, 0.0)},
+                                                             {"fandisk 30k", testing::sample_mesh(mesh, 30000, 1)}};
   for (const auto& [name, s] : shapes) {
     SCOPED_TRACE(name);
     ExtractOptions knn, del;

@@ -34,12 +34,12 @@ void add_tetrahedron(std::vector<std::array<double, 3>>& p, Triangles& t, double
 // Unit icosahedron subdivided `levels` times (20 * 4^levels triangles).
 void icosphere(int levels, Points* pos, Triangles* tris) {
   const double g = (1 + std::sqrt(5.0)) / 2;
-  std::vector<Eigen::Vector3d> v = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g},  {0, 1, g},
-                                    {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
+  std::vector<Eigen::Vector3d> v = {{-1, g, 0},  {1, g, 0},  {-1, -g, 0}, {1, -g, 0}, {0, -1, g},  {0, 1, g},
+                                    {0, -1, -g}, {0, 1, -g}, {g, 0, -1},  {g, 0, 1},  {-g, 0, -1}, {-g, 0, 1}};
   for (auto& x : v) x.normalize();
-  Triangles t = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+  Triangles t = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
                  {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-                 {3, 8, 9},  {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+                 {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
   for (int l = 0; l < levels; ++l) {
     std::map<std::pair<std::int32_t, std::int32_t>, std::int32_t> mid;
     const auto midpoint = [&](std::int32_t a, std::int32_t b) {
@@ -339,10 +339,10 @@ TEST(MeshCheck, TouchingPairsCountAsIntersecting) {
 }
 
 TEST(MeshCheck, CoplanarPairs) {
-  EXPECT_EQ(check_pair({0.5, 0.5, 0}, {3, 0.5, 0}, {0.5, 3, 0}).intersecting, 1u);    // overlapping
+  EXPECT_EQ(check_pair({0.5, 0.5, 0}, {3, 0.5, 0}, {0.5, 3, 0}).intersecting, 1u);      // overlapping
   EXPECT_EQ(check_pair({0.2, 0.2, 0}, {0.6, 0.2, 0}, {0.2, 0.6, 0}).intersecting, 1u);  // inside
-  EXPECT_EQ(check_pair({3, 3, 0}, {4, 3, 0}, {3, 4, 0}).intersecting, 0u);            // apart
-  EXPECT_EQ(check_pair({1.1, 1.1, 0}, {3, 1.1, 0}, {1.1, 3, 0}).intersecting, 0u);    // beyond the hypotenuse
+  EXPECT_EQ(check_pair({3, 3, 0}, {4, 3, 0}, {3, 4, 0}).intersecting, 0u);              // apart
+  EXPECT_EQ(check_pair({1.1, 1.1, 0}, {3, 1.1, 0}, {1.1, 3, 0}).intersecting, 0u);      // beyond the hypotenuse
 }
 
 TEST(MeshCheck, AdjacentTrianglesAreNotTested) {
@@ -376,6 +376,39 @@ TEST(MeshCheck, LargeSphere) {
   EXPECT_EQ(d.euler, 2);
   ASSERT_FALSE(d.problems.empty());
   EXPECT_NE(d.problems.back().find("intersecting triangle pair"), std::string::npos) << problems_of(d);
+}
+
+// list_problems names the triangles of each problem, and only those.
+TEST(MeshCheck, ListsTheProblemTriangles) {
+  CheckOptions list;
+  list.list_problems = true;
+  {  // a valid tetrahedron beside a degenerate triangle
+    std::vector<std::array<double, 3>> p;
+    Triangles t;
+    add_tetrahedron(p, t);
+    p.insert(p.end(), {{5, 0, 0}, {6, 0, 0}, {7, 0, 0}});
+    t.push_back({4, 5, 6});
+    EXPECT_EQ(check_mesh(make_points(p), t, list).problem_triangles, (std::vector<std::int32_t>{4}));
+    EXPECT_TRUE(check_mesh(make_points(p), t).problem_triangles.empty());  // not asked for
+  }
+  {  // the three triangles of a non-manifold edge (and of its end points)
+    const Points pos = make_points({{0, 0, 0}, {1, 0, 0}, {0.5, 1, 0}, {0.5, -1, 0}, {0.5, 0, 1}});
+    EXPECT_EQ(check_mesh(pos, {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}}, list).problem_triangles,
+              (std::vector<std::int32_t>{0, 1, 2}));
+  }
+  {  // an intersecting pair beside a tetrahedron far away
+    std::vector<std::array<double, 3>> p = {{0, 0, 0},      {1, 0, 0},     {0, 1, 0},
+                                            {0.5, 0.2, -1}, {0.5, 0.2, 1}, {0.5, 1.0, 0}};
+    Triangles t = {{0, 1, 2}, {3, 4, 5}};
+    add_tetrahedron(p, t, 10);
+    EXPECT_EQ(check_mesh(make_points(p), t, list).problem_triangles, (std::vector<std::int32_t>{0, 1}));
+  }
+  {  // a valid sphere: none
+    Points pos;
+    Triangles t;
+    icosphere(2, &pos, &t);
+    EXPECT_TRUE(check_mesh(pos, t, list).problem_triangles.empty());
+  }
 }
 
 TEST(MeshCheck, InvalidInputThrows) {

@@ -164,6 +164,8 @@ int run_mesh(const MeshArgs& args, const CommonOptions& common) {
                         {"border_edges", border},
                         {"faces", m.faces},
                         {"holes_filled", m.holes_filled},
+                        {"repaired", m.repaired},
+                        {"pieces_dropped", m.pieces_dropped},
                         {"open_fronts", m.open_fronts},
                         {"closed_fronts", m.closed_fronts},
                         {"patches", m.patches}};

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <parallel/algorithm>
 #include <vector>
 
 namespace featline {
@@ -24,15 +23,31 @@ Points orient_normals(const Points& points, const NeighborGraph& graph, const Po
   std::vector<std::int32_t> parent(n, -1);
   std::vector<std::vector<std::int32_t>> buckets(kBuckets);
 
-  // Seeds in order of decreasing z so that every component starts at its top.
-  std::vector<std::pair<double, std::int32_t>> by_height(n);
-  for (std::size_t i = 0; i < n; ++i)
-    by_height[i] = {-points(static_cast<Eigen::Index>(i), 2), static_cast<std::int32_t>(i)};
-  __gnu_parallel::sort(by_height.begin(), by_height.end());  // unique keys: one order for any thread count
-  std::vector<std::int32_t> seeds(n);
-  for (std::size_t i = 0; i < n; ++i) seeds[i] = by_height[i].second;
+  // Seeds in order of decreasing z (ties: lower id first) so that every
+  // component starts at its top. The first component is usually all of
+  // the cloud: only the points it leaves are sorted.
+  const auto higher = [&](std::int32_t a, std::int32_t b) {
+    const double za = points(a, 2), zb = points(b, 2);
+    return za != zb ? za > zb : a < b;
+  };
+  std::vector<std::int32_t> seeds;
+  if (n > 0) {
+    std::int32_t top = 0;
+    for (std::size_t i = 1; i < n; ++i)
+      if (higher(static_cast<std::int32_t>(i), top)) top = static_cast<std::int32_t>(i);
+    seeds.push_back(top);
+  }
+  bool rest_sorted = false;
 
-  for (std::int32_t seed : seeds) {
+  for (std::size_t next = 0; next < seeds.size() || !rest_sorted; ++next) {
+    if (next == seeds.size()) {  // the first component is done: the rest, top first
+      for (std::size_t i = 0; i < n; ++i)
+        if (!done[i]) seeds.push_back(static_cast<std::int32_t>(i));
+      std::sort(seeds.begin() + static_cast<std::ptrdiff_t>(next), seeds.end(), higher);
+      rest_sorted = true;
+      if (next == seeds.size()) break;
+    }
+    const std::int32_t seed = seeds[next];
     if (done[static_cast<std::size_t>(seed)]) continue;
     if (out(seed, 2) < 0) out.row(seed) = -out.row(seed);
     key[static_cast<std::size_t>(seed)] = 0;

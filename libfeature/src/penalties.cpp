@@ -96,19 +96,20 @@ double angular_gap_of_offsets(const double* offsets, std::size_t stride, std::si
     lo[b] = std::numeric_limits<double>::infinity();
     hi[b] = -std::numeric_limits<double>::infinity();
   }
+  double first = std::numeric_limits<double>::infinity(), last = -first;
   for (std::size_t j = 0; j < m; ++j) {
     const std::size_t b = std::min(m - 1, static_cast<std::size_t>(angles[j] * buckets_per_radian));
     lo[b] = std::min(lo[b], angles[j]);
     hi[b] = std::max(hi[b], angles[j]);
+    first = std::min(first, angles[j]);
+    last = std::max(last, angles[j]);
   }
-  double gap = 0.0, first = -1.0, last = -1.0;
+  // Without branches: an empty bucket (lo > hi) offers no gap and leaves
+  // the running largest angle as it is.
+  double gap = 0.0, before = first;
   for (std::size_t b = 0; b < m; ++b) {
-    if (lo[b] > hi[b]) continue;  // empty
-    if (first < 0)
-      first = lo[b];
-    else
-      gap = std::max(gap, lo[b] - last);
-    last = hi[b];
+    gap = std::max(gap, lo[b] <= hi[b] ? lo[b] - before : 0.0);
+    before = std::max(before, hi[b]);
   }
   return std::max(gap, first + kTwoPi - last);
 }

@@ -1,5 +1,6 @@
 #include "featline/mesher/check.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -8,16 +9,14 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Geometry>
-
 namespace featline::mesher {
 namespace {
 
 using Vec3 = Eigen::Vector3d;
 using Id = std::int32_t;
 
-constexpr double kAreaTol = 1e-12;   // tiny area, relative to the squared bbox diagonal
-constexpr double kTouchTol = 1e-9;   // contact tolerance, relative to a triangle's longest edge
+constexpr double kAreaTol = 1e-12;  // tiny area, relative to the squared bbox diagonal
+constexpr double kTouchTol = 1e-9;  // contact tolerance, relative to a triangle's longest edge
 constexpr double kRadToDeg = 57.29577951308232;
 constexpr std::size_t kMaxCellsPerTri = 4096;  // larger boxes are tested against all triangles
 constexpr std::int64_t kMaxCellsPerAxis = std::int64_t{1} << 20;
@@ -166,7 +165,7 @@ bool share_vertex(const std::array<Id, 3>& s, const std::array<Id, 3>& t) {
 // lowest cell both boxes cover. Returns the count; `first` gets the smallest
 // pair as (i << 32) | j.
 std::size_t count_intersections(const Points& pos, const Triangles& tris, const std::vector<Id>& ids,
-                                std::uint64_t* first) {
+                                std::uint64_t* first, std::vector<std::uint64_t>* pairs) {
   const std::size_t m = ids.size();
   *first = std::numeric_limits<std::uint64_t>::max();
   if (m < 2) return 0;
@@ -284,6 +283,10 @@ std::size_t count_intersections(const Points& pos, const Triangles& tris, const 
         if (key_of(low) != key || !test(i, j)) continue;
         ++count;
         best = std::min(best, pair_code(i, j));
+        if (pairs) {
+#pragma omp critical(featline_check_pairs)
+          pairs->push_back(pair_code(i, j));
+        }
       }
     }
   }
@@ -298,6 +301,10 @@ std::size_t count_intersections(const Points& pos, const Triangles& tris, const 
       if (!test(u, v)) continue;
       ++count;
       best = std::min(best, pair_code(u, v));
+      if (pairs) {
+#pragma omp critical(featline_check_pairs)
+        pairs->push_back(pair_code(u, v));
+      }
     }
   }
   *first = best;
@@ -319,8 +326,8 @@ MeshCheck check_mesh(const Points& positions, const Triangles& tris, const Check
     for (Id v : tris[t]) {
       FEATLINE_CHECK(v >= 0 && v < n, "triangle " + std::to_string(t) + ": vertex id " + std::to_string(v) +
                                           " out of range [0, " + std::to_string(n) + ")");
-      FEATLINE_CHECK(positions.row(v).allFinite(), "triangle " + std::to_string(t) + ": vertex " +
-                                                       std::to_string(v) + " has a non-finite position");
+      FEATLINE_CHECK(positions.row(v).allFinite(),
+                     "triangle " + std::to_string(t) + ": vertex " + std::to_string(v) + " has a non-finite position");
       used[static_cast<std::size_t>(v)] = 1;
     }
   }
@@ -356,9 +363,9 @@ MeshCheck check_mesh(const Points& positions, const Triangles& tris, const Check
       const Vec3 e0 = p1 - p0, e1 = p2 - p1, e2 = p0 - p2;
       normal[t] = e0.cross(-e2);
       const double twice_area = normal[t].norm();
-      const double angle = kRadToDeg * std::min({std::atan2(twice_area, -e0.dot(e2)),
-                                                 std::atan2(twice_area, -e0.dot(e1)),
-                                                 std::atan2(twice_area, -e1.dot(e2))});
+      const double angle =
+          kRadToDeg * std::min({std::atan2(twice_area, -e0.dot(e2)), std::atan2(twice_area, -e0.dot(e1)),
+                                std::atan2(twice_area, -e1.dot(e2))});
       flat[t] = !(0.5 * twice_area > kAreaTol * diag2);
       degenerate[t] = flat[t] || !(angle >= opt.min_angle_deg);
       if (!degenerate[t]) {
@@ -374,8 +381,7 @@ MeshCheck check_mesh(const Points& positions, const Triangles& tris, const Check
   std::vector<std::size_t> start(nv + 1, 0);
   for (std::size_t t = 0; t < nt; ++t) {
     if (repeated[t]) continue;
-    for (int k = 0; k < 3; ++k)
-      ++start[static_cast<std::size_t>(std::min(tris[t][k], tris[t][(k + 1) % 3])) + 1];
+    for (int k = 0; k < 3; ++k) ++start[static_cast<std::size_t>(std::min(tris[t][k], tris[t][(k + 1) % 3])) + 1];
   }
   std::partial_sum(start.begin(), start.end(), start.begin());
   std::vector<HalfEdge> he(start[nv]);
@@ -390,7 +396,8 @@ MeshCheck check_mesh(const Points& positions, const Triangles& tris, const Check
     }
   }
   for (std::size_t v = 0; v < nv; ++v)
-    std::sort(he.begin() + static_cast<std::ptrdiff_t>(start[v]), he.begin() + static_cast<std::ptrdiff_t>(start[v + 1]),
+    std::sort(he.begin() + static_cast<std::ptrdiff_t>(start[v]),
+              he.begin() + static_cast<std::ptrdiff_t>(start[v + 1]),
               [](const HalfEdge& x, const HalfEdge& y) { return x.b < y.b || (x.b == y.b && x.tri < y.tri); });
 
   // Edges: counts, orientation, folds; triangle components and fans (corner sets).
@@ -398,6 +405,11 @@ MeshCheck check_mesh(const Points& positions, const Triangles& tris, const Check
   std::vector<std::size_t> border_degree(nv, 0);
   std::vector<BorderEdge> border;
   std::size_t inconsistent = 0, non_manifold = 0, folded = 0;
+  std::vector<char> bad(opt.list_problems ? nt : 0, 0);
+  const auto mark = [&](std::size_t from, std::size_t to) {  // the triangles of half-edges [from, to)
+    if (opt.list_problems)
+      for (std::size_t k = from; k < to; ++k) bad[static_cast<std::size_t>(he[k].tri)] = 1;
+  };
   std::string first_inconsistent, first_non_manifold, first_folded;
   const double cos_fold = std::cos(opt.fold_angle_deg / kRadToDeg);
   for (std::size_t v = 0; v < nv; ++v) {
@@ -421,14 +433,19 @@ MeshCheck check_mesh(const Points& positions, const Triangles& tris, const Check
         const auto t0 = static_cast<std::size_t>(he[s].tri), t1 = static_cast<std::size_t>(he[s + 1].tri);
         if (he[s].forward == he[s + 1].forward) {
           if (inconsistent++ == 0) first_inconsistent = edge_name(a, b);
+          mark(s, e);
         } else if (!degenerate[t0] && !degenerate[t1]) {
           const Vec3& n0 = normal[t0];
           const Vec3& n1 = normal[t1];
           // angle(n0, n1) > fold angle  <=>  cos < cos_fold
-          if (n0.dot(n1) < cos_fold * n0.norm() * n1.norm() && folded++ == 0) first_folded = edge_name(a, b);
+          if (n0.dot(n1) < cos_fold * n0.norm() * n1.norm()) {
+            if (folded++ == 0) first_folded = edge_name(a, b);
+            mark(s, e);
+          }
         }
-      } else if (non_manifold++ == 0) {
-        first_non_manifold = edge_name(a, b);
+      } else {
+        if (non_manifold++ == 0) first_non_manifold = edge_name(a, b);
+        mark(s, e);
       }
       s = e;
     }
@@ -449,8 +466,12 @@ MeshCheck check_mesh(const Points& positions, const Triangles& tris, const Check
       if (corner_sets.find(3 * t + k) == 3 * t + k) ++fans[static_cast<std::size_t>(tris[t][k])];
   }
   std::size_t first_nm_vertex = 0;
+  std::vector<char> nm_vertex(nv, 0);
   for (std::size_t v = 0; v < nv; ++v)
-    if ((fans[v] > 1 || border_degree[v] > 2) && r.non_manifold_vertices++ == 0) first_nm_vertex = v;
+    if (fans[v] > 1 || border_degree[v] > 2) {
+      nm_vertex[v] = 1;
+      if (r.non_manifold_vertices++ == 0) first_nm_vertex = v;
+    }
 
   // Border loops: walk border edges from fan to fan (a bow-tie vertex
   // keeps its two loops apart); count the walks that close.
@@ -498,7 +519,19 @@ MeshCheck check_mesh(const Points& positions, const Triangles& tris, const Check
     std::vector<Id> ids;
     for (std::size_t t = 0; t < nt; ++t)
       if (!flat[t]) ids.push_back(static_cast<Id>(t));
-    r.intersecting = count_intersections(positions, tris, ids, &first_pair);
+    std::vector<std::uint64_t> pairs;
+    r.intersecting = count_intersections(positions, tris, ids, &first_pair, opt.list_problems ? &pairs : nullptr);
+    for (const std::uint64_t p : pairs) {
+      bad[static_cast<std::size_t>(p >> 32)] = 1;
+      bad[static_cast<std::size_t>(p & 0xffffffffu)] = 1;
+    }
+  }
+  if (opt.list_problems) {
+    for (std::size_t t = 0; t < nt; ++t) {
+      bool at_nm = false;
+      for (const Id v : tris[t]) at_nm = at_nm || nm_vertex[static_cast<std::size_t>(v)];
+      if (bad[t] || degenerate[t] || at_nm) r.problem_triangles.push_back(static_cast<std::int32_t>(t));
+    }
   }
 
   add_problem(r, r.non_manifold_edges, "non-manifold edge", "non-manifold edges", first_non_manifold);

@@ -936,12 +936,70 @@ std::size_t flip_edges(const std::vector<Vec3>& V, Triangles& T, const std::unor
   return flips;
 }
 
+// The triangulation of a hole's loop of least total area, with the fewest
+// slivers, whose diagonals
+// are all new edges (dynamic programming over sub-polygons, O(m^3)); the
+// triangles follow the loop's order. False when no such triangulation
+// exists.
+bool triangulate_least_area(const std::vector<Vec3>& V, const std::vector<std::int32_t>& loop,
+                            const std::unordered_map<std::uint64_t, int>& count, Triangles& out) {
+  const std::size_t m = loop.size();
+  if (m < 3) return false;
+  const double inf = std::numeric_limits<double>::infinity();
+  const auto has = [&](std::size_t a, std::size_t b) {
+    if (b == a + 1 || (a == 0 && b == m - 1)) return false;  // a loop edge
+    const auto it = count.find(edge_key(loop[a], loop[b]));
+    return it != count.end() && it->second > 0;
+  };
+  // Area, and a sliver (smallest angle under 5 degrees) costs more than
+  // any triangulation without one: least area alone favors slivers.
+  double perimeter = 0;
+  for (std::size_t i = 0; i < m; ++i)
+    perimeter += (V[static_cast<std::size_t>(loop[(i + 1) % m])] - V[static_cast<std::size_t>(loop[i])]).norm();
+  const double sliver_cost = perimeter * perimeter;
+  const auto area = [&](std::size_t a, std::size_t b, std::size_t c) {
+    const Vec3& p = V[static_cast<std::size_t>(loop[a])];
+    const Vec3& q = V[static_cast<std::size_t>(loop[b])];
+    const Vec3& r = V[static_cast<std::size_t>(loop[c])];
+    const double sliver = smallest_angle(p, q, r) < 5.0 * kPi / 180.0 ? sliver_cost : 0.0;
+    return 0.5 * (q - p).cross(r - p).norm() + sliver;
+  };
+  std::vector<double> cost(m * m, inf);
+  std::vector<std::size_t> split(m * m, 0);
+  for (std::size_t a = 0; a + 1 < m; ++a) cost[a * m + a + 1] = 0;
+  for (std::size_t len = 2; len < m; ++len)
+    for (std::size_t a = 0; a + len < m; ++a) {
+      const std::size_t b = a + len;
+      if (has(a, b)) continue;
+      for (std::size_t k = a + 1; k < b; ++k) {
+        const double c = cost[a * m + k] + cost[k * m + b] + area(a, k, b);
+        if (c < cost[a * m + b]) {
+          cost[a * m + b] = c;
+          split[a * m + b] = k;
+        }
+      }
+    }
+  if (!std::isfinite(cost[m - 1])) return false;
+  std::vector<std::pair<std::size_t, std::size_t>> todo{{0, m - 1}};
+  while (!todo.empty()) {
+    const auto [a, b] = todo.back();
+    todo.pop_back();
+    if (b < a + 2) continue;
+    const std::size_t k = split[a * m + b];
+    out.push_back({loop[a], loop[k], loop[b]});
+    todo.push_back({a, k});
+    todo.push_back({k, b});
+  }
+  return true;
+}
+
 // Holes of the oriented mesh with at most `max_edges` edges, none of them
 // in `borders`, closed by ears, sharpest first (in the plane of the
 // hole's triangles), never adding an edge the mesh has. Returns the holes
 // closed.
 std::size_t close_small_holes(const std::vector<Vec3>& V, Triangles& T,
-                              const std::unordered_set<std::uint64_t>& borders, int max_edges) {
+                              const std::unordered_set<std::uint64_t>& borders, int max_edges,
+                              const std::unordered_set<std::uint64_t>* features) {
   const auto key = edge_key;
   std::unordered_map<std::uint64_t, int> count;
   for (const auto& t : T)
@@ -960,6 +1018,15 @@ std::size_t close_small_holes(const std::vector<Vec3>& V, Triangles& T,
         const auto [it, fresh] = normal.emplace(v, Vec3::Zero());  // Eigen does not zero a new vector
         it->second += n;
       }
+    }
+  // A feature edge inside a hole is a border of the holes on both of its
+  // sides, so that it comes back with a triangle on each.
+  if (features)
+    for (const std::uint64_t k : *features) {
+      const auto a = static_cast<std::int32_t>(k >> 32), b = static_cast<std::int32_t>(k & 0xffffffffu);
+      if (count.count(k)) continue;
+      next[a].push_back(b);
+      next[b].push_back(a);
     }
   // Loops by edges (each hole edge once), cut where they pass a vertex
   // twice (holes touching at a vertex).
@@ -1013,6 +1080,7 @@ std::size_t close_small_holes(const std::vector<Vec3>& V, Triangles& T,
     }
     if (n.norm() == 0) continue;
     n.normalize();
+    const std::vector<std::int32_t> whole = loop;
     std::vector<Triangles::value_type> added;
     // Ears by quality: convex, no other hole vertex inside (in the hole's
     // plane), the largest smallest angle first.
@@ -1051,10 +1119,37 @@ std::size_t close_small_holes(const std::vector<Vec3>& V, Triangles& T,
       loop.erase(loop.begin() + static_cast<long>(best));
     }
     if (loop.size() != 3) {
+      // No ear left: the least-area triangulation of the whole loop.
       for (const auto& t : added) --count[key(t[0], t[2])];
+      Triangles fill;
+      if (!triangulate_least_area(V, whole, count, fill)) continue;
+      for (const auto& t : fill)
+        for (int c = 0; c < 3; ++c) ++count[key(t[c], t[(c + 1) % 3])];
+      T.insert(T.end(), fill.begin(), fill.end());
+      ++closed;
       continue;
     }
     added.push_back({loop[0], loop[1], loop[2]});
+    // Greedy ears can leave a sliver last: then the least-area
+    // triangulation, when it has fewer.
+    const auto slivers = [&](const Triangles& tris) {
+      std::size_t k = 0;
+      for (const auto& t : tris)
+        k += smallest_angle(V[static_cast<std::size_t>(t[0])], V[static_cast<std::size_t>(t[1])],
+                            V[static_cast<std::size_t>(t[2])]) < 5.0 * kPi / 180.0;
+      return k;
+    };
+    if (slivers(added) > 0) {
+      for (std::size_t i = 0; i + 1 < added.size(); ++i) --count[key(added[i][0], added[i][2])];
+      Triangles fill;
+      if (triangulate_least_area(V, whole, count, fill) && slivers(fill) < slivers(added)) {
+        for (const auto& t : fill)
+          for (int c = 0; c < 3; ++c) ++count[key(t[c], t[(c + 1) % 3])];
+        added = std::move(fill);
+      } else {
+        for (std::size_t i = 0; i + 1 < added.size(); ++i) ++count[key(added[i][0], added[i][2])];
+      }
+    }
     T.insert(T.end(), added.begin(), added.end());
     ++closed;
   }
@@ -1085,6 +1180,106 @@ std::size_t count_holes(const Triangles& T, const std::unordered_set<std::uint64
   return holes;
 }
 
+// What check_mesh finds, repaired locally: the triangles of each problem
+// and their neighbors up to `depth` edges away (never across a feature
+// edge) are removed and the holes closed by ears. A round is kept only
+// when it leaves fewer problem triangles and no more holes; after a failed
+// round the region widens, and as a last resort it may cross feature
+// edges. Returns the rounds kept.
+std::size_t repair_problems(const std::vector<Vec3>& V, Triangles& T, const std::unordered_set<std::uint64_t>& features,
+                            const std::unordered_set<std::uint64_t>& borders, int max_hole) {
+  Points P(static_cast<Eigen::Index>(V.size()), 3);
+  for (std::size_t v = 0; v < V.size(); ++v) P.row(static_cast<Eigen::Index>(v)) = V[v].transpose();
+  CheckOptions copt;
+  copt.list_problems = true;
+  std::vector<std::int32_t> bad = check_mesh(P, T, copt).problem_triangles;
+  std::size_t holes = count_holes(T, borders), kept = 0;
+  int depth = 0;
+  bool keep_features = true;
+  const std::unordered_set<std::uint64_t> none;
+  for (int attempt = 0; attempt < 24 && !bad.empty(); ++attempt) {
+    if (depth > 6) {
+      if (!keep_features) break;
+      // What the feature edges pin down cannot be repaired: a spot may
+      // lose a piece of its feature line rather than keep a broken mesh.
+      keep_features = false;
+      depth = 0;
+    }
+    const std::unordered_set<std::uint64_t>& pinned = keep_features ? features : none;
+    std::unordered_map<std::uint64_t, std::vector<std::int32_t>> by_edge;
+    for (std::size_t t = 0; t < T.size(); ++t)
+      for (int c = 0; c < 3; ++c) by_edge[edge_key(T[t][c], T[t][(c + 1) % 3])].push_back(static_cast<std::int32_t>(t));
+    std::vector<char> drop(T.size(), 0);
+    std::vector<std::int32_t> layer = bad, next;
+    for (const std::int32_t t : bad) drop[static_cast<std::size_t>(t)] = 1;
+    for (int d = 0; d < depth; ++d) {
+      next.clear();
+      for (const std::int32_t t : layer)
+        for (int c = 0; c < 3; ++c) {
+          const auto& tri = T[static_cast<std::size_t>(t)];
+          const std::uint64_t k = edge_key(tri[c], tri[(c + 1) % 3]);
+          if (pinned.count(k)) continue;
+          for (const std::int32_t u : by_edge[k])
+            if (!drop[static_cast<std::size_t>(u)]) {
+              drop[static_cast<std::size_t>(u)] = 1;
+              next.push_back(u);
+            }
+        }
+      layer.swap(next);
+    }
+    Triangles trial;
+    trial.reserve(T.size());
+    for (std::size_t t = 0; t < T.size(); ++t)
+      if (!drop[t]) trial.push_back(T[t]);
+    close_small_holes(V, trial, borders, max_hole, &pinned);
+    std::vector<std::int32_t> trial_bad = check_mesh(P, trial, copt).problem_triangles;
+    const std::size_t trial_holes = count_holes(trial, borders);
+    if (trial_holes <= holes && trial_bad.size() < bad.size()) {
+      T = std::move(trial);
+      bad = std::move(trial_bad);
+      holes = trial_holes;
+      ++kept;
+      depth = 0;
+    } else {
+      ++depth;
+    }
+  }
+  return kept;
+}
+
+// Drops the edge-connected pieces with fewer than `share` of the largest
+// piece's triangles: shells the fronts closed off beside the surface (the
+// fronts start from the feature lines of one surface). Returns the pieces
+// dropped.
+std::size_t drop_small_pieces(Triangles& T, double share) {
+  std::vector<std::size_t> parent(T.size());
+  std::iota(parent.begin(), parent.end(), std::size_t{0});
+  const auto find = [&](std::size_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  std::unordered_map<std::uint64_t, std::size_t> first;  // edge -> a triangle on it
+  for (std::size_t t = 0; t < T.size(); ++t)
+    for (int c = 0; c < 3; ++c) {
+      const auto [it, fresh] = first.emplace(edge_key(T[t][c], T[t][(c + 1) % 3]), t);
+      if (!fresh) parent[find(t)] = find(it->second);
+    }
+  std::vector<std::size_t> size(T.size(), 0);
+  std::size_t largest = 0;
+  for (std::size_t t = 0; t < T.size(); ++t) largest = std::max(largest, ++size[find(t)]);
+  const auto min_triangles = static_cast<std::size_t>(std::ceil(share * static_cast<double>(largest)));
+  std::size_t dropped = 0;
+  for (std::size_t t = 0; t < T.size(); ++t)
+    if (find(t) == t && size[t] < min_triangles) ++dropped;
+  if (dropped == 0) return 0;
+  Triangles kept;
+  kept.reserve(T.size());
+  for (std::size_t t = 0; t < T.size(); ++t)
+    if (size[find(t)] >= min_triangles) kept.push_back(T[t]);
+  T = std::move(kept);
+  return dropped;
+}
+
 // The front's mesh as a result: unused vertices dropped, checked.
 void finish(Front& front, const Surface& surface, const MeshOptions& opt, const KdTree3* tree, const Points* normals,
             const detail::FaceWalks* fw, MeshResult& res) {
@@ -1093,9 +1288,11 @@ void finish(Front& front, const Surface& surface, const MeshOptions& opt, const 
   if (fw)
     for (std::size_t e = 0; e < fw->edges.size(); ++e)
       if (fw->kind[e] == FeatureKind::Border) borders.insert(edge_key(fw->edges[e][0], fw->edges[e][1]));
-  res.holes_filled += close_small_holes(front.V, front.T, borders, opt.fill_holes);
-  res.open_fronts = count_holes(front.T, borders);
+  res.holes_filled += close_small_holes(front.V, front.T, borders, opt.fill_holes, nullptr);
   flip_edges(front.V, front.T, front.feature_edges(), 8);
+  res.repaired = repair_problems(front.V, front.T, front.feature_edges(), borders, opt.fill_holes);
+  res.pieces_dropped = drop_small_pieces(front.T, 0.05);
+  res.open_fronts = count_holes(front.T, borders);
   std::vector<std::int32_t> remap(front.V.size(), -1);
   std::int32_t used = 0;
   for (const auto& t : front.T)

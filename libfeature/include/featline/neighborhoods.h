@@ -23,6 +23,7 @@ class RingCollector {
 
  private:
   std::vector<std::uint32_t> stamp_;
+  std::vector<std::int32_t> buf_;  // the rings as they are gathered
   std::uint32_t current_ = 0;
 };
 

@@ -29,6 +29,8 @@ struct CheckOptions {
   /// Contact within 1e-9 of the pair's longest edge (touching at a point or
   /// along an edge) counts as intersecting. Zero-area triangles are skipped.
   bool self_intersections = true;
+  /// Fill MeshCheck::problem_triangles.
+  bool list_problems = false;
 };
 
 /// What check_mesh found. A mesh is valid when `problems` is empty.
@@ -54,6 +56,10 @@ struct MeshCheck {
   /// One line per kind of problem found ("3 non-manifold edges (first: 17-42)"),
   /// empty for a valid mesh. Unused vertices and border edges are no problem.
   std::vector<std::string> problems;
+  /// With CheckOptions::list_problems: every triangle a problem involves
+  /// (degenerate; on a non-manifold, inconsistent or folded edge; at a
+  /// non-manifold vertex; in an intersecting pair), ascending.
+  std::vector<std::int32_t> problem_triangles;
 };
 
 /// Checks the triangles `tris` over `positions`. Triangles with a repeated id

@@ -64,6 +64,8 @@ struct MeshResult {
   bool capped = false;            ///< stopped at the triangle cap
   std::size_t faces = 0;          ///< face walks the fronts started from (0 without features)
   std::size_t holes_filled = 0;   ///< leftover front loops closed at the end
+  std::size_t repaired = 0;       ///< spots check_mesh found that were cut out and closed again
+  std::size_t pieces_dropped = 0; ///< pieces with under 5% of the largest piece's triangles, dropped
   /// Mesh edges on the feature lines (vertex ids), with their kind.
   std::vector<std::array<std::int32_t, 2>> feature_edges;
   std::vector<FeatureKind> feature_kind;
