@@ -294,6 +294,8 @@ int run(int argc, char** argv) {
       num("euler", static_cast<double>(ck.euler), 0),
       count("open_fronts", mesh.open_fronts),
       count("holes_filled", mesh.holes_filled),
+      count("repaired", mesh.repaired),
+      count("pieces_dropped", mesh.pieces_dropped),
       text("capped", mesh.capped ? "yes" : "no"),
       num("peak_mib", peak, 0),
       num("measure_s", measure_s, 2),
