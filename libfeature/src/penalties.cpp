@@ -19,21 +19,22 @@ double clamp01(double v) { return std::min(1.0, std::max(0.0, v)); }
 // origin: an odd degree-11 polynomial for atan on [0, 1] (near-minimax,
 // |error| < 2e-6 rad) and octant folding, without branches so that the loop
 // vectorizes; several times faster than std::atan2.
-void polar_angles(const double* x, const double* y, std::size_t m, double* angle) {
+void polar_angles(const double* __restrict x, const double* __restrict y, std::size_t m, double* __restrict angle) {
   constexpr double kHalfPi = 1.5707963267948966192, kPi = 3.1415926535897932385;
+#pragma omp simd
   for (std::size_t j = 0; j < m; ++j) {
     const double ax = std::abs(x[j]), ay = std::abs(y[j]);
-    const bool steep = ay > ax;
-    const double t = (steep ? ax : ay) / (steep ? ay : ax);
+    const double t = std::min(ax, ay) / std::max(ax, ay);
     const double s = t * t;
     double a = t * (0.99997721971882048 +
                     s * (-0.33262283378005042 +
                          s * (0.19354039031965467 +
                               s * (-0.11642648839503954 + s * (0.052647340095616765 + s * -0.011719126877673184)))));
-    a = steep ? kHalfPi - a : a;
-    a = x[j] < 0 ? kPi - a : a;
-    a = y[j] < 0 ? kTwoPi - a : a;
-    angle[j] = a >= kTwoPi ? 0.0 : a;
+    // Octant folding by 0/1 factors: a -> c - a where a condition holds.
+    a += static_cast<double>(ay > ax) * (kHalfPi - 2.0 * a);
+    a += static_cast<double>(x[j] < 0) * (kPi - 2.0 * a);
+    a += static_cast<double>(y[j] < 0) * (kTwoPi - 2.0 * a);
+    angle[j] = a * static_cast<double>(a < kTwoPi);
   }
 }
 
@@ -104,11 +105,11 @@ double angular_gap_of_offsets(const double* offsets, std::size_t stride, std::si
     first = std::min(first, angles[j]);
     last = std::max(last, angles[j]);
   }
-  // Without branches: an empty bucket (lo > hi) offers no gap and leaves
-  // the running largest angle as it is.
+  // Without branches: an empty bucket (lo = inf, hi = -inf) offers
+  // min(lo, hi) - before = -inf and leaves the running largest angle as it is.
   double gap = 0.0, before = first;
   for (std::size_t b = 0; b < m; ++b) {
-    gap = std::max(gap, lo[b] <= hi[b] ? lo[b] - before : 0.0);
+    gap = std::max(gap, std::min(lo[b], hi[b]) - before);
     before = std::max(before, hi[b]);
   }
   return std::max(gap, first + kTwoPi - last);
