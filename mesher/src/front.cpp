@@ -936,11 +936,10 @@ std::size_t flip_edges(const std::vector<Vec3>& V, Triangles& T, const std::unor
   return flips;
 }
 
-// The triangulation of a hole's loop of least total area, with the fewest
-// slivers, whose diagonals
-// are all new edges (dynamic programming over sub-polygons, O(m^3)); the
-// triangles follow the loop's order. False when no such triangulation
-// exists.
+// The triangulation of a hole's loop with the fewest slivers and then the
+// least total area whose diagonals are all new edges (dynamic programming
+// over sub-polygons, O(m^3)); the triangles follow the loop's order. False
+// when no such triangulation exists.
 bool triangulate_least_area(const std::vector<Vec3>& V, const std::vector<std::int32_t>& loop,
                             const std::unordered_map<std::uint64_t, int>& count, Triangles& out) {
   const std::size_t m = loop.size();
@@ -1021,13 +1020,17 @@ std::size_t close_small_holes(const std::vector<Vec3>& V, Triangles& T,
     }
   // A feature edge inside a hole is a border of the holes on both of its
   // sides, so that it comes back with a triangle on each.
-  if (features)
-    for (const std::uint64_t k : *features) {
+  if (features) {
+    std::vector<std::uint64_t> bare;  // in key order: the walks must not depend on the set's
+    for (const std::uint64_t k : *features)
+      if (!count.count(k)) bare.push_back(k);
+    std::sort(bare.begin(), bare.end());
+    for (const std::uint64_t k : bare) {
       const auto a = static_cast<std::int32_t>(k >> 32), b = static_cast<std::int32_t>(k & 0xffffffffu);
-      if (count.count(k)) continue;
       next[a].push_back(b);
       next[b].push_back(a);
     }
+  }
   // Loops by edges (each hole edge once), cut where they pass a vertex
   // twice (holes touching at a vertex).
   std::vector<std::vector<std::int32_t>> loops;
