@@ -123,15 +123,7 @@ if [[ -x /usr/bin/time ]]; then
   TIMER="/usr/bin/time -v"
 elif command -v python3 >/dev/null; then
   timed() {
-    python3 - "$@" <<'EOF'
-import resource, subprocess, sys, time
-t = time.perf_counter()
-rc = subprocess.call(sys.argv[1:], stdout=subprocess.DEVNULL)
-wall = time.perf_counter() - t
-if rc != 0:
-    sys.exit(rc)
-print(f"{wall:.3f} {resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss}")
-EOF
+    python3 "$ROOT/bench/timed.py" "$@"
   }
   TIMER="python3 (perf_counter, RUSAGE_CHILDREN)"
 else

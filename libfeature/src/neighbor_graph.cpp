@@ -10,7 +10,16 @@
 #include "featline/kdtree.h"
 
 namespace featline {
-namespace {}  // namespace
+namespace {
+
+// The test of drop_long_edges: edge i-j stays when it is at most `f2`
+// (factor squared) times the smaller r^2 of its ends.
+bool short_enough(const Points& points, const std::vector<double>& r2, double f2, std::size_t i, std::int32_t j) {
+  const double d2 = (points.row(static_cast<Eigen::Index>(i)) - points.row(j)).squaredNorm();
+  return d2 <= f2 * std::min(r2[i], r2[static_cast<std::size_t>(j)]);
+}
+
+}  // namespace
 
 void KnnOptions::validate() const {
   FEATLINE_CHECK(k >= 1 && k <= 256, "k must lie in [1, 256]");
@@ -104,11 +113,7 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
 
   // drop_long_edges' test, with r_i the k-th nearest neighbor's distance.
   const double f2 = opt.long_edge_factor * opt.long_edge_factor;
-  auto keep = [&](std::size_t i, std::int32_t j) {
-    if (!drop) return true;
-    const double d2 = (points.row(static_cast<Eigen::Index>(i)) - points.row(j)).squaredNorm();
-    return d2 <= f2 * std::min(r2[i], r2[static_cast<std::size_t>(j)]);
-  };
+  auto keep = [&](std::size_t i, std::int32_t j) { return !drop || short_enough(points, r2, f2, i, j); };
 
   // Row i = sorted union of its outgoing and incoming lists.
   auto merge_row = [&](std::size_t i, std::int32_t* out) -> std::int64_t {
@@ -170,10 +175,7 @@ NeighborGraph drop_long_edges(const Points& points, const NeighborGraph& graph, 
     }
   }
   const double f2 = factor * factor;
-  auto keep = [&](std::size_t i, std::int32_t j) {
-    const double d2 = (points.row(static_cast<Eigen::Index>(i)) - points.row(j)).squaredNorm();
-    return d2 <= f2 * std::min(r2[i], r2[static_cast<std::size_t>(j)]);
-  };
+  auto keep = [&](std::size_t i, std::int32_t j) { return short_enough(points, r2, f2, i, j); };
   NeighborGraph g;
   g.offsets.assign(n + 1, 0);
 #pragma omp parallel for num_threads(team) schedule(static)

@@ -979,15 +979,15 @@ bool triangulate_least_area(const std::vector<Vec3>& V, const std::vector<std::i
       }
     }
   if (!std::isfinite(cost[m - 1])) return false;
-  std::vector<std::pair<std::size_t, std::size_t>> todo{{0, m - 1}};
-  while (!todo.empty()) {
-    const auto [a, b] = todo.back();
-    todo.pop_back();
+  std::vector<std::pair<std::size_t, std::size_t>> spans{{0, m - 1}};  // sub-polygons still to emit
+  while (!spans.empty()) {
+    const auto [a, b] = spans.back();
+    spans.pop_back();
     if (b < a + 2) continue;
     const std::size_t k = split[a * m + b];
     out.push_back({loop[a], loop[k], loop[b]});
-    todo.push_back({a, k});
-    todo.push_back({k, b});
+    spans.push_back({a, k});
+    spans.push_back({k, b});
   }
   return true;
 }
