@@ -36,6 +36,11 @@ target_link_libraries(feature
   PUBLIC Eigen3::Eigen
   PRIVATE OpenMP::OpenMP_CXX $<BUILD_INTERFACE:nanoflann::nanoflann> OpenMeshCore Ceres::ceres Qhull::qhull_r $<BUILD_INTERFACE:featline_warnings>)
 
+# Lets the compiler turn floating-point selects into vector code (the
+# polar angles of Eq. (7)); no result changes, as nothing here reads the
+# floating-point exception flags.
+target_compile_options(feature PRIVATE -fno-trapping-math)
+
 install(TARGETS feature EXPORT featlineTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

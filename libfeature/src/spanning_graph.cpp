@@ -34,12 +34,14 @@ std::vector<Edge> bridge_gaps(const NeighborGraph& graph, const Points& points, 
   if (max_hops == 0) return out;
   std::vector<int> degree(n, 0);
   detail::PatternSearch search(n);
+  detail::DisjointSet pieces(n);  // a target on another piece needs no path search
   for (const Edge& e : pattern) {
     FEATLINE_CHECK(std::max(e.a, e.b) < static_cast<std::int32_t>(n) && std::min(e.a, e.b) >= 0,
                    "edge end point out of range");
     ++degree[static_cast<std::size_t>(e.a)];
     ++degree[static_cast<std::size_t>(e.b)];
     search.add(e.a, e.b);
+    pieces.unite(e.a, e.b);
   }
   std::vector<std::int32_t> ends;
   for (std::size_t v = 0; v < n; ++v)
@@ -51,9 +53,6 @@ std::vector<Edge> bridge_gaps(const NeighborGraph& graph, const Points& points, 
   std::uint32_t stamp = 0;
   for (const std::int32_t e : ends) {
     if (degree[static_cast<std::size_t>(e)] != 1) continue;  // bridged meanwhile
-    // Only the end of a line at least rho/2 long reaches out: fragments of
-    // noise stay apart and go with pruning.
-    if (!search.line_reaches(e, std::max(1, rho / 2), 16)) continue;
     ++stamp;
     queue.assign(1, e);
     seen[static_cast<std::size_t>(e)] = stamp;
@@ -81,16 +80,23 @@ std::vector<Edge> bridge_gaps(const NeighborGraph& graph, const Points& points, 
       std::sort(found.begin(), found.end());
       if (found.size() > 4) found.resize(4);
       for (const auto& [d, w] : found)
-        if (search.path_longer(e, w, rho)) {
+        if (pieces.find(w) != pieces.find(e) || search.path_longer(e, w, rho)) {
           target = w;
           break;
         }
       ring_begin = ring_end;
     }
     if (target < 0) continue;
+    // Only the end of a line at least rho/2 long reaches out: fragments of
+    // noise stay apart and go with pruning. Tested last, as the walk along
+    // the line is the costly part; a piece of at most rho/2 vertices cannot
+    // reach so far.
+    const int reach = std::max(1, rho / 2);
+    if (pieces.set_size(e) <= reach || !search.line_reaches(e, reach, 16)) continue;
     for (std::int32_t v = target; v != e; v = parent[static_cast<std::size_t>(v)]) {
       const std::int32_t p = parent[static_cast<std::size_t>(v)];
       search.add(v, p);
+      pieces.unite(v, p);
       ++degree[static_cast<std::size_t>(v)];
       ++degree[static_cast<std::size_t>(p)];
       out.push_back({std::min(v, p), std::max(v, p)});

@@ -21,6 +21,8 @@ class DisjointSet {
     }
     return x;
   }
+  /// Number of elements in the set of x.
+  std::int32_t set_size(std::int32_t x) { return size_[static_cast<std::size_t>(find(x))]; }
   /// Joins the sets of a and b; false when they were already one.
   bool unite(std::int32_t a, std::int32_t b) {
     a = find(a);
