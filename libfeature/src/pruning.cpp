@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <limits>
-#include <unordered_map>
 #include <vector>
 
 namespace featline {
@@ -17,22 +16,50 @@ std::uint64_t edge_key(std::int32_t a, std::int32_t b) {
 class Pattern {
  public:
   Pattern(std::size_t n, const std::vector<Edge>& edges, const std::vector<WeightedEdge>& weights)
-      : adj_(n), stamp_(n, 0), parent_(n, -1), depth_(n, 0), cost_(n, 0.0) {
+      : start_(n + 1, 0), count_(n, 0), stamp_(n, 0), parent_(n, -1), depth_(n, 0), cost_(n, 0.0) {
+    // Each vertex's neighbors in ascending order, in a fixed segment of
+    // one array (its initial degree); removals shift the rest of the
+    // segment down.
     for (const Edge& e : edges) {
-      adj_[static_cast<std::size_t>(e.a)].push_back(e.b);
-      adj_[static_cast<std::size_t>(e.b)].push_back(e.a);
-      weight_.emplace(edge_key(e.a, e.b), 0.0f);
+      ++start_[static_cast<std::size_t>(e.a) + 1];
+      ++start_[static_cast<std::size_t>(e.b) + 1];
     }
+    for (std::size_t v = 0; v < n; ++v) start_[v + 1] += start_[v];
+    nbr_.resize(start_[n]);
+    wts_.assign(start_[n], 0.0f);
+    for (const Edge& e : edges) {
+      nbr_[start_[static_cast<std::size_t>(e.a)] + count_[static_cast<std::size_t>(e.a)]++] = e.b;
+      nbr_[start_[static_cast<std::size_t>(e.b)] + count_[static_cast<std::size_t>(e.b)]++] = e.a;
+    }
+    for (std::size_t v = 0; v < n; ++v)
+      std::sort(nbr_.begin() + static_cast<std::ptrdiff_t>(start_[v]),
+                nbr_.begin() + static_cast<std::ptrdiff_t>(start_[v] + count_[v]));
+    // A pattern vertex has a few edges: its weights are found by a scan.
     for (const WeightedEdge& e : weights) {
-      auto it = weight_.find(edge_key(e.a, e.b));
-      if (it != weight_.end()) it->second = e.weight;
+      const std::ptrdiff_t i = slot(e.a, e.b);
+      if (i < 0) continue;
+      wts_[start_[static_cast<std::size_t>(e.a)] + static_cast<std::size_t>(i)] = e.weight;
+      wts_[start_[static_cast<std::size_t>(e.b)] + static_cast<std::size_t>(slot(e.b, e.a))] = e.weight;
     }
-    for (auto& list : adj_) std::sort(list.begin(), list.end());
   }
 
-  std::size_t size() const { return adj_.size(); }
-  int degree(std::int32_t v) const { return static_cast<int>(adj_[static_cast<std::size_t>(v)].size()); }
-  const std::vector<std::int32_t>& neighbors(std::int32_t v) const { return adj_[static_cast<std::size_t>(v)]; }
+  /// A vertex's current neighbors, ascending.
+  struct Neighbors {
+    const std::int32_t* first;
+    const std::int32_t* last;
+    const std::int32_t* begin() const { return first; }
+    const std::int32_t* end() const { return last; }
+    std::size_t size() const { return static_cast<std::size_t>(last - first); }
+    bool empty() const { return first == last; }
+    std::vector<std::int32_t> copy() const { return {first, last}; }
+  };
+
+  std::size_t size() const { return count_.size(); }
+  int degree(std::int32_t v) const { return static_cast<int>(count_[static_cast<std::size_t>(v)]); }
+  Neighbors neighbors(std::int32_t v) const {
+    const std::int32_t* b = nbr_.data() + start_[static_cast<std::size_t>(v)];
+    return {b, b + count_[static_cast<std::size_t>(v)]};
+  }
 
   /// The branch at root v through its neighbor w: every vertex reachable
   /// from w without using the edge v-w. `tree` is false when the branch
@@ -56,11 +83,13 @@ class Pattern {
     if (1 >= limit) return b;
     for (std::size_t head = 0; head < b.vertices.size(); ++head) {
       const std::int32_t x = b.vertices[head];
-      for (std::int32_t y : adj_[static_cast<std::size_t>(x)]) {
+      const std::size_t base = start_[static_cast<std::size_t>(x)];
+      for (std::size_t k = 0; k < count_[static_cast<std::size_t>(x)]; ++k) {
+        const std::int32_t y = nbr_[base + k];
         if (y == parent_[static_cast<std::size_t>(x)]) continue;
         if (stamp_[static_cast<std::size_t>(y)] == current_) return b;  // cycle or back to v: long
         const int d = depth_[static_cast<std::size_t>(x)] + 1;
-        visit(y, x, d, cost_[static_cast<std::size_t>(x)] + weight(x, y));
+        visit(y, x, d, cost_[static_cast<std::size_t>(x)] + wts_[base + k]);
         if (d >= limit) return b;
         b.vertices.push_back(y);
         if (static_cast<double>(b.vertices.size()) > 8.0 * limit + 64) return b;  // a patch, not a spur
@@ -85,7 +114,7 @@ class Pattern {
     out.push_back(w);
     for (std::size_t head = 0; head < out.size(); ++head) {
       const std::int32_t x = out[head];
-      for (std::int32_t y : adj_[static_cast<std::size_t>(x)]) {
+      for (std::int32_t y : neighbors(x)) {
         if (y == parent_[static_cast<std::size_t>(x)]) continue;
         if (stamp_[static_cast<std::size_t>(y)] == current_ || out.size() >= cap) return {};
         visit(y, x, 0, 0.0);
@@ -107,7 +136,7 @@ class Pattern {
       bool beside = false;
       for (const std::int32_t* y = graph.begin(gx); y != graph.end(gx) && !beside; ++y) {
         const std::int32_t ly = local[static_cast<std::size_t>(*y)];
-        beside = ly >= 0 && !adj_[static_cast<std::size_t>(ly)].empty() &&
+        beside = ly >= 0 && count_[static_cast<std::size_t>(ly)] > 0 &&
                  (ly == root || stamp_[static_cast<std::size_t>(ly)] != current_);
       }
       if (!beside) return false;
@@ -118,7 +147,7 @@ class Pattern {
   void remove_vertices(std::int32_t root, const std::vector<std::int32_t>& branch) {
     remove_edge(root, branch.front());
     for (std::int32_t x : branch)
-      for (std::int32_t y : std::vector<std::int32_t>(adj_[static_cast<std::size_t>(x)])) remove_edge(x, y);
+      for (std::int32_t y : neighbors(x).copy()) remove_edge(x, y);
   }
 
   /// Path from a branch's deepest leaf back to (excluding) the root.
@@ -132,10 +161,15 @@ class Pattern {
   double path_cost(const Branch& b) const { return cost_[static_cast<std::size_t>(b.deepest)]; }
 
   void remove_edge(std::int32_t a, std::int32_t b) {
-    auto& la = adj_[static_cast<std::size_t>(a)];
-    la.erase(std::find(la.begin(), la.end(), b));
-    auto& lb = adj_[static_cast<std::size_t>(b)];
-    lb.erase(std::find(lb.begin(), lb.end(), a));
+    for (const auto& [x, y] : {std::pair{a, b}, std::pair{b, a}}) {
+      const auto xs = static_cast<std::size_t>(x);
+      const std::size_t first = start_[xs] + static_cast<std::size_t>(slot(x, y)), last = start_[xs] + count_[xs];
+      std::copy(nbr_.begin() + static_cast<std::ptrdiff_t>(first + 1), nbr_.begin() + static_cast<std::ptrdiff_t>(last),
+                nbr_.begin() + static_cast<std::ptrdiff_t>(first));
+      std::copy(wts_.begin() + static_cast<std::ptrdiff_t>(first + 1), wts_.begin() + static_cast<std::ptrdiff_t>(last),
+                wts_.begin() + static_cast<std::ptrdiff_t>(first));
+      --count_[xs];
+    }
   }
 
   /// Removes the branch's vertices' edges and the edge root-w, except the
@@ -144,7 +178,7 @@ class Pattern {
     if (keep.empty()) {
       remove_edge(root, b.vertices.front());
       for (std::int32_t x : b.vertices) {
-        for (std::int32_t y : std::vector<std::int32_t>(adj_[static_cast<std::size_t>(x)])) remove_edge(x, y);
+        for (std::int32_t y : neighbors(x).copy()) remove_edge(x, y);
       }
       return;
     }
@@ -152,7 +186,7 @@ class Pattern {
     for (std::size_t i = 0; i + 1 < keep.size(); ++i) kept.push_back(edge_key(keep[i], keep[i + 1]));
     std::sort(kept.begin(), kept.end());
     for (std::int32_t x : b.vertices) {
-      for (std::int32_t y : std::vector<std::int32_t>(adj_[static_cast<std::size_t>(x)])) {
+      for (std::int32_t y : neighbors(x).copy()) {
         if (y == root && x == b.vertices.front()) continue;
         if (!std::binary_search(kept.begin(), kept.end(), edge_key(x, y))) remove_edge(x, y);
       }
@@ -161,8 +195,8 @@ class Pattern {
 
   std::vector<Edge> edges() const {
     std::vector<Edge> out;
-    for (std::size_t a = 0; a < adj_.size(); ++a)
-      for (std::int32_t b : adj_[a])
+    for (std::size_t a = 0; a < size(); ++a)
+      for (std::int32_t b : neighbors(static_cast<std::int32_t>(a)))
         if (static_cast<std::int32_t>(a) < b) out.push_back({static_cast<std::int32_t>(a), b});
     return out;
   }
@@ -171,12 +205,12 @@ class Pattern {
   std::vector<std::vector<std::int32_t>> components() {
     std::vector<std::vector<std::int32_t>> comps;
     ++current_;
-    for (std::size_t s = 0; s < adj_.size(); ++s) {
-      if (adj_[s].empty() || stamp_[s] == current_) continue;
+    for (std::size_t s = 0; s < size(); ++s) {
+      if (count_[s] == 0 || stamp_[s] == current_) continue;
       std::vector<std::int32_t> comp{static_cast<std::int32_t>(s)};
       stamp_[s] = current_;
       for (std::size_t head = 0; head < comp.size(); ++head)
-        for (std::int32_t y : adj_[static_cast<std::size_t>(comp[head])])
+        for (std::int32_t y : neighbors(comp[head]))
           if (stamp_[static_cast<std::size_t>(y)] != current_) {
             stamp_[static_cast<std::size_t>(y)] = current_;
             comp.push_back(y);
@@ -193,13 +227,21 @@ class Pattern {
     depth_[static_cast<std::size_t>(x)] = depth;
     cost_[static_cast<std::size_t>(x)] = cost;
   }
+  // Position of b in a's list, -1 when they are not joined.
+  std::ptrdiff_t slot(std::int32_t a, std::int32_t b) const {
+    const Neighbors list = neighbors(a);
+    const std::int32_t* it = std::find(list.begin(), list.end(), b);
+    return it == list.end() ? -1 : it - list.begin();
+  }
   double weight(std::int32_t a, std::int32_t b) const {
-    auto it = weight_.find(edge_key(a, b));
-    return it == weight_.end() ? 0.0 : it->second;
+    const std::ptrdiff_t i = slot(a, b);
+    return i < 0 ? 0.0 : wts_[start_[static_cast<std::size_t>(a)] + static_cast<std::size_t>(i)];
   }
 
-  std::vector<std::vector<std::int32_t>> adj_;
-  std::unordered_map<std::uint64_t, float> weight_;
+  std::vector<std::size_t> start_;  // segment of each vertex in nbr_ and wts_
+  std::vector<std::size_t> count_;  // current degree
+  std::vector<std::int32_t> nbr_;
+  std::vector<float> wts_;  // edge weights, parallel to nbr_
   std::vector<std::uint32_t> stamp_;
   std::vector<std::int32_t> parent_;
   std::vector<int> depth_;
@@ -426,7 +468,7 @@ std::vector<Edge> prune_pattern(std::size_t num_vertices, const std::vector<Edge
     for (std::int32_t v : comp) degree_sum += static_cast<std::size_t>(p.degree(v));
     if (static_cast<double>(degree_sum / 2) >= min_edges) continue;
     for (std::int32_t v : comp)
-      for (std::int32_t y : std::vector<std::int32_t>(p.neighbors(v))) p.remove_edge(v, y);
+      for (std::int32_t y : p.neighbors(v).copy()) p.remove_edge(v, y);
   }
   std::vector<Edge> out = p.edges();
   for (Edge& e : out) e = {global[static_cast<std::size_t>(e.a)], global[static_cast<std::size_t>(e.b)]};

@@ -11,11 +11,11 @@ namespace featline::detail {
 // with visit stamps, so no per-search reset is needed.
 class PatternSearch {
  public:
-  explicit PatternSearch(std::size_t n) : adj_(n), stamp_(n, 0), side_(n, 0), depth_(n, 0) {}
+  explicit PatternSearch(std::size_t n) : head_(n, -1), stamp_(n, 0), side_(n, 0), depth_(n, 0) {}
 
   void add(std::int32_t a, std::int32_t b) {
-    adj_[static_cast<std::size_t>(a)].push_back(b);
-    adj_[static_cast<std::size_t>(b)].push_back(a);
+    link(a, b);
+    link(b, a);
   }
 
   /// True when no path of at most `limit` edges joins `from` and `to`
@@ -46,7 +46,8 @@ class PatternSearch {
       next_.clear();
       for (const std::int32_t v : *layer[side]) {
         const int d = depth_[static_cast<std::size_t>(v)];
-        for (const std::int32_t w : adj_[static_cast<std::size_t>(v)]) {
+        for (std::int32_t h = head_[static_cast<std::size_t>(v)]; h >= 0; h = next_edge_[static_cast<std::size_t>(h)]) {
+          const std::int32_t w = to_[static_cast<std::size_t>(h)];
           const std::size_t ws = static_cast<std::size_t>(w);
           if (stamp_[ws] == current_) {
             if (side_[ws] != side && d + 1 + depth_[ws] <= limit) return false;
@@ -76,11 +77,13 @@ class PatternSearch {
     for (int d = 0; d < depth; ++d) {
       next_.clear();
       for (const std::int32_t v : front_[0])
-        for (const std::int32_t w : adj_[static_cast<std::size_t>(v)])
+        for (std::int32_t h = head_[static_cast<std::size_t>(v)]; h >= 0; h = next_edge_[static_cast<std::size_t>(h)]) {
+          const std::int32_t w = to_[static_cast<std::size_t>(h)];
           if (stamp_[static_cast<std::size_t>(w)] != current_) {
             stamp_[static_cast<std::size_t>(w)] = current_;
             next_.push_back(w);
           }
+        }
       if (next_.empty() || next_.size() > width) return false;
       front_[0].swap(next_);
     }
@@ -88,8 +91,18 @@ class PatternSearch {
   }
 
  private:
+  // Prepends b to a's list of half-edges. The searches' answers do not
+  // depend on the order of the lists.
+  void link(std::int32_t a, std::int32_t b) {
+    to_.push_back(b);
+    next_edge_.push_back(head_[static_cast<std::size_t>(a)]);
+    head_[static_cast<std::size_t>(a)] = static_cast<std::int32_t>(to_.size() - 1);
+  }
+
   static constexpr std::size_t kMaxLayer = 32;
-  std::vector<std::vector<std::int32_t>> adj_;
+  std::vector<std::int32_t> head_;       // first half-edge of each vertex, -1: none
+  std::vector<std::int32_t> next_edge_;  // next half-edge of the same vertex
+  std::vector<std::int32_t> to_;         // the half-edge's other end
   std::vector<std::uint32_t> stamp_;
   std::vector<std::uint8_t> side_;
   std::vector<int> depth_;
