@@ -55,9 +55,6 @@ if [[ $DO_BUILD == 1 ]]; then
   log "building bench_extract, sample_mesh, featline in $BUILD"
   cmake --build "$BUILD" -j2 --target bench_extract sample_mesh featline >/dev/null
 fi
-# bench_extract runs with the allocator settings that the featline command
-# gives itself (2 MiB pages for the heap; see tools/main.cpp).
-export GLIBC_TUNABLES=${GLIBC_TUNABLES:+$GLIBC_TUNABLES:}glibc.malloc.hugetlb=1
 BENCH=$BUILD/bench/bench_extract
 SAMPLE=$BUILD/bench/sample_mesh
 FEATLINE=$BUILD/tools/featline

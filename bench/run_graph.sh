@@ -41,8 +41,6 @@ if [[ $DO_BUILD == 1 ]]; then
 fi
 EXE=$BUILD/bench/bench_graph
 [[ -x $EXE ]] || { echo "run_graph.sh: $EXE is missing (build with FEATLINE_BUILD_BENCH=ON)" >&2; exit 1; }
-# The allocator settings of the featline command (tools/main.cpp).
-export GLIBC_TUNABLES=${GLIBC_TUNABLES:+$GLIBC_TUNABLES:}glibc.malloc.hugetlb=1
 export OMP_NUM_THREADS=$THREADS
 
 field() { printf '%s\n' "$1" | tr '\t' '\n' | sed -n "s/^$2=//p" | head -n 1; }

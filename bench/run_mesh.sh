@@ -51,8 +51,6 @@ EXE=$BUILD/bench/bench_mesh
 [[ -x $EXE ]] || { echo "run_mesh.sh: $EXE is missing (build with FEATLINE_BUILD_BENCH=ON)" >&2; exit 1; }
 BUILD_TYPE=$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$BUILD/CMakeCache.txt" 2>/dev/null || true)
 [[ $BUILD_TYPE == Release ]] || echo "run_mesh.sh: warning: $BUILD is a '${BUILD_TYPE:-unknown}' build, not Release" >&2
-# The allocator settings of the featline command (tools/main.cpp).
-export GLIBC_TUNABLES=${GLIBC_TUNABLES:+$GLIBC_TUNABLES:}glibc.malloc.hugetlb=1
 export OMP_NUM_THREADS=$THREADS
 
 field() { printf '%s\n' "$1" | tr '\t' '\n' | sed -n "s/^$2=//p" | head -n 1; }

@@ -34,8 +34,6 @@ if [[ $DO_BUILD == 1 ]]; then
   cmake --build "$BUILD" -j2 --target bench_recovery bench_extract >/dev/null
 fi
 BENCH=$BUILD/bench/bench_recovery
-# The allocator settings of the featline command (tools/main.cpp).
-export GLIBC_TUNABLES=${GLIBC_TUNABLES:+$GLIBC_TUNABLES:}glibc.malloc.hugetlb=1
 export OMP_NUM_THREADS=$THREADS
 
 field() { printf '%s\n' "$1" | tr '\t' '\n' | sed -n "s/^$2=//p" | head -n 1; }

@@ -57,8 +57,6 @@ EXE=$BUILD/bench/bench_render
 [[ -x $EXE ]] || { echo "run_render.sh: $EXE is missing (build with FEATLINE_BUILD_BENCH=ON)" >&2; exit 1; }
 BUILD_TYPE=$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$BUILD/CMakeCache.txt" 2>/dev/null || true)
 [[ $BUILD_TYPE == Release ]] || echo "run_render.sh: warning: $BUILD is a '${BUILD_TYPE:-unknown}' build, not Release" >&2
-# The allocator settings of the featline command (tools/main.cpp; bench_render sets mallopt itself).
-export GLIBC_TUNABLES=${GLIBC_TUNABLES:+$GLIBC_TUNABLES:}glibc.malloc.hugetlb=1
 [[ -n $OUT ]] && mkdir -p "$OUT"
 
 START=$SECONDS

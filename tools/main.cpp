@@ -1,43 +1,15 @@
 // featline: feature extraction from point clouds (Gumhold, Wang, MacLeod 2001).
 
 #include <malloc.h>
-#include <unistd.h>
 
-#include <cstdlib>
-#include <cstring>
 #include <iostream>
 #include <string>
 
 #include "commands.h"
 #include "featline/types.h"
 
-namespace {
-
-// glibc (>= 2.35) backs the heap with 2 MiB transparent huge pages when the
-// tunable glibc.malloc.hugetlb=1 is set, which cuts the page faults of the
-// N-sized arrays about twentyfold (1M points, 2 threads: 4.4 s -> 3.6 s).
-// Tunables are read at start-up only, so the process restarts itself once
-// with the tunable added. FEATLINE_NO_HUGE_PAGES=1 turns this off; a failed
-// exec just goes on with normal pages.
-void restart_with_huge_pages(char** argv) {
-  if (std::getenv("FEATLINE_NO_HUGE_PAGES") != nullptr) return;
-  const char* tunables = std::getenv("GLIBC_TUNABLES");
-  if (tunables != nullptr && std::strstr(tunables, "glibc.malloc.hugetlb") != nullptr) return;
-  std::string value = "glibc.malloc.hugetlb=1";
-  if (tunables != nullptr && *tunables != '\0') value = std::string(tunables) + ":" + value;
-  if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
-  execv("/proc/self/exe", argv);
-  if (tunables != nullptr)
-    setenv("GLIBC_TUNABLES", tunables, 1);
-  else
-    unsetenv("GLIBC_TUNABLES");
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   using namespace featline::tools;
-  restart_with_huge_pages(argv);
   // Keep freed memory for reuse instead of returning every large block to
   // the kernel: the stages allocate and free arrays of N elements in turn,
   // and fresh pages cost about 10 us each on a virtual machine (1M points,

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <limits>
 
 #include "detail/morton.h"
@@ -172,9 +173,9 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
   result.border_penalty = to_input_order(pen.border1.cwiseMin(pen.border2), order);
   result.corner_penalty = to_input_order(pen.corner, order);
 
-  clock.start("normals");
   result.normals.resize(N, 3);
   if (cloud.has_normals()) {
+    clock.start("normals");
     for (Eigen::Index i = 0; i < N; ++i) {
       const Eigen::RowVector3d input_normal = cloud.normals.row(order[static_cast<std::size_t>(i)]);
       const double len = input_normal.norm();
@@ -182,12 +183,16 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
       if (len > 0 && std::isfinite(len)) e0 = input_normal / len;  // the input's normals win
       result.normals.row(order[static_cast<std::size_t>(i)]) = e0;
     }
-  } else {
-    const Points oriented = orient_normals(pts, graph, pen.normal);
-    for (Eigen::Index i = 0; i < N; ++i) result.normals.row(order[static_cast<std::size_t>(i)]) = oriented.row(i);
   }
+  const auto set_oriented = [&](const Points& oriented) {
+    for (Eigen::Index i = 0; i < N; ++i) result.normals.row(order[static_cast<std::size_t>(i)]) = oriented.row(i);
+  };
 
   if (result.mean_density <= 0) {
+    if (!cloud.has_normals()) {
+      clock.start("normals");
+      set_oriented(orient_normals(pts, graph, pen.normal));
+    }
     clock.stop();
     result.status = Status::Degenerate;
     result.message = "all points coincide: no features";
@@ -201,41 +206,94 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
       EdgeWeightOptions{opt.alpha, opt.gamma, opt.tau, opt.tau_border, opt.directional, opt.threads});
   result.rho = opt.rho > 0 ? opt.rho : std::sqrt(static_cast<double>(n)) / 2.0;
   const int rho_edges = std::max(1, static_cast<int>(std::lround(result.rho)));
+  clock.stop();
 
-  clock.start("crease spanning graph");
-  std::vector<Edge> crease_msg = minimum_spanning_graph(n, cand.crease, rho_edges);
-  std::vector<Edge> border_msg;
-  if (opt.border) {
-    clock.start("border spanning graph");
-    border_msg = minimum_spanning_graph(n, cand.border, rho_edges);
-  }
-
-  // Crease gaps are bridged before pruning, so that a piece cut off near a
-  // corner is still attached when the spurs are judged; border gaps after,
-  // once the fragments on smooth parts are gone.
-  if (opt.bridge_hops > 0) {
-    clock.start("gap bridging");
-    crease_msg = bridge_gaps(graph, pts, crease_msg, rho_edges, opt.bridge_hops);
-  }
-
-  clock.start("pruning");
-  std::vector<Edge> crease = prune_pattern(n, crease_msg, cand.crease, result.rho, opt.prune, &graph);
-  std::vector<Edge> border =
-      opt.border ? prune_pattern(n, border_msg, cand.border, result.rho, opt.prune, &graph) : std::vector<Edge>{};
-  if (opt.border_bridge_hops > 0 && !border.empty()) {  // bridging may leave a spur beside its target
-    border = prune_pattern(n, bridge_gaps(graph, pts, border, rho_edges, opt.border_bridge_hops), cand.border,
-                           result.rho, opt.prune, &graph);
-  }
-
-  if (opt.merge_junctions > 0 && !crease.empty()) {
-    clock.start("junction merging");
-    for (int round = 0; round < 3; ++round) {  // a merge can make strands parallel, and back
-      std::vector<Edge> merged =
-          merge_junctions(pts, crease, pen.corner, opt.merge_junctions * opt.rings * result.mean_density);
-      if (merged == crease) break;
-      crease = std::move(merged);
+  // Three independent tasks side by side (each single-threaded, so the
+  // result does not depend on the thread count): the orientation of the
+  // normals, which only the output uses, the crease pattern and the border
+  // pattern. Their stage times overlap.
+  if (opt.progress) opt.progress("normals and patterns");
+  Points oriented;
+  std::vector<Edge> crease, border;
+  StageTime t_normals{"normals", 0}, t_crease_msg{"crease spanning graph", 0}, t_border_msg{"border spanning graph", 0},
+      t_bridge{"gap bridging", 0}, t_prune{"pruning", 0}, t_border_prune{"border pruning", 0},
+      t_merge{"junction merging", 0};
+  std::exception_ptr failure[3];
+  const auto since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+  };
+#pragma omp parallel sections num_threads(std::min(3, detail::resolve_threads(opt.threads)))
+  {
+#pragma omp section
+    try {
+      if (!cloud.has_normals()) {
+        const auto t = std::chrono::steady_clock::now();
+        oriented = orient_normals(pts, graph, pen.normal);
+        t_normals.ms = since(t);
+      }
+    } catch (...) {
+      failure[0] = std::current_exception();
+    }
+#pragma omp section
+    try {
+      auto t = std::chrono::steady_clock::now();
+      std::vector<Edge> msg = minimum_spanning_graph(n, cand.crease, rho_edges);
+      t_crease_msg.ms = since(t);
+      // Crease gaps are bridged before pruning, so that a piece cut off
+      // near a corner is still attached when the spurs are judged.
+      if (opt.bridge_hops > 0) {
+        t = std::chrono::steady_clock::now();
+        msg = bridge_gaps(graph, pts, msg, rho_edges, opt.bridge_hops);
+        t_bridge.ms = since(t);
+      }
+      t = std::chrono::steady_clock::now();
+      crease = prune_pattern(n, msg, cand.crease, result.rho, opt.prune, &graph);
+      t_prune.ms = since(t);
+      if (opt.merge_junctions > 0 && !crease.empty()) {
+        t = std::chrono::steady_clock::now();
+        for (int round = 0; round < 3; ++round) {  // a merge can make strands parallel, and back
+          std::vector<Edge> merged =
+              merge_junctions(pts, crease, pen.corner, opt.merge_junctions * opt.rings * result.mean_density);
+          if (merged == crease) break;
+          crease = std::move(merged);
+        }
+        t_merge.ms = since(t);
+      }
+    } catch (...) {
+      failure[1] = std::current_exception();
+    }
+#pragma omp section
+    try {
+      if (opt.border) {
+        auto t = std::chrono::steady_clock::now();
+        const std::vector<Edge> msg = minimum_spanning_graph(n, cand.border, rho_edges);
+        t_border_msg.ms = since(t);
+        // Border gaps are bridged after pruning, once the fragments on
+        // smooth parts are gone; bridging may leave a spur beside its
+        // target, so the bridged pattern is pruned again.
+        t = std::chrono::steady_clock::now();
+        border = prune_pattern(n, msg, cand.border, result.rho, opt.prune, &graph);
+        if (opt.border_bridge_hops > 0 && !border.empty())
+          border = prune_pattern(n, bridge_gaps(graph, pts, border, rho_edges, opt.border_bridge_hops), cand.border,
+                                 result.rho, opt.prune, &graph);
+        t_border_prune.ms = since(t);
+      }
+    } catch (...) {
+      failure[2] = std::current_exception();
     }
   }
+  for (const std::exception_ptr& f : failure)
+    if (f) std::rethrow_exception(f);
+  if (!cloud.has_normals()) {
+    set_oriented(oriented);
+    result.timings.push_back(t_normals);
+  }
+  result.timings.push_back(t_crease_msg);
+  if (opt.border) result.timings.push_back(t_border_msg);
+  if (opt.bridge_hops > 0) result.timings.push_back(t_bridge);
+  result.timings.push_back(t_prune);
+  if (opt.border) result.timings.push_back(t_border_prune);
+  if (opt.merge_junctions > 0 && !crease.empty()) result.timings.push_back(t_merge);
 
   clock.start("strips");
   result.crease_edges = to_input_ids(crease, order);
