@@ -22,7 +22,7 @@ std::uint64_t spread_bits(std::uint64_t v) {
 
 }  // namespace
 
-std::vector<std::int32_t> morton_order(const Points& points, int threads) {
+std::vector<std::int32_t> morton_order(const Points& points, int threads, std::vector<std::uint64_t>* codes) {
   const Eigen::Index n = points.rows();
   std::vector<std::int32_t> order(static_cast<std::size_t>(n));
   if (n == 0) return order;
@@ -49,6 +49,10 @@ std::vector<std::int32_t> morton_order(const Points& points, int threads) {
   // any thread count.
   __gnu_parallel::sort(keys.begin(), keys.end());
   for (std::size_t i = 0; i < keys.size(); ++i) order[i] = keys[i].second;
+  if (codes) {
+    codes->resize(keys.size());
+    for (std::size_t i = 0; i < keys.size(); ++i) (*codes)[i] = keys[i].first;
+  }
   return order;
 }
 

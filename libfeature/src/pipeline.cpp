@@ -20,11 +20,13 @@ namespace {
 class StageClock {
  public:
   StageClock(FeatureResult& r, const ExtractOptions& opt) : result_(r), opt_(opt) {}
-  void start(const std::string& name) {
+  /// Starts a stage; `already_ms` of it were spent before the call.
+  void start(const std::string& name, double already_ms = 0.0) {
     stop();
     name_ = name;
     if (opt_.progress) opt_.progress(name);
-    begin_ = std::chrono::steady_clock::now();
+    begin_ = std::chrono::steady_clock::now() - std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                    std::chrono::duration<double, std::milli>(already_ms));
   }
   void stop() {
     if (name_.empty()) return;
@@ -113,7 +115,10 @@ FeatureCounts count_features(const FeatureResult& result) {
 
 namespace {
 
-FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& given) {
+// Detection on a cloud without exact duplicates; `morton` is its Morton
+// order, which took `morton_ms`.
+FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& given,
+                               const std::vector<std::int32_t>& morton, double morton_ms) {
   const std::size_t n = cloud.size();
   FEATLINE_CHECK(n > static_cast<std::size_t>(given.k), "extract_features needs more than k points");
   FEATLINE_CHECK(cloud.normals.rows() == 0 || cloud.has_normals(), "normals must be given for every point or none");
@@ -122,8 +127,8 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
   FeatureResult result;
   StageClock clock(result, given);
 
-  clock.start("spatial order");
-  const std::vector<std::int32_t> order = detail::morton_order(cloud.points, given.threads);
+  clock.start("spatial order", morton_ms);
+  const std::vector<std::int32_t>& order = morton;
   Points pts(N, 3);
 #pragma omp parallel for num_threads(detail::resolve_threads(given.threads)) schedule(static)
   for (Eigen::Index i = 0; i < N; ++i) pts.row(i) = cloud.points.row(order[static_cast<std::size_t>(i)]);
@@ -372,43 +377,43 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
   return result;
 }
 
-// A hash of a point's exact position; -0 and +0, equal as coordinates,
-// hash alike.
-std::uint64_t position_hash(const Points& p, Eigen::Index i) {
-  std::uint64_t h = 0x9e3779b97f4a7c15ULL;
-  for (int c = 0; c < 3; ++c) {
-    const double v = p(i, c) + 0.0;  // -0 + 0 = +0
-    std::uint64_t b = 0;
-    std::memcpy(&b, &v, sizeof b);
-    h ^= b + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
-    h ^= h >> 31;
-    h *= 0xbf58476d1ce4e5b9ULL;
-    h ^= h >> 29;
+// Exact duplicates from the Morton order: equal points have equal codes,
+// so the copies of a point lie in one run of equal codes (ordered by input
+// id). Returns, per input point, its index among the distinct points (in
+// order of first occurrence); `first` gets the input id of each distinct
+// point.
+std::vector<std::int32_t> distinct_points(const Points& p, const std::vector<std::int32_t>& order,
+                                          const std::vector<std::uint64_t>& codes, std::vector<std::int32_t>& first) {
+  const std::size_t n = order.size();
+  std::vector<std::int32_t> rep(n);  // input id -> input id of its first occurrence
+  for (std::size_t i = 0; i < n; ++i) rep[i] = static_cast<std::int32_t>(i);
+  const auto lexicographic = [&](std::int32_t a, std::int32_t b) {
+    for (int c = 0; c < 3; ++c)
+      if (p(a, c) != p(b, c)) return p(a, c) < p(b, c);
+    return a < b;
+  };
+  std::vector<std::int32_t> run;
+  for (std::size_t s = 0; s < n;) {
+    std::size_t e = s + 1;
+    while (e < n && codes[e] == codes[s]) ++e;
+    if (e - s > 1) {  // points in one cell: sorted by position, ties by id
+      run.assign(order.begin() + static_cast<std::ptrdiff_t>(s), order.begin() + static_cast<std::ptrdiff_t>(e));
+      std::sort(run.begin(), run.end(), lexicographic);
+      for (std::size_t k = 1; k < run.size(); ++k)
+        if (p.row(run[k]) == p.row(run[k - 1]))
+          rep[static_cast<std::size_t>(run[k])] = rep[static_cast<std::size_t>(run[k - 1])];
+    }
+    s = e;
   }
-  return h;
-}
-
-// The first occurrence of each point's position (exact equality), as an
-// index into the distinct points (in order of first occurrence); `first`
-// gets the input id of each distinct point. One pass over an open-addressing
-// table of at least twice the points.
-std::vector<std::int32_t> distinct_points(const Points& p, std::vector<std::int32_t>& first) {
-  const auto n = static_cast<std::size_t>(p.rows());
-  std::size_t cap = 16;
-  while (cap < 2 * n) cap *= 2;
-  const std::size_t mask = cap - 1;
-  std::vector<std::int32_t> table(cap, -1);  // distinct id, or -1 for an empty slot
   std::vector<std::int32_t> index(n);
   first.clear();
   for (std::size_t i = 0; i < n; ++i) {
-    const auto row = static_cast<Eigen::Index>(i);
-    std::size_t s = static_cast<std::size_t>(position_hash(p, row)) & mask;
-    while (table[s] >= 0 && p.row(first[static_cast<std::size_t>(table[s])]) != p.row(row)) s = (s + 1) & mask;
-    if (table[s] < 0) {
-      table[s] = static_cast<std::int32_t>(first.size());
+    if (rep[i] == static_cast<std::int32_t>(i)) {
+      index[i] = static_cast<std::int32_t>(first.size());
       first.push_back(static_cast<std::int32_t>(i));
+    } else {
+      index[i] = index[static_cast<std::size_t>(rep[i])];
     }
-    index[i] = table[s];
   }
   return index;
 }
@@ -427,10 +432,13 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& gi
   // zero-length edges: detection runs on the distinct points, and each copy
   // takes its first occurrence's values.
   const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::uint64_t> codes;
+  const std::vector<std::int32_t> order = detail::morton_order(cloud.points, given.threads, &codes);
+  const double order_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::vector<std::int32_t> first;
-  const std::vector<std::int32_t> index = distinct_points(cloud.points, first);
+  const std::vector<std::int32_t> index = distinct_points(cloud.points, order, codes, first);
   const std::size_t m = first.size();
-  if (m == n || m <= static_cast<std::size_t>(given.k)) return extract_distinct(cloud, given);
+  if (m == n || m <= static_cast<std::size_t>(given.k)) return extract_distinct(cloud, given, order, order_ms);
   PointCloud distinct;
   distinct.points.resize(static_cast<Eigen::Index>(m), 3);
   if (cloud.has_normals()) distinct.normals.resize(static_cast<Eigen::Index>(m), 3);
@@ -438,8 +446,16 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& gi
     distinct.points.row(static_cast<Eigen::Index>(u)) = cloud.points.row(first[u]);
     if (cloud.has_normals()) distinct.normals.row(static_cast<Eigen::Index>(u)) = cloud.normals.row(first[u]);
   }
-  const double merge_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  FeatureResult d = extract_distinct(distinct, given);
+  // The distinct points' Morton order is the order of the first
+  // occurrences: the same bounding box, so the same codes.
+  std::vector<std::int32_t> distinct_order;
+  distinct_order.reserve(m);
+  for (const std::int32_t i : order)
+    if (first[static_cast<std::size_t>(index[static_cast<std::size_t>(i)])] == i)
+      distinct_order.push_back(index[static_cast<std::size_t>(i)]);
+  const double merge_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() - order_ms;
+  FeatureResult d = extract_distinct(distinct, given, distinct_order, order_ms);
 
   // Back to the input: per-point values by copy, point ids of the patterns
   // to the first occurrences (ascending with the distinct ids, so edges and
