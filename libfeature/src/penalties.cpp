@@ -194,12 +194,14 @@ PointPenalties compute_penalties(const Points& points, const NeighborGraph& grap
       pen.direction.row(i) = e.col(2).transpose();
 
       const double mu = density[i];
-      const double dist = std::abs(e.col(0).dot(-mean));         // |e0 . (p - c)|
+      const double dist = std::abs(e.col(0).dot(-mean));  // |e0 . (p - c)|
       // mu * mu underflows for spacings under about 1e-154; dividing twice
       // keeps kappa finite there.
       const double mu2 = mu * mu;
       const bool tiny = mu2 < std::numeric_limits<double>::min();
       pen.curvature[i] = mu > 0 ? (tiny ? 2.0 * (dist / mu) / mu : 2.0 * dist / mu2) : 0.0;  // Eq. (3)
+      if (opt.curvature_scale == CurvatureScale::Spacing)
+        pen.w_kappa[i] = clamp01(1.0 - pen.curvature[i] * density[i] / opt.kappa_mu_ref);
       if (l2 > 0) {
         pen.crease[i] = clamp01(std::max(l1 - l0, std::abs(l2 - (l0 + l1))) / l2);  // Eq. (5)
         pen.border1[i] = clamp01(std::abs(l2 - 2.0 * l1) / l2);                     // Eq. (6)
@@ -211,11 +213,7 @@ PointPenalties compute_penalties(const Points& points, const NeighborGraph& grap
       }
     }
   }
-  if (opt.curvature_scale == CurvatureScale::Spacing) {
-    for (Eigen::Index i = 0; i < N; ++i)
-      pen.w_kappa[i] = clamp01(1.0 - pen.curvature[i] * density[i] / opt.kappa_mu_ref);
-    return pen;
-  }
+  if (opt.curvature_scale == CurvatureScale::Spacing) return pen;  // w_kappa is set in the loop
   // Eq. (4). kappa_max is floored at a curvature radius of 100 mu so that a
   // flat cloud's rounding noise is not blown up to a full-scale penalty.
   const double mean_mu = N > 0 ? density.mean() : 0.0;

@@ -55,8 +55,9 @@ std::vector<Edge> to_input_ids(const std::vector<Edge>& edges, const std::vector
 }
 
 // Scatters a per-point array from Morton order back to input order.
-Eigen::VectorXd to_input_order(const Eigen::VectorXd& v, const std::vector<std::int32_t>& order) {
+Eigen::VectorXd to_input_order(const Eigen::VectorXd& v, const std::vector<std::int32_t>& order, int threads) {
   Eigen::VectorXd out(v.size());
+#pragma omp parallel for num_threads(detail::resolve_threads(threads)) schedule(static)
   for (Eigen::Index i = 0; i < v.size(); ++i) out[order[static_cast<std::size_t>(i)]] = v[i];
   return out;
 }
@@ -147,7 +148,7 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
 
   clock.start("density");
   const Eigen::VectorXd mu = sampling_density(pts, graph, given.threads);
-  result.density = to_input_order(mu, order);
+  result.density = to_input_order(mu, order, given.threads);
   result.mean_density = mu.mean();
 
   clock.start("noise estimate");
@@ -173,10 +174,10 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
   clock.start("penalties");
   const PointPenalties pen =
       compute_penalties(pts, graph, mu, PenaltyOptions{opt.rings, opt.curvature_scale, opt.kappa_mu_ref, opt.threads});
-  result.curvature = to_input_order(pen.curvature, order);
-  result.crease_penalty = to_input_order(pen.crease, order);
-  result.border_penalty = to_input_order(pen.border1.cwiseMin(pen.border2), order);
-  result.corner_penalty = to_input_order(pen.corner, order);
+  result.curvature = to_input_order(pen.curvature, order, opt.threads);
+  result.crease_penalty = to_input_order(pen.crease, order, opt.threads);
+  result.border_penalty = to_input_order(pen.border1.cwiseMin(pen.border2), order, opt.threads);
+  result.corner_penalty = to_input_order(pen.corner, order, opt.threads);
 
   result.normals.resize(N, 3);
   if (cloud.has_normals()) {
@@ -190,6 +191,7 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
     }
   }
   const auto set_oriented = [&](const Points& oriented) {
+#pragma omp parallel for num_threads(detail::resolve_threads(opt.threads)) schedule(static)
     for (Eigen::Index i = 0; i < N; ++i) result.normals.row(order[static_cast<std::size_t>(i)]) = oriented.row(i);
   };
 
