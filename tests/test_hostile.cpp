@@ -130,6 +130,41 @@ TEST(Hostile, ManyExactDuplicates) {
   EXPECT_EQ(count_features(r).junctions, 8u);
 }
 
+TEST(Hostile, CopiesAmongPointsThatShareAMortonCell) {
+  // A far point makes the Morton cells about 0.5 wide, so runs of a
+  // hundred cube points share a code; copies of every third point follow in
+  // reverse order. Each copy must take its own original's values.
+  const Shape s = testing::sample_cube_surface(6000, 33);
+  const Eigen::Index n = s.cloud.points.rows();
+  PointCloud base;
+  base.points.resize(n + 1, 3);
+  base.points.topRows(n) = s.cloud.points;
+  base.points.row(n) = Eigen::RowVector3d(1e6, 0, 0);
+  std::vector<Eigen::Index> copied;
+  for (Eigen::Index i = n - 1; i >= 0; i -= 3) copied.push_back(i);
+  PointCloud with_copies;
+  with_copies.points.resize(n + 1 + static_cast<Eigen::Index>(copied.size()), 3);
+  with_copies.points.topRows(n + 1) = base.points;
+  for (std::size_t c = 0; c < copied.size(); ++c)
+    with_copies.points.row(n + 1 + static_cast<Eigen::Index>(c)) = base.points.row(copied[c]);
+  const FeatureResult a = extract_features(base);
+  const FeatureResult b = extract_features(with_copies);
+  ASSERT_FALSE(b.timings.empty());
+  EXPECT_EQ(b.timings.front().name, "duplicates");
+  EXPECT_EQ(count_features(a).junctions, count_features(b).junctions);
+  for (Eigen::Index i = 0; i <= n; ++i) {
+    ASSERT_EQ(a.labels[static_cast<std::size_t>(i)], b.labels[static_cast<std::size_t>(i)]) << "point " << i;
+    ASSERT_EQ(a.crease_penalty[i], b.crease_penalty[i]) << "point " << i;
+  }
+  constexpr auto kVertexBits = static_cast<std::uint8_t>(kLabelJunction | kLabelEnd);
+  for (std::size_t c = 0; c < copied.size(); ++c) {
+    const auto copy = static_cast<std::size_t>(n + 1) + c;
+    const auto original = static_cast<std::size_t>(copied[c]);
+    EXPECT_EQ(b.labels[copy], static_cast<std::uint8_t>(b.labels[original] & ~kVertexBits)) << "copy " << c;
+    EXPECT_EQ(b.normals.row(static_cast<Eigen::Index>(copy)), b.normals.row(static_cast<Eigen::Index>(original)));
+  }
+}
+
 TEST(Hostile, TranslatedByAMillionMatchesTheOriginal) {
   const Shape s = testing::sample_cube_surface(20000, 32, 0.1);
   PointCloud moved = s.cloud;
