@@ -63,6 +63,40 @@ void regroup(const Points& points, const std::vector<std::int32_t>& hood, const 
   }
 }
 
+// Regroups the neighbors of a wedge by the side of its two planes'
+// bisector (Sec. 4.1). With each normal turned away from the other plane's
+// nearer points, a point of side 0 has d0 - d1 > 0 for convex and concave
+// creases alike, and noise along the surface normal moves d0 and d1 alike.
+// By the nearer plane instead, the noise sorts the points about the line
+// and pulls both planes toward each other (fandisk, noise 0.5: line RMS
+// 0.26 mu by the nearer plane, 0.22 by the bisector).
+void regroup_wedge(const Points& points, const std::vector<std::int32_t>& hood, const Plane* fitted,
+                   std::vector<std::int32_t>* groups) {
+  regroup(points, hood, fitted, 2, 0.0, groups);
+  std::array<Plane, 2> pl = {fitted[0], fitted[1]};
+  for (std::size_t t = 0; t < 2; ++t) {
+    const std::vector<std::int32_t>& other = groups[1 - t];
+    if (other.empty()) return;  // nothing to orient by: the nearer-plane groups
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (std::int32_t q : other) c += row(points, q);
+    c /= static_cast<double>(other.size());
+    if (pl[t].signed_distance(c) > 0) {
+      pl[t].normal = -pl[t].normal;
+      pl[t].offset = -pl[t].offset;
+    }
+  }
+  groups[0].clear();
+  groups[1].clear();
+  for (std::int32_t q : hood) {
+    const Eigen::Vector3d x = row(points, q);
+    const double s = pl[0].signed_distance(x) - pl[1].signed_distance(x);
+    if (s > 0)
+      groups[0].push_back(q);
+    else if (s < 0)
+      groups[1].push_back(q);
+  }
+}
+
 // Per-vertex state of a crease strip.
 struct CreaseVertex {
   Eigen::Vector3d smooth = Eigen::Vector3d::Zero();    // p_s
@@ -305,9 +339,14 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
             cv.fitted = fit_plane(points, side[0].data(), side[0].size(), cv.planes[0]) &&
                         fit_plane(points, side[1].data(), side[1].size(), cv.planes[1]);
             // The votes split about the spline point, which is off the true
-            // crease; regroup each neighbor by its nearer plane and refit.
-            for (int pass = 0; pass < opt.regroup_passes && cv.fitted; ++pass) {
-              regroup(points, cv.hood, cv.planes.data(), 2, 0.1 * mu, side.data());
+            // crease; regroup the neighbors and refit: first by the nearer
+            // plane, which finds the two faces even from poor first planes,
+            // then by the planes' bisector, which is not biased by noise.
+            for (int pass = 0; pass < 2 * opt.regroup_passes && cv.fitted; ++pass) {
+              if (pass < opt.regroup_passes)
+                regroup(points, cv.hood, cv.planes.data(), 2, 0.1 * mu, side.data());
+              else
+                regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
               std::array<Plane, 2> planes = cv.planes;
               if (fit_plane(points, side[0].data(), side[0].size(), planes[0]) &&
                   fit_plane(points, side[1].data(), side[1].size(), planes[1]))
@@ -315,12 +354,12 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
             }
             // A side that is no plane (curved, or a third face): no wedge.
             if (cv.fitted && opt.regroup_passes > 0) {
-              regroup(points, cv.hood, cv.planes.data(), 2, 0.1 * mu, side.data());
+              regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
               cv.fitted = plane_rms(points, side[0], cv.planes[0]) <= max_rms * mu &&
                           plane_rms(points, side[1], cv.planes[1]) <= max_rms * mu;
             }
           } else if (cv.fitted) {
-            regroup(points, cv.hood, cv.planes.data(), 2, 0.1 * mu, side.data());
+            regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
             const RefineSummary sum =
                 refine_wedge(points, side[0], side[1], cv.planes, row(points, p), mu, opt.refine_options);
             if (sum.usable) {
@@ -378,7 +417,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
           const double mu = density[p] > 0 ? density[p] : 1.0;
           Eigen::Vector3d point, dir;
           if (!intersect_planes(cv.planes[0], cv.planes[1], cv.smooth, point, dir, min_angle)) continue;
-          regroup(points, cv.hood, cv.planes.data(), 2, 0.1 * mu, side.data());
+          regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
           std::array<QuadraticPatch, 2> patch;
           bool curved = false, ok = true;
           for (std::size_t g = 0; g < 2 && ok; ++g) {
