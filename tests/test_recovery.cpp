@@ -17,7 +17,6 @@
 #include "featline/density.h"
 #include "featline/io.h"
 #include "featline/neighbor_graph.h"
-#include "featline/delaunay.h"
 #include "featline/noise.h"
 #include "featline/pipeline.h"
 #include "metrics.h"
@@ -142,6 +141,23 @@ TEST(Recovery, ScanLikeCubeLinesStraightenOntoTheEdges) {
   EXPECT_EQ(c.junctions, 8u);
   EXPECT_GT(rms.detected / mu, 0.3);  // no sample on the edge: the detected line zig-zags beside it
   EXPECT_LT(rms.recovered / mu, 0.1);
+}
+
+/// Noise of a whole spacing along the normal: the wedge regrouping by the
+/// planes' bisector keeps the lines on the edges (by the nearer plane
+/// alone, the points about each edge are sorted by their noise and the line
+/// ends about 0.35 mu off).
+TEST(Recovery, VeryNoisyCubeLinesStayOnTheEdges) {
+  const Shape s = testing::sample_cube_surface(50000, 3, 1.0);
+  const FeatureResult r = extract_features(s.cloud);
+  const double mu = r.mean_density;
+  const testing::RecoveryQuality q = testing::recovery_quality(s, r, 1.5 * mu);
+  std::cout << std::fixed << std::setprecision(4) << "cube 50k, noise 1: " << q.measured << " of " << q.vertices
+            << " vertices measured; RMS in mu: detected " << q.rms_detected / mu << ", recovered "
+            << q.rms_recovered / mu << '\n';
+  ASSERT_GT(q.measured, q.vertices / 2);
+  EXPECT_LT(q.rms_recovered / mu, 0.28);
+  EXPECT_LT(q.rms_recovered, 0.4 * q.rms_detected);
 }
 
 // ---------------------------------------------------------------- fandisk
