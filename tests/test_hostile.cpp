@@ -40,6 +40,14 @@ void expect_sound(const FeatureResult& r, std::size_t n) {
   }
 }
 
+// The points followed by `extra`, one row each.
+PointCloud appended(const Points& points, const Points& extra) {
+  PointCloud c;
+  c.points.resize(points.rows() + extra.rows(), 3);
+  c.points << points, extra;
+  return c;
+}
+
 // extract, then enrich and mesh on its result: each works with finite
 // outputs or throws std::invalid_argument with a message.
 FeatureResult run_all(const std::string& name, const PointCloud& cloud, bool mesh = true) {
@@ -136,17 +144,10 @@ TEST(Hostile, CopiesAmongPointsThatShareAMortonCell) {
   // reverse order. Each copy must take its own original's values.
   const Shape s = testing::sample_cube_surface(6000, 33);
   const Eigen::Index n = s.cloud.points.rows();
-  PointCloud base;
-  base.points.resize(n + 1, 3);
-  base.points.topRows(n) = s.cloud.points;
-  base.points.row(n) = Eigen::RowVector3d(1e6, 0, 0);
+  const PointCloud base = appended(s.cloud.points, Eigen::RowVector3d(1e6, 0, 0));
   std::vector<Eigen::Index> copied;
   for (Eigen::Index i = n - 1; i >= 0; i -= 3) copied.push_back(i);
-  PointCloud with_copies;
-  with_copies.points.resize(n + 1 + static_cast<Eigen::Index>(copied.size()), 3);
-  with_copies.points.topRows(n + 1) = base.points;
-  for (std::size_t c = 0; c < copied.size(); ++c)
-    with_copies.points.row(n + 1 + static_cast<Eigen::Index>(c)) = base.points.row(copied[c]);
+  const PointCloud with_copies = appended(base.points, base.points(copied, Eigen::all));
   const FeatureResult a = extract_features(base);
   const FeatureResult b = extract_features(with_copies);
   ASSERT_FALSE(b.timings.empty());
@@ -236,13 +237,9 @@ TEST(Hostile, FivePercentOutliers) {
 
 TEST(Hostile, IsolatedClusterOfThreePoints) {
   const Shape s = testing::sample_cube_surface(10000, 37);
-  const Eigen::Index n = s.cloud.points.rows();
-  PointCloud c;
-  c.points.resize(n + 3, 3);
-  c.points.topRows(n) = s.cloud.points;
-  c.points.row(n) = Eigen::RowVector3d(10, 10, 10);
-  c.points.row(n + 1) = Eigen::RowVector3d(10.01, 10, 10);
-  c.points.row(n + 2) = Eigen::RowVector3d(10, 10.01, 10);
+  Points cluster(3, 3);
+  cluster << 10, 10, 10, 10.01, 10, 10, 10, 10.01, 10;
+  const PointCloud c = appended(s.cloud.points, cluster);
   const FeatureResult r = run_all("3-point cluster", c);
   EXPECT_EQ(count_features(r).junctions, 8u);
 }

@@ -116,10 +116,10 @@ FeatureCounts count_features(const FeatureResult& result) {
 
 namespace {
 
-// Detection on a cloud without exact duplicates; `morton` is its Morton
-// order, which took `morton_ms`.
+// Detection on a cloud without exact duplicates; `order` is its Morton
+// order, which took `order_ms`.
 FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& given,
-                               const std::vector<std::int32_t>& morton, double morton_ms) {
+                               const std::vector<std::int32_t>& order, double order_ms) {
   const std::size_t n = cloud.size();
   FEATLINE_CHECK(n > static_cast<std::size_t>(given.k), "extract_features needs more than k points");
   FEATLINE_CHECK(cloud.normals.rows() == 0 || cloud.has_normals(), "normals must be given for every point or none");
@@ -128,8 +128,7 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
   FeatureResult result;
   StageClock clock(result, given);
 
-  clock.start("spatial order", morton_ms);
-  const std::vector<std::int32_t>& order = morton;
+  clock.start("spatial order", order_ms);
   Points pts(N, 3);
 #pragma omp parallel for num_threads(detail::resolve_threads(given.threads)) schedule(static)
   for (Eigen::Index i = 0; i < N; ++i) pts.row(i) = cloud.points.row(order[static_cast<std::size_t>(i)]);
