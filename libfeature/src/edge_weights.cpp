@@ -1,8 +1,8 @@
 #include "featline/edge_weights.h"
 
-#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <exception>
 
 #include "detail/parallel.h"
 
@@ -19,16 +19,18 @@ bool lighter(const WeightedEdge& x, const WeightedEdge& y) {
   return x.b < y.b;
 }
 
-// Directional term of Sec. 3.2 for scalar penalty s, direction e2, edge u.
-// Along keeps the crease scalar as a floor; for the border it only scales
-// the angle, as the scalar of Eq. (6) does not separate border from
-// interior points of irregular samples (README, quality benchmark).
-double directional(DirectionalTerm reading, bool crease, double s, const Eigen::Vector3d& e2,
-                   const Eigen::Vector3d& u) {
-  if (reading == DirectionalTerm::Printed) return s * std::abs(e2.dot(u));
-  const double off_axis = e2.cross(u).norm();
-  return crease ? s + (1.0 - s) * off_axis : s * off_axis;
-}
+// Directional term of Sec. 3.2 for scalar penalty s, from c = e2 . u for
+// the unit direction e2 and unit edge u (|e2 x u| = sqrt(1 - c^2)). Along
+// keeps the crease scalar as a floor; for the border it only scales the
+// angle, as the scalar of Eq. (6) does not separate border from interior
+// points of irregular samples (README, quality benchmark).
+struct Directional {
+  bool printed;
+  double crease(double s, double c, double off) const { return printed ? s * std::abs(c) : s + (1.0 - s) * off; }
+  double border(double s, double c, double off) const { return printed ? s * std::abs(c) : s * off; }
+};
+
+double off_axis(double c) { return std::sqrt(std::max(0.0, 1.0 - c * c)); }
 
 }  // namespace
 
@@ -49,6 +51,7 @@ EdgeCandidates compute_edge_weights(const Points& points, const NeighborGraph& g
   std::vector<std::vector<WeightedEdge>> crease(static_cast<std::size_t>(blocks));
   std::vector<std::vector<WeightedEdge>> border(static_cast<std::size_t>(blocks));
   const int threads = detail::resolve_threads(opt.threads);
+  const Directional dir{opt.directional == DirectionalTerm::Printed};
 
 #pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
   for (std::int64_t blk = 0; blk < blocks; ++blk) {
@@ -56,32 +59,36 @@ EdgeCandidates compute_edge_weights(const Points& points, const NeighborGraph& g
     auto& bo = border[static_cast<std::size_t>(blk)];
     const std::int64_t end = std::min(n, (blk + 1) * kBlock);
     for (std::int64_t i = blk * kBlock; i < end; ++i) {
-      const Eigen::Vector3d p = points.row(i).transpose();
-      const Eigen::Vector3d ep = pen.direction.row(i).transpose();
+      const double px = points(i, 0), py = points(i, 1), pz = points(i, 2);
+      const double ex = pen.direction(i, 0), ey = pen.direction(i, 1), ez = pen.direction(i, 2);
+      const double wk_i = pen.w_kappa[i], crease_i = pen.crease[i], corner_i = pen.corner[i];
+      const double border1_i = pen.border1[i], border2_i = pen.border2[i], mu_i = density[i];
       for (const std::int32_t* jt = graph.begin(static_cast<std::size_t>(i));
            jt != graph.end(static_cast<std::size_t>(i)); ++jt) {
         const std::int64_t j = *jt;
         if (j <= i) continue;
-        const Eigen::Vector3d d = points.row(j).transpose() - p;
-        const double len = d.norm();
-        const Eigen::Vector3d u = len > 0 ? Eigen::Vector3d(d / len) : Eigen::Vector3d::Zero();
-        const Eigen::Vector3d eq = pen.direction.row(j).transpose();
-        const double mu_sum = density[i] + density[j];
+        const double dx = points(j, 0) - px, dy = points(j, 1) - py, dz = points(j, 2) - pz;
+        const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
+        const double inv = len > 0 ? 1.0 / len : 0.0;
+        // e2 . u at both ends, u = d / |d| (zero for coincident points)
+        const double ci = (ex * dx + ey * dy + ez * dz) * inv;
+        const double cj = (pen.direction(j, 0) * dx + pen.direction(j, 1) * dy + pen.direction(j, 2) * dz) * inv;
+        const double off_i = len > 0 ? off_axis(ci) : 0.0, off_j = len > 0 ? off_axis(cj) : 0.0;
+        const double mu_sum = mu_i + density[j];
         const double length_term = mu_sum > 0 ? 2.0 * len / mu_sum : 0.0;
 
         // w_c(e), Sec. 3.2
-        const double crease_part =
-            opt.alpha * (pen.w_kappa[i] + pen.w_kappa[j]) +
-            (1.0 - opt.alpha) * (std::min(directional(opt.directional, true, pen.crease[i], ep, u), pen.corner[i]) +
-                                 std::min(directional(opt.directional, true, pen.crease[j], eq, u), pen.corner[j]));
+        const double crease_part = opt.alpha * (wk_i + pen.w_kappa[j]) +
+                                   (1.0 - opt.alpha) * (std::min(dir.crease(crease_i, ci, off_i), corner_i) +
+                                                        std::min(dir.crease(pen.crease[j], cj, off_j), pen.corner[j]));
         if (crease_part <= opt.tau)
           cr.push_back({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j),
                         static_cast<float>(crease_part + length_term)});
 
         // w_b(e), Sec. 3.2
-        const double border_part = opt.gamma * (pen.border2[i] + pen.border2[j]) +
-                                   (1.0 - opt.gamma) * (directional(opt.directional, false, pen.border1[i], ep, u) +
-                                                        directional(opt.directional, false, pen.border1[j], eq, u));
+        const double border_part =
+            opt.gamma * (border2_i + pen.border2[j]) +
+            (1.0 - opt.gamma) * (dir.border(border1_i, ci, off_i) + dir.border(pen.border1[j], cj, off_j));
         if (border_part <= opt.tau_border)
           bo.push_back({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j),
                         static_cast<float>(border_part + length_term)});
@@ -101,9 +108,27 @@ EdgeCandidates compute_edge_weights(const Points& points, const NeighborGraph& g
     std::sort(all.begin(), all.end(), lighter);
     return all;
   };
+  // The two sorts side by side; an exception (out of memory) is carried out
+  // of the parallel region.
   EdgeCandidates out;
-  out.crease = gather(crease);
-  out.border = gather(border);
+  std::exception_ptr failure[2];
+#pragma omp parallel sections num_threads(std::min(threads, 2))
+  {
+#pragma omp section
+    try {
+      out.crease = gather(crease);
+    } catch (...) {
+      failure[0] = std::current_exception();
+    }
+#pragma omp section
+    try {
+      out.border = gather(border);
+    } catch (...) {
+      failure[1] = std::current_exception();
+    }
+  }
+  for (const auto& f : failure)
+    if (f) std::rethrow_exception(f);
   return out;
 }
 

@@ -1,7 +1,6 @@
 #include "featline/neighbor_graph.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -39,7 +38,6 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
 
   // Directed lists: the k nearest other points of each point, sorted by id.
   std::vector<std::int32_t> directed(n * static_cast<std::size_t>(k));
-  std::vector<std::atomic<std::int32_t>> in_degree(n);
   const bool drop = opt.long_edge_factor > 0;
   std::vector<double> r2(drop ? n : 0);  // squared distance to the k-th nearest neighbor
 #pragma omp parallel num_threads(threads)
@@ -80,75 +78,114 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
         r2[static_cast<std::size_t>(i)] = r;
       }
       std::sort(out, out + k);
-      for (int j = 0; j < k; ++j) in_degree[static_cast<std::size_t>(out[j])].fetch_add(1, std::memory_order_relaxed);
     }
   }
 
-  // Incoming lists, filled in parallel in any order and then sorted by
-  // source id, so the result does not depend on the schedule.
-  std::vector<std::int64_t> in_offsets(n + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) in_offsets[i + 1] = in_offsets[i] + in_degree[i].load(std::memory_order_relaxed);
-  std::vector<std::int32_t> incoming(directed.size());
-  {
-    std::vector<std::atomic<std::int64_t>> fill(n);
-#pragma omp parallel num_threads(threads)
-    {
-#pragma omp for schedule(static)
-      for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i)
-        fill[static_cast<std::size_t>(i)].store(in_offsets[static_cast<std::size_t>(i)], std::memory_order_relaxed);
-#pragma omp for schedule(static)
-      for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i)
-        for (int j = 0; j < k; ++j) {
-          const auto t = static_cast<std::size_t>(
-              directed[static_cast<std::size_t>(i) * static_cast<std::size_t>(k) + static_cast<std::size_t>(j)]);
-          incoming[static_cast<std::size_t>(fill[t].fetch_add(1, std::memory_order_relaxed))] =
-              static_cast<std::int32_t>(i);
-        }
-#pragma omp for schedule(static)
-      for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i)
-        std::sort(incoming.begin() + in_offsets[static_cast<std::size_t>(i)],
-                  incoming.begin() + in_offsets[static_cast<std::size_t>(i) + 1]);
-    }
-  }
-
-  // drop_long_edges' test, with r_i the k-th nearest neighbor's distance.
-  const double f2 = opt.long_edge_factor * opt.long_edge_factor;
-  auto keep = [&](std::size_t i, std::int32_t j) { return !drop || short_enough(points, r2, f2, i, j); };
-
-  // Row i = sorted union of its outgoing and incoming lists.
-  auto merge_row = [&](std::size_t i, std::int32_t* out) -> std::int64_t {
-    const std::int32_t* a = directed.data() + i * static_cast<std::size_t>(k);
-    const std::int32_t* a_end = a + k;
-    const std::int32_t* b = incoming.data() + in_offsets[i];
-    const std::int32_t* b_end = incoming.data() + in_offsets[i + 1];
-    std::int64_t m = 0;
-    while (a != a_end || b != b_end) {
-      std::int32_t v;
-      if (b == b_end || (a != a_end && *a < *b))
-        v = *a++;
-      else if (a == a_end || *b < *a)
-        v = *b++;
-      else {
-        v = *a++;
-        ++b;
+  // The edges i -> j whose reverse is not a kNN edge: each adds i to row j.
+  // Collected per block of sources and scattered in block order, so every
+  // extra list comes out sorted by source for any thread count.
+  constexpr std::int64_t kBlock = 4096;
+  const std::int64_t blocks = (static_cast<std::int64_t>(n) + kBlock - 1) / kBlock;
+  std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> one_way(static_cast<std::size_t>(blocks));
+  auto row_of = [&](std::size_t v) { return directed.data() + v * static_cast<std::size_t>(k); };
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+  for (std::int64_t blk = 0; blk < blocks; ++blk) {
+    auto& list = one_way[static_cast<std::size_t>(blk)];
+    const std::int64_t end = std::min(static_cast<std::int64_t>(n), (blk + 1) * kBlock);
+    for (std::int64_t i = blk * kBlock; i < end; ++i) {
+      const std::int32_t* out = row_of(static_cast<std::size_t>(i));
+      for (int j = 0; j < k; ++j) {
+        // A scan without branches: a search's branches are unpredictable.
+        const std::int32_t* back = row_of(static_cast<std::size_t>(out[j]));
+        int mutual = 0;
+        for (int t = 0; t < k; ++t) mutual |= back[t] == static_cast<std::int32_t>(i) ? 1 : 0;
+        if (!mutual) list.push_back({out[j], static_cast<std::int32_t>(i)});
       }
-      if (!keep(i, v)) continue;
-      if (out) out[m] = v;
-      ++m;
+    }
+  }
+  std::vector<std::int64_t> extra_offsets(n + 1, 0);
+  for (const auto& list : one_way)
+    for (const auto& e : list) ++extra_offsets[static_cast<std::size_t>(e.first) + 1];
+  std::partial_sum(extra_offsets.begin(), extra_offsets.end(), extra_offsets.begin());
+  std::vector<std::int32_t> extra(static_cast<std::size_t>(extra_offsets[n]));
+  {
+    std::vector<std::int64_t> fill(extra_offsets.begin(), extra_offsets.end() - 1);
+    for (auto& list : one_way) {
+      for (const auto& e : list) extra[static_cast<std::size_t>(fill[static_cast<std::size_t>(e.first)]++)] = e.second;
+      std::vector<std::pair<std::int32_t, std::int32_t>>().swap(list);
+    }
+  }
+
+  // Row i = sorted union of its kNN list and its one-way incoming edges:
+  // the kNN list, then each incoming edge moved into place (about 1.6 per
+  // row, so this beats a merge's unpredictable branches). The two lists are
+  // disjoint, so row i of the union has k + #incoming entries.
+  auto union_row = [&](std::size_t i, std::int32_t* out) {
+    const std::int32_t* a = row_of(i);
+    std::copy(a, a + k, out);
+    std::int64_t m = k;
+    for (std::int64_t e = extra_offsets[i]; e < extra_offsets[i + 1]; ++e) {
+      const std::int32_t v = extra[static_cast<std::size_t>(e)];
+      std::int64_t pos = m++;
+      for (; pos > 0 && out[pos - 1] > v; --pos) out[pos] = out[pos - 1];
+      out[pos] = v;
     }
     return m;
   };
 
   NeighborGraph g;
-  g.offsets.assign(n + 1, 0);
+  g.offsets.resize(n + 1);
+  if (!drop) {
 #pragma omp parallel for num_threads(threads) schedule(static)
-  for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i)
-    g.offsets[static_cast<std::size_t>(i) + 1] = merge_row(static_cast<std::size_t>(i), nullptr);
+    for (std::int64_t i = 0; i <= static_cast<std::int64_t>(n); ++i)
+      g.offsets[static_cast<std::size_t>(i)] = k * i + extra_offsets[static_cast<std::size_t>(i)];
+    g.targets.resize(static_cast<std::size_t>(g.offsets[n]));
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i)
+      union_row(static_cast<std::size_t>(i), g.targets.data() + g.offsets[static_cast<std::size_t>(i)]);
+    return g;
+  }
+
+  // drop_long_edges' test, with r_i the k-th nearest neighbor's distance:
+  // evaluated once per entry of the union, its answers kept as flags at the
+  // entry's place in the union's layout, then the kept entries written.
+  const double f2 = opt.long_edge_factor * opt.long_edge_factor;
+  auto union_offset = [&](std::size_t i) { return k * static_cast<std::int64_t>(i) + extra_offsets[i]; };
+  std::vector<char> kept(static_cast<std::size_t>(union_offset(n)));
+  g.offsets[0] = 0;
+#pragma omp parallel num_threads(threads)
+  {
+    std::vector<std::int32_t> row;
+#pragma omp for schedule(static)
+    for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
+      const auto v = static_cast<std::size_t>(i);
+      row.resize(static_cast<std::size_t>(k + extra_offsets[v + 1] - extra_offsets[v]));
+      const std::int64_t m = union_row(v, row.data());
+      char* flag = kept.data() + union_offset(v);
+      std::int64_t c = 0;
+      for (std::int64_t t = 0; t < m; ++t) {
+        flag[t] = short_enough(points, r2, f2, v, row[static_cast<std::size_t>(t)]) ? 1 : 0;
+        c += flag[t];
+      }
+      g.offsets[v + 1] = c;
+    }
+  }
   std::partial_sum(g.offsets.begin(), g.offsets.end(), g.offsets.begin());
   g.targets.resize(static_cast<std::size_t>(g.offsets[n]));
-#pragma omp parallel for num_threads(threads) schedule(static)
-  for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i)
-    merge_row(static_cast<std::size_t>(i), g.targets.data() + g.offsets[static_cast<std::size_t>(i)]);
+#pragma omp parallel num_threads(threads)
+  {
+    std::vector<std::int32_t> row;
+#pragma omp for schedule(static)
+    for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
+      const auto v = static_cast<std::size_t>(i);
+      row.resize(static_cast<std::size_t>(k + extra_offsets[v + 1] - extra_offsets[v]));
+      const std::int64_t m = union_row(v, row.data());
+      const char* flag = kept.data() + union_offset(v);
+      std::int32_t* out = g.targets.data() + g.offsets[v];
+      for (std::int64_t t = 0; t < m; ++t)
+        if (flag[t]) *out++ = row[static_cast<std::size_t>(t)];
+    }
+  }
   return g;
 }
 
