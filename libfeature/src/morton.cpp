@@ -1,8 +1,9 @@
 #include "detail/morton.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
-#include <parallel/algorithm>
 
 #include "detail/parallel.h"
 
@@ -20,6 +21,55 @@ std::uint64_t spread_bits(std::uint64_t v) {
   return v;
 }
 
+// Stable LSD radix sort of `key`, carrying `value` along, 8 bits per pass;
+// a pass whose digit is the same for every key is skipped. Each thread
+// counts and scatters its own slice, slices in order, so the result is the
+// same for any thread count (and equal keys keep their input order).
+void radix_sort(std::vector<std::uint64_t>& key, std::vector<std::int32_t>& value, int team) {
+  const std::size_t n = key.size();
+  std::uint64_t all_and = ~std::uint64_t{0}, all_or = 0;
+  for (const std::uint64_t k : key) {
+    all_and &= k;
+    all_or |= k;
+  }
+  const std::uint64_t varying = all_and ^ all_or;  // bits that differ somewhere
+  team = static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(team), n / 65536)));
+  std::vector<std::uint64_t> key2(n);
+  std::vector<std::int32_t> value2(n);
+  std::vector<std::size_t> count(static_cast<std::size_t>(team) * 256);
+  for (int shift = 0; shift < 64; shift += 8) {
+    if (((varying >> shift) & 0xff) == 0) continue;
+#pragma omp parallel num_threads(team)
+    {
+      // The team may be smaller than asked for (a nested region).
+      const auto slices = static_cast<std::size_t>(omp_get_num_threads());
+      const auto t = static_cast<std::size_t>(omp_get_thread_num());
+      const std::size_t begin = n * t / slices, end = n * (t + 1) / slices;
+      std::size_t* c = count.data() + 256 * t;
+      std::fill(c, c + 256, 0);
+      for (std::size_t i = begin; i < end; ++i) ++c[(key[i] >> shift) & 0xff];
+#pragma omp barrier
+#pragma omp single
+      {
+        std::size_t sum = 0;  // digit-major, then slice: stable
+        for (std::size_t d = 0; d < 256; ++d)
+          for (std::size_t s = 0; s < slices; ++s) {
+            const std::size_t here = count[256 * s + d];
+            count[256 * s + d] = sum;
+            sum += here;
+          }
+      }
+      for (std::size_t i = begin; i < end; ++i) {
+        const std::size_t at = c[(key[i] >> shift) & 0xff]++;
+        key2[at] = key[i];
+        value2[at] = value[i];
+      }
+    }
+    key.swap(key2);
+    value.swap(value2);
+  }
+}
+
 }  // namespace
 
 std::vector<std::int32_t> morton_order(const Points& points, int threads, std::vector<std::uint64_t>* codes) {
@@ -32,8 +82,9 @@ std::vector<std::int32_t> morton_order(const Points& points, int threads, std::v
   const double top = double((1 << 21) - 1);
   const double scale = extent > 0 ? top / extent : 0.0;
 
-  std::vector<std::pair<std::uint64_t, std::int32_t>> keys(static_cast<std::size_t>(n));
-#pragma omp parallel for num_threads(resolve_threads(threads)) schedule(static)
+  std::vector<std::uint64_t> key(static_cast<std::size_t>(n));
+  const int team = resolve_threads(threads);
+#pragma omp parallel for num_threads(team) schedule(static)
   for (Eigen::Index i = 0; i < n; ++i) {
     std::uint64_t code = 0;
     for (int d = 0; d < 3; ++d) {
@@ -43,16 +94,11 @@ std::vector<std::int32_t> morton_order(const Points& points, int threads, std::v
       const auto q = static_cast<std::uint64_t>(x >= 0 ? std::min(x, top) : 0.0);
       code |= spread_bits(q) << d;
     }
-    keys[static_cast<std::size_t>(i)] = {code, static_cast<std::int32_t>(i)};
+    key[static_cast<std::size_t>(i)] = code;
+    order[static_cast<std::size_t>(i)] = static_cast<std::int32_t>(i);
   }
-  // Keys are unique (input index breaks ties), so the order is the same for
-  // any thread count.
-  __gnu_parallel::sort(keys.begin(), keys.end());
-  for (std::size_t i = 0; i < keys.size(); ++i) order[i] = keys[i].second;
-  if (codes) {
-    codes->resize(keys.size());
-    for (std::size_t i = 0; i < keys.size(); ++i) (*codes)[i] = keys[i].first;
-  }
+  radix_sort(key, order, team);
+  if (codes) *codes = std::move(key);
   return order;
 }
 

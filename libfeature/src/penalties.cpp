@@ -18,8 +18,12 @@ double clamp01(double v) { return std::min(1.0, std::max(0.0, v)); }
 // Polar angles in [0, 2 pi) of the points (x[j], y[j]), none at the
 // origin: an odd degree-11 polynomial for atan on [0, 1] (near-minimax,
 // |error| < 2e-6 rad) and octant folding, without branches so that the loop
-// vectorizes; several times faster than std::atan2.
-void polar_angles(const double* __restrict x, const double* __restrict y, std::size_t m, double* __restrict angle) {
+// vectorizes; several times faster than std::atan2. An AVX2 copy is chosen
+// at load time where the CPU has it: element-wise operations without FMA,
+// so both copies give the same bits.
+__attribute__((target_clones("avx2", "default"))) void polar_angles(const double* __restrict x,
+                                                                    const double* __restrict y, std::size_t m,
+                                                                    double* __restrict angle) {
   constexpr double kHalfPi = 1.5707963267948966192, kPi = 3.1415926535897932385;
 #pragma omp simd
   for (std::size_t j = 0; j < m; ++j) {
