@@ -20,7 +20,9 @@
 #include <string>
 #include <vector>
 
+#include "featline/density.h"
 #include "featline/io.h"
+#include "featline/neighbor_graph.h"
 #include "featline/pipeline.h"
 #include "metrics.h"
 #include "shapes.h"
@@ -32,21 +34,26 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: bench_recovery [--shape cube|fandisk|random-cube] [--n N] [--noise X] [--seed S]\n"
+    "usage: bench_recovery [--shape cube|fandisk|random-cube] [--n N] [--noise X | --noise-mu X] [--seed S]\n"
     "                      [--threads T] [--reps R] [--tol F] [--rings R] [--tau T] [--alpha A]\n"
-    "                      [--recovery-rings R] [--tsv]\n"
+    "                      [--recovery-rings R] [--grow-rings R] [--grow-tolerance X]\n"
+    "                      [--loss huber|cauchy] [--loss-scale S] [--tsv]\n"
     "  --shape   cube: cube surface of edge 2; fandisk: data/fandisk.off, edges over 30 degrees;\n"
     "            random-cube: the paper's cube (uniform in the solid between cubes of edge 2 and\n"
     "            1.6; truth: the middle cube of edge 1.8; --noise is ignored)\n"
     "  --n       points (default 100000)   --noise  std. dev. along the normal, in spacings\n"
+    "  --noise-mu  the same in units of the clean sample's mu (mean kNN edge length)\n"
     "  --reps    timed runs; times are medians (default 1)\n"
     "  --tol     detected points within tol mu of a true crease are measured (default 1.5)\n"
+    "  --loss    robust loss of the Ceres refinement (default huber); --loss-scale: its scale in\n"
+    "            spacings (default: from the noise estimate)\n"
     "  --tsv     one line of tab-separated key=value fields\n";
 
 struct Config {
   std::string shape = "cube";
   std::size_t n = 100000;
   double noise = 0.0;
+  double noise_mu = -1.0;  // >= 0: the noise in units of the clean sample's mu
   std::uint64_t seed = 1;
   int reps = 1;
   double tol = 1.5;
@@ -82,6 +89,8 @@ Config parse(int argc, char** argv) {
       c.n = static_cast<std::size_t>(number(a, value()));
     } else if (a == "--noise") {
       c.noise = number(a, value());
+    } else if (a == "--noise-mu") {
+      c.noise_mu = number(a, value());
     } else if (a == "--seed") {
       c.seed = static_cast<std::uint64_t>(number(a, value()));
     } else if (a == "--threads") {
@@ -96,6 +105,20 @@ Config parse(int argc, char** argv) {
       c.opt.tau = number(a, value());
     } else if (a == "--alpha") {
       c.opt.alpha = number(a, value());
+    } else if (a == "--loss") {
+      const std::string loss = value();
+      if (loss == "huber")
+        c.opt.recovery.refine_options.loss = featline::RobustLoss::Huber;
+      else if (loss == "cauchy")
+        c.opt.recovery.refine_options.loss = featline::RobustLoss::Cauchy;
+      else
+        throw std::invalid_argument("--loss must be huber or cauchy");
+    } else if (a == "--grow-rings") {
+      c.opt.recovery.grow_rings = static_cast<int>(number(a, value()));
+    } else if (a == "--grow-tolerance") {
+      c.opt.recovery.grow_tolerance = number(a, value());
+    } else if (a == "--loss-scale") {
+      c.opt.recovery.refine_options.scale = number(a, value());
     } else if (a == "--recovery-rings") {
       c.opt.recovery.rings = static_cast<int>(number(a, value()));
     } else {
@@ -125,8 +148,8 @@ std::string fixed(double v, int digits) {
   return os.str();
 }
 
-const char* const kRecoveryStages[] = {"splines",          "wedge grouping", "wedge fits",
-                                       "wedge refinement", "curved sides",   "sides", "junctions"};
+const char* const kRecoveryStages[] = {"splines",      "wedge grouping", "wedge fits", "wedge refinement",
+                                       "curved sides", "sides",          "junctions"};
 
 bool is_recovery_stage(const std::string& name) {
   for (const char* s : kRecoveryStages)
@@ -134,12 +157,24 @@ bool is_recovery_stage(const std::string& name) {
   return false;
 }
 
+// Spacings per mu of the clean sample: mu (Sec. 2.2) is the mean edge
+// length of its kNN graph, about 1.47 spacings here.
+double spacings_per_mu(const Config& c) {
+  Config clean = c;
+  clean.noise = 0;
+  const featline::testing::Shape s = make_shape(clean);
+  const featline::NeighborGraph g = featline::knn_graph(s.cloud.points, featline::KnnOptions{c.opt.k, c.opt.threads});
+  return featline::sampling_density(s.cloud.points, g, c.opt.threads).mean() / s.spacing;
+}
+
 int run(int argc, char** argv) {
-  const Config c = parse(argc, argv);
+  Config c = parse(argc, argv);
+  if (c.noise_mu >= 0) c.noise = c.shape == "random-cube" ? 0.0 : c.noise_mu * spacings_per_mu(c);
   const featline::testing::Shape shape = make_shape(c);
   std::vector<std::pair<std::string, std::string>> f = {{"shape", c.shape},
                                                         {"n", std::to_string(c.n)},
                                                         {"noise", fixed(c.noise, 2)},
+                                                        {"noise_mu", fixed(std::max(c.noise_mu, 0.0), 2)},
                                                         {"seed", std::to_string(c.seed)},
                                                         {"threads", std::to_string(c.opt.threads)},
                                                         {"reps", std::to_string(c.reps)}};
@@ -191,6 +226,7 @@ int run(int argc, char** argv) {
   f.push_back({"refined", std::to_string(stats.refined)});
   f.push_back({"refine_changed", std::to_string(stats.refine_changed)});
   f.push_back({"wedges_curved", std::to_string(stats.wedges_curved)});
+  f.push_back({"wedges_grown", std::to_string(stats.wedges_grown)});
   f.push_back({"refine_cost_before", fixed(stats.refine_initial_cost, 1)});
   f.push_back({"refine_cost_after", fixed(stats.refine_final_cost, 1)});
   f.push_back({"t_detection", fixed(median(detect_ms), 1)});

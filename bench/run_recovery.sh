@@ -48,30 +48,31 @@ echo "## Line accuracy (100k points, automatic parameters)"
 echo
 echo "RMS distance to the true creases, in mu, of the non-junction crease vertices whose detected point"
 echo "lies within 1.5 mu of a true crease (the same vertices in every column); corners: RMS distance of"
-echo "the junctions within 4.5 mu of a true corner. Noise: std. dev. along the normal, in spacings."
+echo "the junctions within 4.5 mu of a true corner. Noise: std. dev. along the normal, in units of the"
+echo "clean sample's mu (1 mu = 1.47 spacings sqrt(area / N) here; the column in brackets)."
 echo
-echo "| shape | noise | regime | vertices | detected | splines | linear | Ceres | corners | corner detected | corner linear | corner Ceres | refined | changed | curved |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| shape | noise | regime | vertices | detected | splines | linear | Ceres | corners | corner detected | corner linear | corner Ceres | refined | changed | curved | grown |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 NOISES=(0 0.2 0.5 1)
 [[ $QUICK == 1 ]] && NOISES=(0 0.5)
 for shape in cube fandisk; do
   for noise in "${NOISES[@]}"; do
-    line=$("$BENCH" --shape "$shape" --n 100000 --noise "$noise" --threads "$THREADS" --tsv)
-    printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$shape" "$noise" \
+    line=$("$BENCH" --shape "$shape" --n 100000 --noise-mu "$noise" --threads "$THREADS" --tsv)
+    printf '| %s | %s (%s) | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$shape" "$noise" "$(field "$line" noise)" \
       "$(field "$line" regime)" "$(field "$line" measured)" "$(field "$line" rms_detected_mu)" \
       "$(field "$line" rms_spline_mu)" "$(field "$line" rms_linear_mu)" "$(field "$line" rms_ceres_mu)" \
       "$(field "$line" corners)" "$(field "$line" corner_detected_mu)" "$(field "$line" corner_linear_mu)" \
       "$(field "$line" corner_ceres_mu)" "$(field "$line" refined)" "$(field "$line" refine_changed)" \
-      "$(field "$line" wedges_curved)"
+      "$(field "$line" wedges_curved)" "$(field "$line" wedges_grown)"
   done
 done
 line=$("$BENCH" --shape random-cube --n 10000 --threads "$THREADS" --tsv)
-printf '| random cube (10k, paper) | 20%% | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' \
+printf '| random cube (10k, paper) | 20%% | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' \
   "$(field "$line" regime)" "$(field "$line" measured)" "$(field "$line" rms_detected_mu)" \
   "$(field "$line" rms_spline_mu)" "$(field "$line" rms_linear_mu)" "$(field "$line" rms_ceres_mu)" \
   "$(field "$line" corners)" "$(field "$line" corner_detected_mu)" "$(field "$line" corner_linear_mu)" \
   "$(field "$line" corner_ceres_mu)" "$(field "$line" refined)" "$(field "$line" refine_changed)" \
-  "$(field "$line" wedges_curved)"
+  "$(field "$line" wedges_curved)" "$(field "$line" wedges_grown)"
 echo
 echo "## Recovery time (noise 0)"
 echo
@@ -94,6 +95,6 @@ for shape in fandisk cube; do
   done
 done
 echo
-echo "Targets: at noise 0.5 the recovered lines within 0.15 mu RMS; recovery at most 50% of detection at 1M."
+echo "Targets: at noise 0.5 mu the recovered lines within 0.15 mu RMS; recovery at most 50% of detection at 1M."
 echo
 echo "_Run time: $(( $(date +%s) - start )) s._"

@@ -160,15 +160,41 @@ TEST(Recovery, VeryNoisyCubeLinesStayOnTheEdges) {
   EXPECT_LT(q.rms_recovered, 0.4 * q.rms_detected);
 }
 
+/// Noise of half a mu (0.73 spacings; mu of the clean sample is 1.47
+/// spacings): the wedge fits grow to 8 rings where both faces stay planar,
+/// which keeps the lines within the 0.15 mu (about 0.19 mu at the
+/// 4-ring fits alone).
+TEST(Recovery, NoisyCubeWideFitsKeepTheLinesWithinTheTarget) {
+  const Shape s = testing::sample_cube_surface(60000, 7, 0.73);
+  const FeatureResult grown = extract_features(s.cloud);
+  ExtractOptions o;
+  o.recovery.grow_rings = 0;
+  const FeatureResult narrow = extract_features(s.cloud, o);
+  const double mu = grown.mean_density;
+  const testing::RecoveryQuality q = testing::recovery_quality(s, grown, 1.5 * mu);
+  const testing::RecoveryQuality q0 = testing::recovery_quality(s, narrow, 1.5 * mu);
+  std::cout << std::fixed << std::setprecision(4) << "cube 60k, noise 0.5 mu: " << grown.recovery.stats.wedges_grown
+            << " of " << grown.recovery.stats.wedges << " wedge fits grown to " << grown.parameters.grow_rings
+            << " rings; line RMS in mu: grown " << q.rms_recovered / mu << ", 4 rings only " << q0.rms_recovered / mu
+            << '\n';
+  EXPECT_EQ(grown.parameters.regime, "noisy");
+  EXPECT_EQ(grown.parameters.grow_rings, 8);
+  EXPECT_GT(grown.recovery.stats.wedges_grown, grown.recovery.stats.wedges / 2);
+  EXPECT_EQ(narrow.recovery.stats.wedges_grown, 0u);
+  ASSERT_GT(q.measured, q.vertices / 2);
+  EXPECT_LT(q.rms_recovered / mu, 0.15);
+  EXPECT_LT(q.rms_recovered, 0.85 * q0.rms_recovered);
+}
+
 // ---------------------------------------------------------------- fandisk
 
 TEST(Recovery, FandiskWithNoiseRecoveredLinesAreCloser) {
   const TriangleMesh mesh = read_triangle_mesh(FEATLINE_DATA "/fandisk.off");
-  const Shape s = testing::sample_mesh(mesh, 50000, 2, 0.2);
+  const Shape s = testing::sample_mesh(mesh, 50000, 2, 0.29);  // 0.2 mu (1 mu = 1.47 spacings)
   const FeatureResult r = extract_features(s.cloud);
   const double mu = r.mean_density;
   const testing::RecoveryQuality q = testing::recovery_quality(s, r, 1.5 * mu);
-  std::cout << std::fixed << std::setprecision(4) << "fandisk 50k, noise 0.2: " << q.measured << " of " << q.vertices
+  std::cout << std::fixed << std::setprecision(4) << "fandisk 50k, noise 0.2 mu: " << q.measured << " of " << q.vertices
             << " vertices measured; RMS in mu: detected " << q.rms_detected / mu << ", splines " << q.rms_smoothed / mu
             << ", recovered " << q.rms_recovered / mu << "; corners (" << q.corners << "): detected "
             << q.corner_detected / mu << ", recovered " << q.corner_recovered / mu << '\n';

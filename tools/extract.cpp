@@ -77,6 +77,7 @@ nlohmann::ordered_json options_json(const ExtractArgs& a) {
           {"loss_scale", o.recovery.refine_options.scale},
           {"recovery_rings", o.recovery.rings},
           {"junction_rings", o.recovery.junction_rings},
+          {"grow_rings", o.recovery.grow_rings},
           {"knot_spacing", o.recovery.spline.knot_spacing},
           {"threads", o.threads}};
 }
@@ -153,6 +154,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
                             {"bridge", used.bridge_hops},
                             {"recovery_rings", used.recovery_rings},
                             {"junction_rings", used.junction_rings},
+                            {"grow_rings", used.grow_rings},
                             {"loss_scale", used.loss_scale}};
     report["rho"] = result.rho;
     report["options"] = options_json(args);
@@ -163,6 +165,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
                             {"wedges", st.wedges},
                             {"wedges_failed", st.wedges_failed},
                             {"wedges_curved", st.wedges_curved},
+                            {"wedges_grown", st.wedges_grown},
                             {"corners", st.corners},
                             {"corners_failed", st.corners_failed},
                             {"junction_rounds_max", st.junction_rounds_max},
@@ -282,6 +285,10 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
   app.add_option("--junction-rings", o.recovery.junction_rings,
                  "neighborhood of a corner fit in graph edges [auto: 4, 6 or 9]")
       ->check(CLI::Range(1, 16));
+  app.add_option("--grow-rings", o.recovery.grow_rings,
+                 "wider neighborhood a wedge fit moves to where both faces stay planar, in graph edges "
+                 "(0: never) [auto: 0, 8 or 12]")
+      ->check(CLI::Range(0, 16));
   app.add_option("--merge-junctions", o.merge_junctions,
                  "merge junctions joined by strips shorter than this x rings x mu (0: off)")
       ->capture_default_str()

@@ -67,6 +67,7 @@ AutoParameters choose_parameters(const NoiseEstimate& noise, GraphKind graph) {
     p.bridge_hops = 0;
     p.recovery_rings = 4;
     p.junction_rings = 6;
+    p.grow_rings = 8;
   } else {
     p.regime = "very noisy";
     p.rings = 4;
@@ -74,11 +75,13 @@ AutoParameters choose_parameters(const NoiseEstimate& noise, GraphKind graph) {
     p.bridge_hops = 0;
     p.recovery_rings = 6;
     p.junction_rings = 9;
+    p.grow_rings = 12;
   }
   if (sparse) {
     if (p.regime != "clean") ++p.rings;
     ++p.recovery_rings;
     ++p.junction_rings;
+    if (p.grow_rings > 0) ++p.grow_rings;
   }
   p.loss_scale = std::max(0.5, 3.0 * noise.sigma);
   return p;

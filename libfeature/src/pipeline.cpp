@@ -72,12 +72,14 @@ ExtractOptions with_parameters(const ExtractOptions& opt, const AutoParameters& 
   if (r.bridge_hops < 0) r.bridge_hops = p.bridge_hops;
   if (r.recovery.rings <= 0) r.recovery.rings = p.recovery_rings;
   if (r.recovery.junction_rings <= 0) r.recovery.junction_rings = p.junction_rings;
+  if (r.recovery.grow_rings < 0) r.recovery.grow_rings = p.grow_rings;
   if (r.recovery.refine_options.scale <= 0) r.recovery.refine_options.scale = p.loss_scale;
   return r;
 }
 
 void ExtractOptions::validate() const {
   const ExtractOptions r = with_parameters(*this, AutoParameters{});
+  FEATLINE_CHECK(recovery.grow_rings >= -1, "the recovery's grow_rings must be >= -1 (-1: auto, 0: off)");
   FEATLINE_CHECK(rings >= 0 && tau >= 0 && recovery.rings >= 0 && recovery.junction_rings >= 0 &&
                      recovery.refine_options.scale >= 0,
                  "rings, tau, the recovery rings and the loss scale must be >= 0 (0: auto)");
@@ -159,7 +161,8 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
   result.parameters.regime =
       (opt.rings == chosen.rings && opt.alpha == chosen.alpha && opt.tau == chosen.tau &&
        opt.bridge_hops == chosen.bridge_hops && opt.recovery.rings == chosen.recovery_rings &&
-       opt.recovery.junction_rings == chosen.junction_rings && opt.recovery.refine_options.scale == chosen.loss_scale)
+       opt.recovery.junction_rings == chosen.junction_rings && opt.recovery.grow_rings == chosen.grow_rings &&
+       opt.recovery.refine_options.scale == chosen.loss_scale)
           ? chosen.regime
           : chosen.regime + " (some values given)";
   result.parameters.rings = opt.rings;
@@ -168,6 +171,7 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
   result.parameters.bridge_hops = opt.bridge_hops;
   result.parameters.recovery_rings = opt.recovery.rings;
   result.parameters.junction_rings = opt.recovery.junction_rings;
+  result.parameters.grow_rings = opt.recovery.grow_rings;
   result.parameters.loss_scale = opt.recovery.refine_options.scale;
 
   clock.start("penalties");

@@ -115,6 +115,7 @@ struct StripWork {
   // Final groups of the neighbors: (point, group 0/1, |vote|), sorted by point.
   std::vector<std::tuple<std::int32_t, std::uint8_t, double>> groups;
   std::vector<Eigen::Vector3d> recovered;
+  std::size_t grown = 0;  // wedge fits on the wider neighborhood
   std::size_t refined = 0, changed = 0, wedges = 0, failed = 0, curved = 0;
   double cost0 = 0, cost1 = 0;
 };
@@ -165,6 +166,8 @@ void RecoveryOptions::validate() const {
   FEATLINE_CHECK(junction_rings >= 1 && junction_rings <= 16, "junction rings must lie in [1, 16]");
   FEATLINE_CHECK(vote_margin >= 0 && vote_margin < 1, "vote_margin must lie in [0, 1)");
   FEATLINE_CHECK(junction_rounds >= 1 && junction_rounds <= 100, "junction_rounds must lie in [1, 100]");
+  FEATLINE_CHECK(grow_rings >= 0 && grow_rings <= 16, "grow_rings must lie in [0, 16]");
+  FEATLINE_CHECK(grow_tolerance >= 0 && std::isfinite(grow_tolerance), "grow_tolerance must be finite and >= 0");
   FEATLINE_CHECK(regroup_passes >= 0 && regroup_passes <= 100, "regroup_passes must lie in [0, 100]");
   FEATLINE_CHECK(max_move > 0 && std::isfinite(max_move), "max_move must be positive");
   FEATLINE_CHECK(threads >= 0, "threads must be >= 0");
@@ -319,7 +322,9 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
   const auto fit_wedges = [&](bool robust) {
 #pragma omp parallel num_threads(threads)
     {
-      std::array<std::vector<std::int32_t>, 2> side;
+      std::array<std::vector<std::int32_t>, 2> side, wide_side;
+      RingCollector rings(robust || opt.grow_rings <= opt.rings ? 0 : n);
+      std::vector<std::int32_t> wide;
 #pragma omp for schedule(dynamic, 1)
       for (std::int64_t s = 0; s < S; ++s) {
         StripWork& w = work[static_cast<std::size_t>(s)];
@@ -357,6 +362,31 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
               regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
               cv.fitted = plane_rms(points, side[0], cv.planes[0]) <= max_rms * mu &&
                           plane_rms(points, side[1], cv.planes[1]) <= max_rms * mu;
+            }
+            // A wider neighborhood where both sides stay planar: the fits'
+            // variance falls with their size, but a curved side or a third
+            // face raises the residual, and then the narrow fit stays.
+            if (cv.fitted && !cv.near_junction && opt.grow_rings > opt.rings) {
+              const double rms0 = plane_rms(points, side[0], cv.planes[0]);
+              const double rms1 = plane_rms(points, side[1], cv.planes[1]);
+              rings.collect(graph, p, opt.grow_rings, wide);
+              std::array<Plane, 2> planes = cv.planes;
+              bool ok = true;
+              for (int pass = 0; pass < std::max(1, opt.regroup_passes) && ok; ++pass) {
+                regroup_wedge(points, wide, planes.data(), wide_side.data());
+                ok = fit_plane(points, wide_side[0].data(), wide_side[0].size(), planes[0]) &&
+                     fit_plane(points, wide_side[1].data(), wide_side[1].size(), planes[1]);
+              }
+              if (ok) {
+                regroup_wedge(points, wide, planes.data(), wide_side.data());
+                const double tol = 1.0 + opt.grow_tolerance;
+                if (plane_rms(points, wide_side[0], planes[0]) <= tol * rms0 &&
+                    plane_rms(points, wide_side[1], planes[1]) <= tol * rms1) {
+                  cv.planes = planes;
+                  cv.hood.swap(wide);
+                  ++w.grown;
+                }
+              }
             }
           } else if (cv.fitted) {
             regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
@@ -764,6 +794,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     ++out.stats.splines;
     out.stats.wedges += w.wedges;
     out.stats.wedges_failed += w.failed;
+    out.stats.wedges_grown += w.grown;
     out.stats.wedges_curved += w.curved;
     out.stats.refined += w.refined;
     out.stats.refine_changed += w.changed;

@@ -35,8 +35,7 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt = {});
 /// surface. Edges across a change of density by up to factor^2 stay.
 /// @param[in] points N x 3; graph on N vertices; k >= 1; factor >= 1.
 /// @return a symmetric CSR graph; does not depend on `threads`.
-NeighborGraph drop_long_edges(const Points& points, const NeighborGraph& graph, int k, double factor,
-                              int threads = 0);
+NeighborGraph drop_long_edges(const Points& points, const NeighborGraph& graph, int k, double factor, int threads = 0);
 
 /// For every point, its k nearest other points by brute force, as a
 /// reference for tests: N x k ids, ties broken by point id.

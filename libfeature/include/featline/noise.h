@@ -41,15 +41,16 @@ struct AutoParameters {
   int bridge_hops = 2;      ///< crease gap bridging
   int recovery_rings = 3;   ///< neighborhood of the wedge fits (Sec. 4.1)
   int junction_rings = 4;   ///< neighborhood of the corner fits (Sec. 4.2)
+  int grow_rings = 0;       ///< wider wedge neighborhood where the faces stay planar (recovery.h; 0: none)
   double loss_scale = 0.5;  ///< robust loss scale of the refinement, in mu (refine.h)
 };
 
 /// The three regimes, calibrated on sampled cubes and fandisks (README):
 /// sigma < 0.15: rings 2, tau 1.1, bridging 2 hops, recovery rings 3 / 4;
-/// sigma < 0.35: rings 3, tau 0.9, no bridging, recovery rings 4 / 6;
-/// otherwise:    rings 4, tau 0.75, no bridging, recovery rings 6 / 9
+/// sigma < 0.35: rings 3, tau 0.9, no bridging, recovery rings 4 / 6, grown to 8;
+/// otherwise:    rings 4, tau 0.75, no bridging, recovery rings 6 / 9, grown to 12
 /// (wedge / junction neighborhoods: the plane fits' variance falls with
-/// their size). The loss scale is max(0.5, 3 sigma) mu.
+/// their size; a wedge fit grows where both faces stay planar). The loss scale is max(0.5, 3 sigma) mu.
 /// alpha stays 0.5: with the spacing-scaled curvature penalty, the paper's
 /// lower alpha for noisy data lost creases here.
 ///

@@ -18,29 +18,30 @@
 
 namespace featline {
 
-/// RecoveryOptions with rings, junction_rings and the loss scale left to
-/// the noise estimate (0).
+/// RecoveryOptions with rings, junction_rings, grow_rings and the loss
+/// scale left to the noise estimate (0; grow_rings -1).
 inline RecoveryOptions auto_recovery_options() {
   RecoveryOptions r;
   r.rings = 0;
   r.junction_rings = 0;
+  r.grow_rings = -1;
   r.refine_options.scale = 0;
   return r;
 }
 
 /// All options of extract_features; the defaults are the paper's, except
-/// that rings, alpha, tau, bridge_hops and the recovery's rings and
-/// junction_rings default to "auto": chosen from the cloud's estimated
+/// that rings, alpha, tau, bridge_hops and the recovery's rings,
+/// junction_rings and grow_rings default to "auto": chosen from the cloud's estimated
 /// noise (noise.h). Give a value to fix one.
 struct ExtractOptions {
-  int k = 13;     ///< kNN graph (Sec. 2.1)
+  int k = 13;  ///< kNN graph (Sec. 2.1)
   /// kNN graph: drop the edges longer than this times the k-th-neighbor
   /// distance at either end (drop_long_edges: what joins a far outlier to
   /// the surface); 0 keeps them all.
   double long_edge_factor = 4.0;
   GraphKind graph = GraphKind::Knn;  ///< the neighbor graph (Sec. 2.1)
   DelaunayOptions delaunay;          ///< its filters when graph == Delaunay
-  int rings = 0;  ///< neighborhood radius (Sec. 3.1: 1 clean, 2-5 noisy); 0: auto
+  int rings = 0;                     ///< neighborhood radius (Sec. 3.1: 1 clean, 2-5 noisy); 0: auto
   CurvatureScale curvature_scale = CurvatureScale::Spacing;  ///< see penalties.h
   double kappa_mu_ref = 0.75;                                ///< see penalties.h
   double alpha = -1.0;                                       ///< crease weight mix (Sec. 3.2); < 0: auto
@@ -58,7 +59,7 @@ struct ExtractOptions {
   bool border = true;   ///< also extract the border pattern
   bool recover = true;  ///< run feature recovery (Sec. 4) after detection
   /// Its options (`threads` is taken from here; rings, junction_rings and
-  /// refine_options.scale 0: auto).
+  /// refine_options.scale 0: auto; grow_rings -1: auto).
   RecoveryOptions recovery = auto_recovery_options();
   int threads = 0;  ///< 0: OpenMP's default; results do not depend on it
   /// Called with a stage name when the stage starts (for progress output).
@@ -67,7 +68,7 @@ struct ExtractOptions {
 };
 
 /// `opt` with every "auto" field (rings, alpha, tau, bridge_hops, the
-/// recovery's rings, junction_rings and loss scale) set from `p`.
+/// recovery's rings, junction_rings, grow_rings and loss scale) set from `p`.
 ExtractOptions with_parameters(const ExtractOptions& opt, const AutoParameters& p);
 
 /// Largest coordinate magnitude extract_features takes: squared distances

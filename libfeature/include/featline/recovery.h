@@ -30,6 +30,13 @@ struct RecoveryOptions {
   /// refit, this many times (the votes split about the spline point, which
   /// lies off the true crease).
   int regroup_passes = 2;
+  /// A wedge fit moves to the `grow_rings` neighborhood (when above
+  /// `rings`; 0: never) if both sides' RMS residuals there stay within
+  /// (1 + grow_tolerance) of the narrow fit's (project choice: on noisy
+  /// data the line's error falls with the fit's size, where the faces
+  /// stay planar).
+  int grow_rings = 0;
+  double grow_tolerance = 0.3;
   int junction_rounds = 3;  ///< cap on the voting rounds at a junction (Sec. 4.2: 2-3 suffice)
   int junction_rings = 4;   ///< neighborhood of a junction, in graph edges
   /// A crease point is not moved farther than this, in units of mu (a fit
