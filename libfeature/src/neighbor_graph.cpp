@@ -152,40 +152,37 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
   const double f2 = opt.long_edge_factor * opt.long_edge_factor;
   auto union_offset = [&](std::size_t i) { return k * static_cast<std::int64_t>(i) + extra_offsets[i]; };
   std::vector<char> kept(static_cast<std::size_t>(union_offset(n)));
-  g.offsets[0] = 0;
+  // body(v, row, m, flags) for every row v, in parallel: its union and the
+  // flags at its place.
+  auto each_union_row = [&](auto&& body) {
 #pragma omp parallel num_threads(threads)
-  {
-    std::vector<std::int32_t> row;
+    {
+      std::vector<std::int32_t> row;
 #pragma omp for schedule(static)
-    for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
-      const auto v = static_cast<std::size_t>(i);
-      row.resize(static_cast<std::size_t>(k + extra_offsets[v + 1] - extra_offsets[v]));
-      const std::int64_t m = union_row(v, row.data());
-      char* flag = kept.data() + union_offset(v);
-      std::int64_t c = 0;
-      for (std::int64_t t = 0; t < m; ++t) {
-        flag[t] = short_enough(points, r2, f2, v, row[static_cast<std::size_t>(t)]) ? 1 : 0;
-        c += flag[t];
+      for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
+        const auto v = static_cast<std::size_t>(i);
+        row.resize(static_cast<std::size_t>(k + extra_offsets[v + 1] - extra_offsets[v]));
+        const std::int64_t m = union_row(v, row.data());
+        body(v, row.data(), m, kept.data() + union_offset(v));
       }
-      g.offsets[v + 1] = c;
     }
-  }
+  };
+  g.offsets[0] = 0;
+  each_union_row([&](std::size_t v, const std::int32_t* row, std::int64_t m, char* flag) {
+    std::int64_t c = 0;
+    for (std::int64_t t = 0; t < m; ++t) {
+      flag[t] = short_enough(points, r2, f2, v, row[t]) ? 1 : 0;
+      c += flag[t];
+    }
+    g.offsets[v + 1] = c;
+  });
   std::partial_sum(g.offsets.begin(), g.offsets.end(), g.offsets.begin());
   g.targets.resize(static_cast<std::size_t>(g.offsets[n]));
-#pragma omp parallel num_threads(threads)
-  {
-    std::vector<std::int32_t> row;
-#pragma omp for schedule(static)
-    for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
-      const auto v = static_cast<std::size_t>(i);
-      row.resize(static_cast<std::size_t>(k + extra_offsets[v + 1] - extra_offsets[v]));
-      const std::int64_t m = union_row(v, row.data());
-      const char* flag = kept.data() + union_offset(v);
-      std::int32_t* out = g.targets.data() + g.offsets[v];
-      for (std::int64_t t = 0; t < m; ++t)
-        if (flag[t]) *out++ = row[static_cast<std::size_t>(t)];
-    }
-  }
+  each_union_row([&](std::size_t v, const std::int32_t* row, std::int64_t m, const char* flag) {
+    std::int32_t* out = g.targets.data() + g.offsets[v];
+    for (std::int64_t t = 0; t < m; ++t)
+      if (flag[t]) *out++ = row[t];
+  });
   return g;
 }
 
