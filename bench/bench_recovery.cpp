@@ -36,7 +36,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: bench_recovery [--shape cube|fandisk|random-cube] [--n N] [--noise X | --noise-mu X] [--seed S]\n"
     "                      [--threads T] [--reps R] [--tol F] [--rings R] [--tau T] [--alpha A]\n"
-    "                      [--recovery-rings R] [--grow-rings R] [--grow-tolerance X]\n"
+    "                      [--recovery-rings R] [--junction-rings R] [--grow-rings R] [--grow-tolerance X]\n"
     "                      [--loss huber|cauchy] [--loss-scale S] [--tsv]\n"
     "  --shape   cube: cube surface of edge 2; fandisk: data/fandisk.off, edges over 30 degrees;\n"
     "            random-cube: the paper's cube (uniform in the solid between cubes of edge 2 and\n"
@@ -113,6 +113,8 @@ Config parse(int argc, char** argv) {
         c.opt.recovery.refine_options.loss = featline::RobustLoss::Cauchy;
       else
         throw std::invalid_argument("--loss must be huber or cauchy");
+    } else if (a == "--junction-rings") {
+      c.opt.recovery.junction_rings = static_cast<int>(number(a, value()));
     } else if (a == "--grow-rings") {
       c.opt.recovery.grow_rings = static_cast<int>(number(a, value()));
     } else if (a == "--grow-tolerance") {
