@@ -46,7 +46,7 @@ constexpr const char* kUsage =
     "  --reps    timed runs; times are medians (default 1)\n"
     "  --tol     detected points within tol mu of a true crease are measured (default 1.5)\n"
     "  --loss    robust loss of the Ceres refinement (default huber); --loss-scale: its scale in\n"
-    "            spacings (default: from the noise estimate)\n"
+    "            mu (default: from the noise estimate)\n"
     "  --tsv     one line of tab-separated key=value fields\n";
 
 struct Config {

@@ -162,7 +162,7 @@ TEST(Recovery, VeryNoisyCubeLinesStayOnTheEdges) {
 
 /// Noise of half a mu (0.73 spacings; mu of the clean sample is 1.47
 /// spacings): the wedge fits grow to 8 rings where both faces stay planar,
-/// which keeps the lines within the 0.15 mu (about 0.19 mu at the
+/// which keeps the lines within the 0.15 mu (about 0.21 mu with the
 /// 4-ring fits alone).
 TEST(Recovery, NoisyCubeWideFitsKeepTheLinesWithinTheTarget) {
   const Shape s = testing::sample_cube_surface(60000, 7, 0.73);

@@ -133,12 +133,15 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
     return m;
   };
 
+  // Where row i of the union starts.
+  auto union_offset = [&](std::size_t i) { return k * static_cast<std::int64_t>(i) + extra_offsets[i]; };
+
   NeighborGraph g;
   g.offsets.resize(n + 1);
   if (!drop) {
 #pragma omp parallel for num_threads(threads) schedule(static)
     for (std::int64_t i = 0; i <= static_cast<std::int64_t>(n); ++i)
-      g.offsets[static_cast<std::size_t>(i)] = k * i + extra_offsets[static_cast<std::size_t>(i)];
+      g.offsets[static_cast<std::size_t>(i)] = union_offset(static_cast<std::size_t>(i));
     g.targets.resize(static_cast<std::size_t>(g.offsets[n]));
 #pragma omp parallel for num_threads(threads) schedule(static)
     for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i)
@@ -150,7 +153,6 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
   // evaluated once per entry of the union, its answers kept as flags at the
   // entry's place in the union's layout, then the kept entries written.
   const double f2 = opt.long_edge_factor * opt.long_edge_factor;
-  auto union_offset = [&](std::size_t i) { return k * static_cast<std::int64_t>(i) + extra_offsets[i]; };
   std::vector<char> kept(static_cast<std::size_t>(union_offset(n)));
   // body(v, row, m, flags) for every row v, in parallel: its union and the
   // flags at its place.

@@ -358,17 +358,14 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
                 cv.planes = planes;
             }
             // A side that is no plane (curved, or a third face): no wedge.
-            if (cv.fitted && opt.regroup_passes > 0) {
-              regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
-              cv.fitted = plane_rms(points, side[0], cv.planes[0]) <= max_rms * mu &&
-                          plane_rms(points, side[1], cv.planes[1]) <= max_rms * mu;
-            }
+            if (cv.fitted && opt.regroup_passes > 0) regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
+            const double rms0 = cv.fitted ? plane_rms(points, side[0], cv.planes[0]) : 0.0;
+            const double rms1 = cv.fitted ? plane_rms(points, side[1], cv.planes[1]) : 0.0;
+            if (cv.fitted && opt.regroup_passes > 0) cv.fitted = rms0 <= max_rms * mu && rms1 <= max_rms * mu;
             // A wider neighborhood where both sides stay planar: the fits'
             // variance falls with their size, but a curved side or a third
             // face raises the residual, and then the narrow fit stays.
             if (cv.fitted && !cv.near_junction && opt.grow_rings > opt.rings) {
-              const double rms0 = plane_rms(points, side[0], cv.planes[0]);
-              const double rms1 = plane_rms(points, side[1], cv.planes[1]);
               rings.collect(graph, p, opt.grow_rings, wide);
               std::array<Plane, 2> planes = cv.planes;
               bool ok = true;
