@@ -30,6 +30,24 @@ Eigen::Vector3d any_orthogonal(const Eigen::Vector3d& z) {
   return (a - z * z.dot(a)).normalized();
 }
 
+// Largest number of faces of a mixture fit (the sectors of a junction).
+constexpr std::size_t kMaxMixture = 16;
+// Weights below this are left out of the Ceres refinement's groups.
+constexpr double kMinMixtureWeight = 1e-3;
+// Floor of a mixture's noise deviation, in mu (exact data: hard groups).
+constexpr double kMinMixtureSigma = 1e-6;
+// The mixture assumes Gaussian noise along the normal (residual kurtosis 3).
+// A junction whose residuals have a kurtosis below this is box-like (1.8
+// for noise uniform across a slab, e.g. the paper's cube of points in a
+// solid shell: 1.9-2.1 at its junctions, against 2.6 and more for Gaussian
+// noise on the cube and fandisk): there the corner cell belongs to every
+// face alike, and the hard groups stay (measured: its worst corner 0.055
+// with the mixture, 0.042 without; its wedges gain from the mixture).
+constexpr double kMinMixtureKurtosis = 2.4;
+// A junction of 4 or more strips is refined as one corner when the quadric
+// corner lies within this many noise deviations of its planes (RMS).
+constexpr double kMergedCornerRms = 1.0;
+
 // Weight of a neighbor's vote, decreasing with its distance from the apex (Sec. 4.1).
 double vote_weight(double dist, double mu) {
   const double r = dist / mu;
@@ -97,6 +115,140 @@ void regroup_wedge(const Points& points, const std::vector<std::int32_t>& hood, 
   }
 }
 
+// Soft grouping by a mixture model (this project's addition to Sec. 4.1 and
+// 4.2): each point of a neighborhood belongs to face t with a probability
+// proportional to exp(-d_t^2 / (2 sigma^2)), where d_t is its distance to
+// plane t, provided its foot on plane t lies on face t's side of the crease
+// lines with the neighboring faces t - 1 and t + 1 (a wedge: k = 2, one
+// line); a background term at `outlier` sigma takes the points of no face
+// (a third face, a nearby feature). Unlike any hard split of the points,
+// which the noise carries across the crease and which pulls the planes
+// toward each other, the weighted fits of this model are not biased by the
+// noise (cube at noise 0.5 mu: corners 0.32 mu inside with nearest-plane
+// groups, 0.08 with these weights).
+//
+// Fills weights[t][j] for the hood's point j; false when a face has no
+// point nearest to its plane (nothing to orient the planes by).
+bool mixture_weights(const Points& points, const std::vector<std::int32_t>& hood, const Plane* planes, std::size_t k,
+                     double sigma, double outlier, std::vector<std::vector<double>>& weights,
+                     const QuadraticPatch* patches = nullptr) {
+  // Orient plane s away from face t, from the centroids of the nearest-plane groups.
+  std::array<Eigen::Vector3d, kMaxMixture> centroid;
+  std::array<int, kMaxMixture> count{};
+  for (std::size_t t = 0; t < k; ++t) centroid[t].setZero();
+  for (std::int32_t q : hood) {
+    const Eigen::Vector3d x = row(points, q);
+    const int g = nearest_plane(x, planes, k, 0.0);
+    if (g < 0) continue;
+    centroid[static_cast<std::size_t>(g)] += x;
+    ++count[static_cast<std::size_t>(g)];
+  }
+  for (std::size_t t = 0; t < k; ++t) {
+    if (count[t] == 0) return false;
+    centroid[t] /= count[t];
+  }
+  // The neighbors of face t (one for a wedge) and their orientation signs.
+  const std::size_t sides = k == 2 ? 1 : 2;
+  std::array<std::array<std::size_t, 2>, kMaxMixture> nb;
+  std::array<std::array<double, 2>, kMaxMixture> sign;
+  for (std::size_t t = 0; t < k; ++t) {
+    nb[t] = {(t + 1) % k, (t + k - 1) % k};
+    for (std::size_t i = 0; i < sides; ++i) sign[t][i] = planes[nb[t][i]].signed_distance(centroid[t]) > 0 ? -1.0 : 1.0;
+  }
+  const double inv = 1.0 / (2.0 * sigma * sigma);
+  const double bg = outlier * outlier * sigma * sigma;
+  weights.resize(k);
+  for (std::size_t t = 0; t < k; ++t) weights[t].assign(hood.size(), 0.0);
+  std::array<double, kMaxMixture> d, e;
+  std::array<bool, kMaxMixture> on;
+  for (std::size_t j = 0; j < hood.size(); ++j) {
+    const Eigen::Vector3d x = row(points, hood[j]);
+    for (std::size_t t = 0; t < k; ++t) d[t] = planes[t].signed_distance(x);
+    double dmin = bg;  // exponents relative to the largest term, for range
+    for (std::size_t t = 0; t < k; ++t) {
+      // The foot x - d_t n_t is on face t's side of plane s: sign * d_s(foot) < 0.
+      on[t] = true;
+      for (std::size_t i = 0; i < sides && on[t]; ++i) {
+        const Plane& ps = planes[nb[t][i]];
+        on[t] = sign[t][i] * (d[nb[t][i]] - d[t] * ps.normal.dot(planes[t].normal)) < 0;
+      }
+    }
+    if (patches != nullptr)
+      for (std::size_t t = 0; t < k; ++t) d[t] = patches[t].value(x);
+    for (std::size_t t = 0; t < k; ++t)
+      if (on[t]) dmin = std::min(dmin, d[t] * d[t]);
+    double total = std::exp(-(bg - dmin) * inv);
+    for (std::size_t t = 0; t < k; ++t) {
+      e[t] = on[t] ? std::exp(-(d[t] * d[t] - dmin) * inv) : 0.0;
+      total += e[t];
+    }
+    for (std::size_t t = 0; t < k; ++t) weights[t][j] = e[t] / total;
+  }
+  return true;
+}
+
+// Expectation-maximization of the mixture above: `iterations` rounds of
+// weights and weighted plane fits. `planes` is left unchanged on failure.
+bool fit_mixture(const Points& points, const std::vector<std::int32_t>& hood, Plane* planes, std::size_t k,
+                 double sigma, double outlier, int iterations) {
+  thread_local std::vector<std::vector<double>> weights;
+  std::array<Plane, kMaxMixture> next;
+  for (std::size_t t = 0; t < k; ++t) next[t] = planes[t];
+  for (int it = 0; it < iterations; ++it) {
+    if (!mixture_weights(points, hood, next.data(), k, sigma, outlier, weights)) return false;
+    for (std::size_t t = 0; t < k; ++t)
+      if (!fit_plane(points, hood.data(), hood.size(), next[t], nullptr, weights[t].data())) return false;
+  }
+  for (std::size_t t = 0; t < k; ++t) planes[t] = next[t];
+  return true;
+}
+
+// The points of `hood` with weight above kMinMixtureWeight for each face,
+// and their weights: the weighted groups of the Ceres refinement.
+void weighted_groups(const std::vector<std::int32_t>& hood, const std::vector<std::vector<double>>& weights,
+                     std::vector<std::vector<std::int32_t>>& groups, std::vector<std::vector<double>>& group_weights) {
+  groups.assign(weights.size(), {});
+  group_weights.assign(weights.size(), {});
+  for (std::size_t t = 0; t < weights.size(); ++t)
+    for (std::size_t j = 0; j < hood.size(); ++j)
+      if (weights[t][j] > kMinMixtureWeight) {
+        groups[t].push_back(hood[j]);
+        group_weights[t].push_back(weights[t][j]);
+      }
+}
+
+// RMS distance of the points of groups[0 .. k) to their planes (0 for none).
+double groups_rms(const Points& points, const std::vector<std::int32_t>* groups, const Plane* planes, std::size_t k) {
+  double sum = 0;
+  std::size_t count = 0;
+  for (std::size_t t = 0; t < k; ++t)
+    for (std::int32_t q : groups[t]) {
+      const double d = planes[t].signed_distance(row(points, q));
+      sum += d * d;
+      ++count;
+    }
+  return count > 0 ? std::sqrt(sum / static_cast<double>(count)) : 0.0;
+}
+
+// Kurtosis m4 / m2^2 of the distances of groups[0 .. k) to their planes:
+// 3 for Gaussian noise, 1.8 for noise uniform across a slab.
+double groups_kurtosis(const Points& points, const std::vector<std::int32_t>* groups, const Plane* planes,
+                       std::size_t k) {
+  double m2 = 0, m4 = 0;
+  std::size_t count = 0;
+  for (std::size_t t = 0; t < k; ++t)
+    for (std::int32_t q : groups[t]) {
+      const double d2 = std::pow(planes[t].signed_distance(row(points, q)), 2);
+      m2 += d2;
+      m4 += d2 * d2;
+      ++count;
+    }
+  if (count == 0 || !(m2 > 0)) return 0.0;
+  m2 /= static_cast<double>(count);
+  m4 /= static_cast<double>(count);
+  return m4 / (m2 * m2);
+}
+
 // Per-vertex state of a crease strip.
 struct CreaseVertex {
   Eigen::Vector3d smooth = Eigen::Vector3d::Zero();    // p_s
@@ -106,6 +258,7 @@ struct CreaseVertex {
   std::array<Plane, 2> planes;
   bool fitted = false;         // linear two-plane fit succeeded
   bool near_junction = false;  // inside a junction's neighborhood: the junction decides
+  double sigma = 0;            // noise deviation of its mixture fits, length units
 };
 
 struct StripWork {
@@ -166,6 +319,8 @@ void RecoveryOptions::validate() const {
   FEATLINE_CHECK(junction_rings >= 1 && junction_rings <= 16, "junction rings must lie in [1, 16]");
   FEATLINE_CHECK(vote_margin >= 0 && vote_margin < 1, "vote_margin must lie in [0, 1)");
   FEATLINE_CHECK(junction_rounds >= 1 && junction_rounds <= 100, "junction_rounds must lie in [1, 100]");
+  FEATLINE_CHECK(mixture_iterations >= 0 && mixture_iterations <= 100, "mixture_iterations must lie in [0, 100]");
+  FEATLINE_CHECK(mixture_outlier > 0 && std::isfinite(mixture_outlier), "mixture_outlier must be positive and finite");
   FEATLINE_CHECK(grow_rings >= 0 && grow_rings <= 16, "grow_rings must lie in [0, 16]");
   FEATLINE_CHECK(grow_tolerance >= 0 && std::isfinite(grow_tolerance), "grow_tolerance must be finite and >= 0");
   FEATLINE_CHECK(regroup_passes >= 0 && regroup_passes <= 100, "regroup_passes must lie in [0, 100]");
@@ -191,6 +346,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
   const int threads = detail::resolve_threads(opt.threads);
   const bool refine = opt.refine == RefineMethod::Ceres;
   const double max_rms = std::max(opt.min_plane_rms, opt.plane_rms_factor * opt.noise);  // in mu
+  const bool mixture = opt.mixture_iterations > 0;
   const double min_angle = opt.min_crease_angle * 3.14159265358979323846 / 180.0;
 
   RecoveryResult out;
@@ -268,11 +424,11 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     }
   }
   const double junction_hood_ms = ms_since(t0);
-  // Per strip: the junctions at its ends, as (center, radius).
-  std::vector<std::vector<std::pair<Eigen::Vector3d, double>>> strip_junctions(strips.size());
+  // Per strip: the junction points at its ends.
+  std::vector<std::vector<Eigen::Vector3d>> strip_junctions(strips.size());
   for (const JunctionWork& jn : jw)
     for (const auto& [s, front] : jn.incident)
-      strip_junctions[static_cast<std::size_t>(s)].emplace_back(row(points, jn.point), jn.radius);
+      strip_junctions[static_cast<std::size_t>(s)].push_back(row(points, jn.point));
 
   // --- Wedge grouping by votes along each crease strip (Sec. 4.1) ------------
   t0 = Clock::now();
@@ -292,8 +448,12 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
         const std::int32_t p = strip.vertices[i];
         const double mu = density[p] > 0 ? density[p] : 1.0;
         rings.collect(graph, p, opt.rings, cv.hood);
-        for (const auto& [c, radius] : strip_junctions[static_cast<std::size_t>(s)])
-          cv.near_junction |= (cv.smooth - c).norm() < radius;
+        // Left to a junction whose point its own neighborhood reaches: that
+        // neighborhood holds a third face.
+        double hood_radius = 0;
+        for (std::int32_t q : cv.hood) hood_radius = std::max(hood_radius, (row(points, q) - cv.smooth).norm());
+        for (const Eigen::Vector3d& c : strip_junctions[static_cast<std::size_t>(s)])
+          cv.near_junction |= (cv.smooth - c).norm() < hood_radius;
         if (cv.near_junction) continue;
         const Eigen::Vector3d y = cv.tangent.cross(cv.frame_x);
         flat.clear();
@@ -323,6 +483,8 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
 #pragma omp parallel num_threads(threads)
     {
       std::array<std::vector<std::int32_t>, 2> side, wide_side;
+      std::vector<std::vector<double>> mix, mix_weights;
+      std::vector<std::vector<std::int32_t>> mix_groups;
       RingCollector rings(robust || opt.grow_rings <= opt.rings ? 0 : n);
       std::vector<std::int32_t> wide;
 #pragma omp for schedule(dynamic, 1)
@@ -357,6 +519,13 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
                   fit_plane(points, side[1].data(), side[1].size(), planes[1]))
                 cv.planes = planes;
             }
+            // The mixture's noise deviation: the hard fit's residual.
+            if (cv.fitted) {
+              regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
+              cv.sigma = std::max(groups_rms(points, side.data(), cv.planes.data(), 2), kMinMixtureSigma * mu);
+            }
+            if (cv.fitted && mixture)
+              fit_mixture(points, cv.hood, cv.planes.data(), 2, cv.sigma, opt.mixture_outlier, opt.mixture_iterations);
             // A side that is no plane (curved, or a third face): no wedge.
             if (cv.fitted && opt.regroup_passes > 0) regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
             const double rms0 = cv.fitted ? plane_rms(points, side[0], cv.planes[0]) : 0.0;
@@ -374,6 +543,8 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
                 ok = fit_plane(points, wide_side[0].data(), wide_side[0].size(), planes[0]) &&
                      fit_plane(points, wide_side[1].data(), wide_side[1].size(), planes[1]);
               }
+              if (ok && mixture)
+                ok = fit_mixture(points, wide, planes.data(), 2, cv.sigma, opt.mixture_outlier, opt.mixture_iterations);
               if (ok) {
                 regroup_wedge(points, wide, planes.data(), wide_side.data());
                 const double tol = 1.0 + opt.grow_tolerance;
@@ -386,9 +557,15 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
               }
             }
           } else if (cv.fitted) {
-            regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
-            const RefineSummary sum =
-                refine_wedge(points, side[0], side[1], cv.planes, row(points, p), mu, opt.refine_options);
+            RefineSummary sum;
+            if (mixture && mixture_weights(points, cv.hood, cv.planes.data(), 2, cv.sigma, opt.mixture_outlier, mix)) {
+              weighted_groups(cv.hood, mix, mix_groups, mix_weights);
+              sum = refine_wedge(points, mix_groups[0], mix_groups[1], cv.planes, row(points, p), mu,
+                                 opt.refine_options, &mix_weights[0], &mix_weights[1]);
+            } else {
+              regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
+              sum = refine_wedge(points, side[0], side[1], cv.planes, row(points, p), mu, opt.refine_options);
+            }
             if (sum.usable) {
               ++w.refined;
               w.changed += sum.changed ? 1 : 0;
@@ -431,6 +608,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
 #pragma omp parallel num_threads(threads)
     {
       std::array<std::vector<std::int32_t>, 2> side;
+      std::vector<std::vector<double>> mix;
 #pragma omp for schedule(dynamic, 1)
       for (std::int64_t s = 0; s < S; ++s) {
         StripWork& w = work[static_cast<std::size_t>(s)];
@@ -444,19 +622,39 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
           const double mu = density[p] > 0 ? density[p] : 1.0;
           Eigen::Vector3d point, dir;
           if (!intersect_planes(cv.planes[0], cv.planes[1], cv.smooth, point, dir, min_angle)) continue;
-          regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
+          // Each side's points: the mixture weights of the two planes over
+          // the whole neighborhood, else the bisector's groups.
+          const bool soft =
+              mixture && mixture_weights(points, cv.hood, cv.planes.data(), 2, cv.sigma, opt.mixture_outlier, mix);
+          if (!soft) regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
           std::array<QuadraticPatch, 2> patch;
           bool curved = false, ok = true;
+          if (soft) {
+            // One round of the mixture with the patches' residuals: far from
+            // the crease a curved side leaves its plane by more than the noise.
+            for (std::size_t g = 0; g < 2 && ok; ++g)
+              ok = fit_quadratic_patch(points, cv.hood.data(), cv.hood.size(), cv.planes[g], w.recovered[i], dir,
+                                       patch[g], mix[g].data());
+            ok = ok && mixture_weights(points, cv.hood, cv.planes.data(), 2, cv.sigma, opt.mixture_outlier, mix,
+                                       patch.data());
+          }
           for (std::size_t g = 0; g < 2 && ok; ++g) {
-            ok = fit_quadratic_patch(points, side[g].data(), side[g].size(), cv.planes[g], w.recovered[i], dir,
-                                     patch[g]);
+            const std::vector<std::int32_t>& ids = soft ? cv.hood : side[g];
+            const double* wt = soft ? mix[g].data() : nullptr;
+            ok = fit_quadratic_patch(points, ids.data(), ids.size(), cv.planes[g], w.recovered[i], dir, patch[g], wt);
             if (!ok) break;
             // Keep the side's plane unless the patch explains significantly
             // more: the F statistic of the three quadratic terms.
-            const double plane = plane_rms(points, side[g], cv.planes[g]);
-            const double k = static_cast<double>(side[g].size());
-            const double ss_plane = plane * plane * k, ss_patch = patch[g].rms * patch[g].rms * k;
-            const double f = (ss_plane - ss_patch) / 3.0 / std::max(ss_patch / (k - 6.0), 1e-300);
+            double k = 0, ss_plane = 0, ss_patch = 0;
+            for (std::size_t j = 0; j < ids.size(); ++j) {
+              const Eigen::Vector3d x = row(points, ids[j]);
+              const double wj = wt != nullptr ? wt[j] : 1.0;
+              const double dp = cv.planes[g].signed_distance(x), dq = patch[g].value(x);
+              k += wj;
+              ss_plane += wj * dp * dp;
+              ss_patch += wj * dq * dq;
+            }
+            const double f = (ss_plane - ss_patch) / 3.0 / std::max(ss_patch / std::max(k - 6.0, 1.0), 1e-300);
             if (f > opt.curved_f) {
               curved = true;
             } else {
@@ -670,6 +868,14 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
         jn.planes = planes;
         groups = std::move(regrouped);
       }
+      const double jsigma = std::max(groups_rms(points, groups.data(), jn.planes.data(), k), kMinMixtureSigma * mu);
+      // As for the wedges, the hard fit's residual is the noise deviation;
+      // no mixture where the residuals are not Gaussian-like.
+      const bool gaussian = mixture && k <= kMaxMixture &&
+                            groups_kurtosis(points, groups.data(), jn.planes.data(), k) >= kMinMixtureKurtosis;
+      if (gaussian &&
+          fit_mixture(points, jn.hood, jn.planes.data(), k, jsigma, opt.mixture_outlier, opt.mixture_iterations))
+        regroup(points, jn.hood, jn.planes.data(), k, 0.1 * mu, groups.data());
       for (std::size_t t = 0; t < k && ok; ++t) ok = plane_rms(points, groups[t], jn.planes[t]) <= max_rms * mu;
       if (!ok) continue;  // a sector that is no plane: keep the junction point
       // Each incident strip must be a crease between its two sectors.
@@ -686,10 +892,21 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       if (!cf.position.allFinite() || (cf.position - pc).norm() > corner_move) continue;
       jn.corner = cf.position;
       jn.fitted = true;
-      if (refine) {
+      // With 4 or more strips the refinement forces the planes through one
+      // point: only where the linear planes nearly meet in one (not two
+      // corners merged into one junction, patterns.h).
+      if (refine && (k <= 3 || cf.rms <= kMergedCornerRms * jsigma)) {
         std::vector<Plane> planes = jn.planes;
         Eigen::Vector3d corner = jn.corner;
-        const RefineSummary sum = refine_corner(points, groups, planes, corner, mu, opt.refine_options);
+        RefineSummary sum;
+        std::vector<std::vector<double>> mix, mix_weights;
+        std::vector<std::vector<std::int32_t>> mix_groups;
+        if (gaussian && mixture_weights(points, jn.hood, planes.data(), k, jsigma, opt.mixture_outlier, mix)) {
+          weighted_groups(jn.hood, mix, mix_groups, mix_weights);
+          sum = refine_corner(points, mix_groups, planes, corner, mu, opt.refine_options, &mix_weights);
+        } else {
+          sum = refine_corner(points, groups, planes, corner, mu, opt.refine_options);
+        }
         if (sum.usable && (corner - pc).norm() <= corner_move) {
           jn.planes = planes;
           jn.corner = corner;
@@ -711,6 +928,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
         const StripWork& w = work[static_cast<std::size_t>(s)];
         for (const std::size_t vi : near_vertices(i)) {
           const CreaseVertex& cv = w.v[vi];
+          if (!cv.near_junction) continue;  // its own wedge fit stays
           Eigen::Vector3d point, dir;
           if (!intersect_planes(a, b, cv.smooth, point, dir, min_angle)) continue;
           const Eigen::Vector3d x = row(points, strip.vertices[vi]);

@@ -37,6 +37,15 @@ struct RecoveryOptions {
   /// stay planar).
   int grow_rings = 0;
   double grow_tolerance = 0.3;
+  /// Rounds of the mixture fit that follows the hard regrouping of every
+  /// wedge and junction fit (recovery.cpp mixture_weights; this project's
+  /// addition): soft weights from the estimated noise, so that the noise
+  /// carrying points across a crease does not pull the planes together.
+  /// 0: hard groups only.
+  int mixture_iterations = 3;
+  /// Background term of the mixture, in standard deviations of the noise:
+  /// points farther than about this from every face's plane drop out.
+  double mixture_outlier = 3.0;
   int junction_rounds = 3;  ///< cap on the voting rounds at a junction (Sec. 4.2: 2-3 suffice)
   int junction_rings = 4;   ///< neighborhood of a junction, in graph edges
   /// A crease point is not moved farther than this, in units of mu (a fit

@@ -53,8 +53,16 @@ Eigen::Vector2d QuadraticPatch::principal_curvatures() const {
 }
 
 bool fit_quadratic_patch(const Points& points, const std::int32_t* ids, std::size_t count, const Plane& plane,
-                         const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, QuadraticPatch& patch) {
-  if (count < 12) return false;
+                         const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, QuadraticPatch& patch,
+                         const double* weights) {
+  const auto weight = [&](std::size_t j) { return weights != nullptr ? weights[j] : 1.0; };
+  std::size_t positive = 0;
+  double total = 0.0;
+  for (std::size_t j = 0; j < count; ++j) {
+    positive += weight(j) > 0.0 ? 1 : 0;
+    total += weight(j);
+  }
+  if (positive < 12 || !(total > 0.0)) return false;
   QuadraticPatch p;
   p.n = plane.normal.normalized();
   p.origin = origin - p.n * plane.signed_distance(origin);
@@ -65,6 +73,7 @@ bool fit_quadratic_patch(const Points& points, const std::int32_t* ids, std::siz
   // Coordinates scaled by the largest in-plane offset, for conditioning.
   double scale = 0.0;
   for (std::size_t j = 0; j < count; ++j) {
+    if (!(weight(j) > 0.0)) continue;
     const Eigen::Vector3d d = points.row(ids[j]).transpose() - p.origin;
     scale = std::max(scale, std::hypot(d.dot(p.u), d.dot(p.w)));
   }
@@ -74,8 +83,8 @@ bool fit_quadratic_patch(const Points& points, const std::int32_t* ids, std::siz
   for (std::size_t j = 0; j < count; ++j) {
     const Eigen::Vector3d d = points.row(ids[j]).transpose() - p.origin;
     const Eigen::Matrix<double, 6, 1> m = monomials(d.dot(p.u) / scale, d.dot(p.w) / scale);
-    ata.selfadjointView<Eigen::Lower>().rankUpdate(m);
-    atb += m * (d.dot(p.n) / scale);
+    ata.selfadjointView<Eigen::Lower>().rankUpdate(m, weight(j));
+    atb += weight(j) * m * (d.dot(p.n) / scale);
   }
   ata = ata.selfadjointView<Eigen::Lower>();
   const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(ata);
@@ -88,9 +97,9 @@ bool fit_quadratic_patch(const Points& points, const std::int32_t* ids, std::siz
   double ss = 0.0;
   for (std::size_t j = 0; j < count; ++j) {
     const double r = p.value(points.row(ids[j]).transpose());
-    ss += r * r;
+    ss += weight(j) * r * r;
   }
-  p.rms = std::sqrt(ss / static_cast<double>(count));
+  p.rms = std::sqrt(ss / total);
   patch = p;
   return true;
 }

@@ -143,6 +143,21 @@ bool append_local_group(const Points& points, const std::vector<std::int32_t>& i
   return eig.eigenvalues()[1] >= kMinSpread * kMinSpread;
 }
 
+void check_weights(const std::vector<double>* weights, std::size_t count) {
+  if (weights == nullptr) return;
+  FEATLINE_CHECK(weights->size() == count, "weights must have one value per point of the group");
+  for (const double w : *weights) FEATLINE_CHECK(std::isfinite(w) && w >= 0, "weights must be finite and >= 0");
+}
+
+// The loss of point i of a group: `loss` itself, or scaled by the point's
+// weight (kept alive in `scaled`).
+ceres::LossFunction* point_loss(ceres::LossFunction* loss, const std::vector<double>* weights, std::size_t i,
+                                std::vector<std::unique_ptr<ceres::LossFunction>>& scaled) {
+  if (weights == nullptr) return loss;
+  scaled.push_back(std::make_unique<ceres::ScaledLoss>(loss, (*weights)[i], ceres::DO_NOT_TAKE_OWNERSHIP));
+  return scaled.back().get();
+}
+
 // Unit normal and offset of `plane` with its normal rescaled to unit length;
 // false when the plane is not finite or its normal is zero.
 bool normalized(const Plane& plane, Eigen::Vector3d& n, double& d) {
@@ -197,11 +212,14 @@ void RefineOptions::validate() const {
 
 RefineSummary refine_wedge(const Points& points, const std::vector<std::int32_t>& group_a,
                            const std::vector<std::int32_t>& group_b, std::array<Plane, 2>& planes,
-                           const Eigen::Vector3d& reference, double unit, const RefineOptions& opt) {
+                           const Eigen::Vector3d& reference, double unit, const RefineOptions& opt,
+                           const std::vector<double>* weights_a, const std::vector<double>* weights_b) {
   opt.validate();
   FEATLINE_CHECK(std::isfinite(unit) && unit > 0, "unit must be positive and finite");
   check_ids(group_a, points.rows());
   check_ids(group_b, points.rows());
+  check_weights(weights_a, group_a.size());
+  check_weights(weights_b, group_b.size());
 
   RefineSummary s;
   if (!reference.allFinite()) return s;
@@ -220,11 +238,13 @@ RefineSummary refine_wedge(const Points& points, const std::vector<std::int32_t>
   if (!append_local_group(points, group_b, reference, unit, q)) return s;
 
   const std::unique_ptr<ceres::LossFunction> loss = make_loss(opt);
+  const std::vector<double>* weights[2] = {weights_a, weights_b};
+  const auto weight = [&](int j, std::size_t i) { return weights[j] ? (*weights[j])[i - begin[j]] : 1.0; };
   const auto cost = [&](const Eigen::Vector3d* normal, const double* offset) {
     double sum = 0;
     for (int j = 0; j < 2; ++j)
       for (std::size_t i = begin[j]; i < begin[j + 1]; ++i)
-        sum += robust_cost(loss.get(), normal[j].dot(q[i]) - offset[j]);
+        sum += weight(j, i) * robust_cost(loss.get(), normal[j].dot(q[i]) - offset[j]);
     return sum;
   };
   const double start_cost = cost(n, d);
@@ -236,13 +256,14 @@ RefineSummary refine_wedge(const Points& points, const std::vector<std::int32_t>
   }
   ceres::SphereManifold<3> sphere;
   ceres::Problem problem(problem_options());
+  std::vector<std::unique_ptr<ceres::LossFunction>> scaled;
   for (int j = 0; j < 2; ++j) {
     problem.AddParameterBlock(param[j], 3, &sphere);
     problem.AddParameterBlock(param[j] + 3, 1);
     for (std::size_t i = begin[j]; i < begin[j + 1]; ++i)
       problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<PlanePointResidual, 1, 3, 1>(new PlanePointResidual(q[i])), loss.get(),
-          param[j], param[j] + 3);
+          new ceres::AutoDiffCostFunction<PlanePointResidual, 1, 3, 1>(new PlanePointResidual(q[i])),
+          point_loss(loss.get(), weights[j], i - begin[j], scaled), param[j], param[j] + 3);
   }
   ceres::Solver::Summary cs;
   ceres::Solve(solver_options(opt), &problem, &cs);
@@ -283,13 +304,17 @@ RefineSummary refine_wedge(const Points& points, const std::vector<std::int32_t>
 }
 
 RefineSummary refine_corner(const Points& points, const std::vector<std::vector<std::int32_t>>& groups,
-                            std::vector<Plane>& planes, Eigen::Vector3d& corner, double unit,
-                            const RefineOptions& opt) {
+                            std::vector<Plane>& planes, Eigen::Vector3d& corner, double unit, const RefineOptions& opt,
+                            const std::vector<std::vector<double>>* weights) {
   opt.validate();
   FEATLINE_CHECK(std::isfinite(unit) && unit > 0, "unit must be positive and finite");
   FEATLINE_CHECK(groups.size() >= 2, "a corner needs at least 2 planes");
   FEATLINE_CHECK(planes.size() == groups.size(), "planes and groups must have the same size");
-  for (const std::vector<std::int32_t>& g : groups) check_ids(g, points.rows());
+  FEATLINE_CHECK(weights == nullptr || weights->size() == groups.size(), "weights must have one list per group");
+  for (std::size_t j = 0; j < groups.size(); ++j) {
+    check_ids(groups[j], points.rows());
+    if (weights != nullptr) check_weights(&(*weights)[j], groups[j].size());
+  }
 
   RefineSummary s;
   if (!corner.allFinite()) return s;
@@ -307,10 +332,13 @@ RefineSummary refine_corner(const Points& points, const std::vector<std::vector<
   if (!(second_singular_value(n) >= kMinSine)) return s;
 
   const std::unique_ptr<ceres::LossFunction> loss = make_loss(opt);
+  const auto group_weights = [&](std::size_t j) { return weights != nullptr ? &(*weights)[j] : nullptr; };
   const auto cost = [&](const std::vector<Eigen::Vector3d>& normal, const Eigen::Vector3d& x) {
     double sum = 0;
     for (std::size_t j = 0; j < k; ++j)
-      for (std::size_t i = begin[j]; i < begin[j + 1]; ++i) sum += robust_cost(loss.get(), normal[j].dot(q[i] - x));
+      for (std::size_t i = begin[j]; i < begin[j + 1]; ++i)
+        sum +=
+            (weights != nullptr ? (*weights)[j][i - begin[j]] : 1.0) * robust_cost(loss.get(), normal[j].dot(q[i] - x));
     return sum;
   };
   const double start_cost = cost(n, Eigen::Vector3d::Zero());
@@ -321,14 +349,15 @@ RefineSummary refine_corner(const Points& points, const std::vector<std::vector<
   double* x = param.data() + 3 * k;
   ceres::SphereManifold<3> sphere;
   ceres::Problem problem(problem_options());
+  std::vector<std::unique_ptr<ceres::LossFunction>> scaled;
   problem.AddParameterBlock(x, 3);
   for (std::size_t j = 0; j < k; ++j) {
     double* nj = param.data() + 3 * j;
     problem.AddParameterBlock(nj, 3, &sphere);
     for (std::size_t i = begin[j]; i < begin[j + 1]; ++i)
       problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<CornerPointResidual, 1, 3, 3>(new CornerPointResidual(q[i])), loss.get(), nj,
-          x);
+          new ceres::AutoDiffCostFunction<CornerPointResidual, 1, 3, 3>(new CornerPointResidual(q[i])),
+          point_loss(loss.get(), group_weights(j), i - begin[j], scaled), nj, x);
   }
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CornerPrior, 3, 3>(new CornerPrior), nullptr, x);
   ceres::Solver::Summary cs;

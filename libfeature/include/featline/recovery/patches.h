@@ -41,9 +41,12 @@ struct QuadraticPatch {
 /// origin the projection of `origin` onto the plane and u the projection of
 /// `direction` (the crease direction). Needs at least 12 points spread in
 /// both directions of the plane; returns false otherwise or when the fit is
-/// ill-conditioned.
+/// ill-conditioned. `weights` (optional, one per id, >= 0) weight the
+/// squared residuals; points of weight 0 do not count, and `rms` is the
+/// weighted RMS residual.
 bool fit_quadratic_patch(const Points& points, const std::int32_t* ids, std::size_t count, const Plane& plane,
-                         const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, QuadraticPatch& patch);
+                         const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, QuadraticPatch& patch,
+                         const double* weights = nullptr);
 
 /// The point of both patches in the plane through `start` normal to
 /// `direction` (Newton's method from `start`). Returns false when it does

@@ -80,7 +80,9 @@ struct RefineSummary {
 /// Throws std::invalid_argument on invalid options, unit <= 0 or a point id out of range.
 RefineSummary refine_wedge(const Points& points, const std::vector<std::int32_t>& group_a,
                            const std::vector<std::int32_t>& group_b, std::array<Plane, 2>& planes,
-                           const Eigen::Vector3d& reference, double unit, const RefineOptions& opt = {});
+                           const Eigen::Vector3d& reference, double unit, const RefineOptions& opt = {},
+                           const std::vector<double>* weights_a = nullptr,
+                           const std::vector<double>* weights_b = nullptr);
 
 /// Robust refit of a corner (Sec. 4.2): k >= 2 planes through one common
 /// point x; the residual of point q of group j is n_j . (q - x) / unit. The
@@ -109,6 +111,6 @@ RefineSummary refine_wedge(const Points& points, const std::vector<std::int32_t>
 /// planes.size() != groups.size() or a point id out of range.
 RefineSummary refine_corner(const Points& points, const std::vector<std::vector<std::int32_t>>& groups,
                             std::vector<Plane>& planes, Eigen::Vector3d& corner, double unit,
-                            const RefineOptions& opt = {});
+                            const RefineOptions& opt = {}, const std::vector<std::vector<double>>* weights = nullptr);
 
 }  // namespace featline
