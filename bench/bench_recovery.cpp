@@ -37,7 +37,7 @@ constexpr const char* kUsage =
     "usage: bench_recovery [--shape cube|fandisk|random-cube] [--n N] [--noise X | --noise-mu X] [--seed S]\n"
     "                      [--threads T] [--reps R] [--tol F] [--rings R] [--tau T] [--alpha A]\n"
     "                      [--recovery-rings R] [--junction-rings R] [--grow-rings R] [--grow-tolerance X]\n"
-    "                      [--loss huber|cauchy] [--loss-scale S] [--tsv]\n"
+    "                      [--mixture N] [--loss huber|cauchy] [--loss-scale S] [--tsv]\n"
     "  --shape   cube: cube surface of edge 2; fandisk: data/fandisk.off, edges over 30 degrees;\n"
     "            random-cube: the paper's cube (uniform in the solid between cubes of edge 2 and\n"
     "            1.6; truth: the middle cube of edge 1.8; --noise is ignored)\n"
@@ -45,6 +45,7 @@ constexpr const char* kUsage =
     "  --noise-mu  the same in units of the clean sample's mu (mean kNN edge length)\n"
     "  --reps    timed runs; times are medians (default 1)\n"
     "  --tol     detected points within tol mu of a true crease are measured (default 1.5)\n"
+    "  --mixture rounds of the wedge and corner mixture fits (default: auto; 0: hard sides)\n"
     "  --loss    robust loss of the Ceres refinement (default huber); --loss-scale: its scale in\n"
     "            mu (default: from the noise estimate)\n"
     "  --tsv     one line of tab-separated key=value fields\n";
@@ -115,6 +116,8 @@ Config parse(int argc, char** argv) {
         throw std::invalid_argument("--loss must be huber or cauchy");
     } else if (a == "--junction-rings") {
       c.opt.recovery.junction_rings = static_cast<int>(number(a, value()));
+    } else if (a == "--mixture") {
+      c.opt.recovery.mixture_iterations = static_cast<int>(number(a, value()));
     } else if (a == "--grow-rings") {
       c.opt.recovery.grow_rings = static_cast<int>(number(a, value()));
     } else if (a == "--grow-tolerance") {

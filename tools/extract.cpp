@@ -78,6 +78,7 @@ nlohmann::ordered_json options_json(const ExtractArgs& a) {
           {"recovery_rings", o.recovery.rings},
           {"junction_rings", o.recovery.junction_rings},
           {"grow_rings", o.recovery.grow_rings},
+          {"mixture", o.recovery.mixture_iterations},
           {"knot_spacing", o.recovery.spline.knot_spacing},
           {"threads", o.threads}};
 }
@@ -155,6 +156,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
                             {"recovery_rings", used.recovery_rings},
                             {"junction_rings", used.junction_rings},
                             {"grow_rings", used.grow_rings},
+                            {"mixture", used.mixture_iterations},
                             {"loss_scale", used.loss_scale}};
     report["rho"] = result.rho;
     report["options"] = options_json(args);
@@ -289,6 +291,10 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
                  "wider neighborhood a wedge fit moves to where both faces stay planar, in graph edges "
                  "(0: never) [auto: 0, 8 or 12]")
       ->check(CLI::Range(0, 16));
+  app.add_option("--mixture", o.recovery.mixture_iterations,
+                 "rounds of the mixture fit of every wedge and corner: soft sides from the noise, "
+                 "unbiased where noise carries points across a crease (0: hard sides) [auto: 0, 3 or 3]")
+      ->check(CLI::Range(0, 100));
   app.add_option("--merge-junctions", o.merge_junctions,
                  "merge junctions joined by strips shorter than this x rings x mu (0: off)")
       ->capture_default_str()

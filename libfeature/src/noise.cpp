@@ -68,6 +68,7 @@ AutoParameters choose_parameters(const NoiseEstimate& noise, GraphKind graph) {
     p.recovery_rings = 4;
     p.junction_rings = 6;
     p.grow_rings = 8;
+    p.mixture_iterations = 3;
   } else {
     p.regime = "very noisy";
     p.rings = 4;
@@ -76,6 +77,7 @@ AutoParameters choose_parameters(const NoiseEstimate& noise, GraphKind graph) {
     p.recovery_rings = 6;
     p.junction_rings = 9;
     p.grow_rings = 12;
+    p.mixture_iterations = 3;
   }
   if (sparse) {
     if (p.regime != "clean") ++p.rings;

@@ -207,8 +207,12 @@ bool fit_mixture(const Points& points, const std::vector<std::int32_t>& hood, Pl
 // and their weights: the weighted groups of the Ceres refinement.
 void weighted_groups(const std::vector<std::int32_t>& hood, const std::vector<std::vector<double>>& weights,
                      std::vector<std::vector<std::int32_t>>& groups, std::vector<std::vector<double>>& group_weights) {
-  groups.assign(weights.size(), {});
-  group_weights.assign(weights.size(), {});
+  groups.resize(weights.size());
+  group_weights.resize(weights.size());
+  for (std::size_t t = 0; t < weights.size(); ++t) {
+    groups[t].clear();
+    group_weights[t].clear();
+  }
   for (std::size_t t = 0; t < weights.size(); ++t)
     for (std::size_t j = 0; j < hood.size(); ++j)
       if (weights[t][j] > kMinMixtureWeight) {
@@ -424,11 +428,11 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     }
   }
   const double junction_hood_ms = ms_since(t0);
-  // Per strip: the junction points at its ends.
-  std::vector<std::vector<Eigen::Vector3d>> strip_junctions(strips.size());
+  // Per strip: the junctions at its ends, as (center, radius).
+  std::vector<std::vector<std::pair<Eigen::Vector3d, double>>> strip_junctions(strips.size());
   for (const JunctionWork& jn : jw)
     for (const auto& [s, front] : jn.incident)
-      strip_junctions[static_cast<std::size_t>(s)].push_back(row(points, jn.point));
+      strip_junctions[static_cast<std::size_t>(s)].emplace_back(row(points, jn.point), jn.radius);
 
   // --- Wedge grouping by votes along each crease strip (Sec. 4.1) ------------
   t0 = Clock::now();
@@ -448,12 +452,15 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
         const std::int32_t p = strip.vertices[i];
         const double mu = density[p] > 0 ? density[p] : 1.0;
         rings.collect(graph, p, opt.rings, cv.hood);
-        // Left to a junction whose point its own neighborhood reaches: that
-        // neighborhood holds a third face.
+        // Left to a junction inside its neighborhood. With the mixture fits,
+        // whose background term drops a third face's points, only where the
+        // point's own neighborhood reaches the junction (fandisk at noise
+        // 0.5 mu: 0.25 mu RMS by the junction's radius, 0.21 by this).
         double hood_radius = 0;
-        for (std::int32_t q : cv.hood) hood_radius = std::max(hood_radius, (row(points, q) - cv.smooth).norm());
-        for (const Eigen::Vector3d& c : strip_junctions[static_cast<std::size_t>(s)])
-          cv.near_junction |= (cv.smooth - c).norm() < hood_radius;
+        if (mixture)
+          for (std::int32_t q : cv.hood) hood_radius = std::max(hood_radius, (row(points, q) - cv.smooth).norm());
+        for (const auto& [c, radius] : strip_junctions[static_cast<std::size_t>(s)])
+          cv.near_junction |= (cv.smooth - c).norm() < (mixture ? hood_radius : radius);
         if (cv.near_junction) continue;
         const Eigen::Vector3d y = cv.tangent.cross(cv.frame_x);
         flat.clear();

@@ -34,15 +34,16 @@ NoiseEstimate estimate_noise(const Points& points, const NeighborGraph& graph, c
 
 /// Parameters chosen from a noise estimate (the `--auto` of the tool).
 struct AutoParameters {
-  std::string regime;       ///< "clean", "noisy" or "very noisy"
-  int rings = 2;            ///< penalty neighborhood (Sec. 3.1)
-  double alpha = 0.5;       ///< crease weight mix (Sec. 3.2)
-  double tau = 1.1;         ///< crease penalty tolerance (Sec. 3.2)
-  int bridge_hops = 2;      ///< crease gap bridging
-  int recovery_rings = 3;   ///< neighborhood of the wedge fits (Sec. 4.1)
-  int junction_rings = 4;   ///< neighborhood of the corner fits (Sec. 4.2)
-  int grow_rings = 0;       ///< wider wedge neighborhood where the faces stay planar (recovery.h; 0: none)
-  double loss_scale = 0.5;  ///< robust loss scale of the refinement, in mu (refine.h)
+  std::string regime;          ///< "clean", "noisy" or "very noisy"
+  int rings = 2;               ///< penalty neighborhood (Sec. 3.1)
+  double alpha = 0.5;          ///< crease weight mix (Sec. 3.2)
+  double tau = 1.1;            ///< crease penalty tolerance (Sec. 3.2)
+  int bridge_hops = 2;         ///< crease gap bridging
+  int recovery_rings = 3;      ///< neighborhood of the wedge fits (Sec. 4.1)
+  int junction_rings = 4;      ///< neighborhood of the corner fits (Sec. 4.2)
+  int grow_rings = 0;          ///< wider wedge neighborhood where the faces stay planar (recovery.h; 0: none)
+  int mixture_iterations = 0;  ///< rounds of the wedge and junction mixture fits (recovery.h; 0: hard groups)
+  double loss_scale = 0.5;     ///< robust loss scale of the refinement, in mu (refine.h)
 };
 
 /// The three regimes, calibrated on sampled cubes and fandisks (README):

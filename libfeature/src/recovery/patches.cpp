@@ -82,6 +82,7 @@ bool fit_quadratic_patch(const Points& points, const std::int32_t* ids, std::siz
   Eigen::Matrix<double, 6, 1> atb = Eigen::Matrix<double, 6, 1>::Zero();
   for (std::size_t j = 0; j < count; ++j) {
     const Eigen::Vector3d d = points.row(ids[j]).transpose() - p.origin;
+    if (weight(j) == 0.0) continue;  // adds nothing
     const Eigen::Matrix<double, 6, 1> m = monomials(d.dot(p.u) / scale, d.dot(p.w) / scale);
     ata.selfadjointView<Eigen::Lower>().rankUpdate(m, weight(j));
     atb += weight(j) * m * (d.dot(p.n) / scale);
@@ -96,6 +97,7 @@ bool fit_quadratic_patch(const Points& points, const std::int32_t* ids, std::siz
   if (!p.c.allFinite()) return false;
   double ss = 0.0;
   for (std::size_t j = 0; j < count; ++j) {
+    if (weight(j) == 0.0) continue;
     const double r = p.value(points.row(ids[j]).transpose());
     ss += weight(j) * r * r;
   }

@@ -199,8 +199,9 @@ bool fit_plane(const Points& points, const std::int32_t* ids, std::size_t count,
   for (std::size_t k = 0; k < count; ++k) {
     const double wk = weights != nullptr ? weights[k] : 1.0;
     assert(wk >= 0.0);
+    if (wk == 0.0) continue;  // adds nothing: skipped for speed, same bits
     total += wk;
-    positive += wk > 0.0 ? 1 : 0;
+    ++positive;
     centroid += wk * row(k);
   }
   if (positive < 3 || !(total > 0.0)) return false;
@@ -209,6 +210,7 @@ bool fit_plane(const Points& points, const std::int32_t* ids, std::size_t count,
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (std::size_t k = 0; k < count; ++k) {
     const double wk = weights != nullptr ? weights[k] : 1.0;
+    if (wk == 0.0) continue;
     const Eigen::Vector3d d = row(k) - centroid;
     cov.selfadjointView<Eigen::Lower>().rankUpdate(d, wk);
   }
