@@ -47,14 +47,45 @@ TEST(QuadraticPatch, ExactQuadraticIsRecovered) {
   const auto ids = iota_ids(v.size());
   Plane plane;  // z = 0
   QuadraticPatch q;
-  ASSERT_TRUE(fit_quadratic_patch(p, ids.data(), ids.size(), plane, Eigen::Vector3d(0, 0, 0.3),
-                                  Eigen::Vector3d(2, 0, 0.1), q));
+  ASSERT_TRUE(
+      fit_quadratic_patch(p, ids.data(), ids.size(), plane, Eigen::Vector3d(0, 0, 0.3), Eigen::Vector3d(2, 0, 0.1), q));
   EXPECT_NEAR(q.u.x(), 1.0, 1e-12);
   EXPECT_NEAR(q.w.y(), 1.0, 1e-12);
   EXPECT_NEAR(q.origin.norm(), 0.0, 1e-12);  // the projection of the origin onto the plane
   for (int k = 0; k < 6; ++k) EXPECT_NEAR(q.c[k], c[k], 1e-9) << "coefficient " << k;
   EXPECT_LT(q.rms, 1e-10);
   for (const auto& x : v) EXPECT_NEAR(q.value(x), 0.0, 1e-10);
+}
+
+// Weights: 2 counts like two copies of a point, 0 like no point; with a
+// far outlier at weight 0 the patch is the exact quadratic again.
+TEST(QuadraticPatch, WeightsCountLikeRepeatedPoints) {
+  Rng rng(2);
+  std::vector<Eigen::Vector3d> v;
+  for (int i = 0; i < 80; ++i) {
+    const double a = rng.uniform(-0.5, 0.5), b = rng.uniform(0.0, 0.5);
+    v.emplace_back(a, b, 0.2 * a * a - 0.1 * a * b + 0.3 * b * b + 0.01 * rng.normal());
+  }
+  v.emplace_back(0.1, 0.2, 3.0);  // far off the surface
+  const Points p = to_points(v);
+  const auto ids = iota_ids(v.size());
+  std::vector<double> w(v.size());
+  std::vector<std::int32_t> repeated;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    w[i] = i + 1 == v.size() ? 0.0 : (i % 3 == 0 ? 2.0 : 1.0);
+    for (int r = 0; r < static_cast<int>(w[i]); ++r) repeated.push_back(static_cast<std::int32_t>(i));
+  }
+  const Eigen::Vector3d origin(0, 0, 0.1), dir(1, 0.1, 0);
+  QuadraticPatch qw, qr;
+  ASSERT_TRUE(fit_quadratic_patch(p, ids.data(), ids.size(), Plane{}, origin, dir, qw, w.data()));
+  ASSERT_TRUE(fit_quadratic_patch(p, repeated.data(), repeated.size(), Plane{}, origin, dir, qr));
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(qw.c[k], qr.c[k], 1e-9) << "coefficient " << k;
+  EXPECT_NEAR(qw.rms, qr.rms, 1e-12);
+  EXPECT_LT(qw.rms, 0.02);
+  // Fewer than 12 points of positive weight: no patch.
+  std::vector<double> few(v.size(), 0.0);
+  for (int i = 0; i < 11; ++i) few[static_cast<std::size_t>(7 * i)] = 1.0;
+  EXPECT_FALSE(fit_quadratic_patch(p, ids.data(), ids.size(), Plane{}, origin, dir, qw, few.data()));
 }
 
 TEST(QuadraticPatch, ProjectionAndCurvaturesOfASphereCap) {
@@ -69,8 +100,8 @@ TEST(QuadraticPatch, ProjectionAndCurvaturesOfASphereCap) {
   const Points p = to_points(v);
   const auto ids = iota_ids(v.size());
   QuadraticPatch q;
-  ASSERT_TRUE(fit_quadratic_patch(p, ids.data(), ids.size(), Plane{}, Eigen::Vector3d::Zero(),
-                                  Eigen::Vector3d::UnitX(), q));
+  ASSERT_TRUE(
+      fit_quadratic_patch(p, ids.data(), ids.size(), Plane{}, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), q));
   const Eigen::Vector2d k = q.principal_curvatures();
   EXPECT_NEAR(k[0], 1.0 / R, 2e-3);
   EXPECT_NEAR(k[1], 1.0 / R, 2e-3);
@@ -85,8 +116,8 @@ TEST(QuadraticPatch, ProjectionAndCurvaturesOfASphereCap) {
     v.emplace_back(a, b, R - std::sqrt(R * R - b * b));
   }
   const Points pc = to_points(v);
-  ASSERT_TRUE(fit_quadratic_patch(pc, ids.data(), ids.size(), Plane{}, Eigen::Vector3d::Zero(),
-                                  Eigen::Vector3d(1, 1, 0), q));
+  ASSERT_TRUE(
+      fit_quadratic_patch(pc, ids.data(), ids.size(), Plane{}, Eigen::Vector3d::Zero(), Eigen::Vector3d(1, 1, 0), q));
   const Eigen::Vector2d kc = q.principal_curvatures();
   EXPECT_NEAR(kc[0], 0.0, 2e-3);
   EXPECT_NEAR(kc[1], 1.0 / R, 2e-3);
@@ -117,21 +148,21 @@ TEST(QuadraticPatch, TooFewOrDegeneratePointsFail) {
   for (int i = 0; i < 11; ++i) v.emplace_back(0.1 * i, 0.05 * (i % 3), 0.0);
   Points p = to_points(v);
   auto ids = iota_ids(v.size());
-  EXPECT_FALSE(fit_quadratic_patch(p, ids.data(), ids.size(), plane, Eigen::Vector3d::Zero(),
-                                   Eigen::Vector3d::UnitX(), q));
+  EXPECT_FALSE(
+      fit_quadratic_patch(p, ids.data(), ids.size(), plane, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), q));
   v.clear();
   for (int i = 0; i < 30; ++i) v.emplace_back(0.1 * i, 0.0, 0.0);  // collinear
   p = to_points(v);
   ids = iota_ids(v.size());
-  EXPECT_FALSE(fit_quadratic_patch(p, ids.data(), ids.size(), plane, Eigen::Vector3d::Zero(),
-                                   Eigen::Vector3d::UnitX(), q));
+  EXPECT_FALSE(
+      fit_quadratic_patch(p, ids.data(), ids.size(), plane, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), q));
   v.clear();
   for (int i = 0; i < 30; ++i) v.emplace_back(0.1 * (i % 6), 0.1 * (i / 6), 0.0);
   p = to_points(v);
   ids = iota_ids(v.size());
   // The crease direction along the plane's normal has no projection.
-  EXPECT_FALSE(fit_quadratic_patch(p, ids.data(), ids.size(), plane, Eigen::Vector3d::Zero(),
-                                   Eigen::Vector3d::UnitZ(), q));
+  EXPECT_FALSE(
+      fit_quadratic_patch(p, ids.data(), ids.size(), plane, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), q));
 }
 
 // A cylinder of radius R (axis along x, touching the plane z = 0 along the
@@ -194,8 +225,8 @@ TEST(CurvedSides, CylinderLoopsCloserAndCubeUnchanged) {
     const testing::RecoveryQuality qa = testing::recovery_quality(s, a, 1.5 * mu);
     const testing::RecoveryQuality qb = testing::recovery_quality(s, b, 1.5 * mu);
     std::cout << "closed cylinder, noise " << noise << ": recovered line RMS " << qa.rms_recovered / mu
-              << " mu with curved sides, " << qb.rms_recovered / mu << " with planes (" << a.recovery.stats.wedges_curved
-              << " points on patches)\n";
+              << " mu with curved sides, " << qb.rms_recovered / mu << " with planes ("
+              << a.recovery.stats.wedges_curved << " points on patches)\n";
     ASSERT_GT(qa.measured, qa.vertices / 2);
     if (noise == 0.0) {
       EXPECT_GT(a.recovery.stats.wedges_curved, qa.measured / 2);

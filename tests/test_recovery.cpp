@@ -10,6 +10,8 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -162,7 +164,7 @@ TEST(Recovery, VeryNoisyCubeLinesStayOnTheEdges) {
 
 /// Noise of half a mu (0.73 spacings; mu of the clean sample is 1.47
 /// spacings): the wedge fits grow to 8 rings where both faces stay planar,
-/// which keeps the lines within the 0.15 mu (about 0.21 mu with the
+/// which keeps the lines within the 0.15 mu (0.09 mu; 0.15 with the
 /// 4-ring fits alone).
 TEST(Recovery, NoisyCubeWideFitsKeepTheLinesWithinTheTarget) {
   const Shape s = testing::sample_cube_surface(60000, 7, 0.73);
@@ -186,6 +188,74 @@ TEST(Recovery, NoisyCubeWideFitsKeepTheLinesWithinTheTarget) {
   EXPECT_LT(q.rms_recovered, 0.85 * q0.rms_recovered);
 }
 
+/// Mean offset of the recovered corners of a cube centered at the origin
+/// along their outward diagonals (negative: inside), in length units.
+double mean_corner_offset(const Shape& s, const FeatureResult& r) {
+  double sum = 0;
+  int count = 0;
+  for (const Eigen::Vector3d& c : s.corners) {
+    double best = std::numeric_limits<double>::infinity();
+    Eigen::Vector3d nearest = c;
+    for (const Eigen::Vector3d& x : r.recovery.corners)
+      if ((x - c).norm() < best) {
+        best = (x - c).norm();
+        nearest = x;
+      }
+    if (!(best < 4.5 * r.mean_density)) continue;
+    sum += (nearest - c).dot(c.normalized());
+    ++count;
+  }
+  return count > 0 ? sum / count : std::numeric_limits<double>::quiet_NaN();
+}
+
+/// Hard groups (each point to one face) let the noise carry points across
+/// the crease, where they pull both planes toward each other: on the noisy
+/// cube every corner comes out about 0.3 mu inside. The mixture fits weigh
+/// such points by their distances and lose that bias.
+TEST(Recovery, MixtureFitsRemoveTheInwardPullOfTheNoise) {
+  double hard_offset = 0, soft_offset = 0, hard_rms = 0, soft_rms = 0;
+  for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+    const Shape s = testing::sample_cube_surface(60000, seed, 0.73);  // 0.5 mu
+    const FeatureResult soft = extract_features(s.cloud);
+    ExtractOptions o;
+    o.recovery.mixture_iterations = 0;
+    const FeatureResult hard = extract_features(s.cloud, o);
+    ASSERT_EQ(soft.parameters.mixture_iterations, 3);
+    ASSERT_EQ(hard.parameters.mixture_iterations, 0);
+    const double mu = soft.mean_density;
+    hard_offset += mean_corner_offset(s, hard) / mu / 2;
+    soft_offset += mean_corner_offset(s, soft) / mu / 2;
+    hard_rms += testing::recovery_quality(s, hard, 1.5 * mu).rms_recovered / mu / 2;
+    soft_rms += testing::recovery_quality(s, soft, 1.5 * mu).rms_recovered / mu / 2;
+  }
+  std::cout << std::fixed << std::setprecision(4) << "cube 60k, noise 0.5 mu, 2 seeds: mean corner offset along "
+            << "the diagonal in mu: hard groups " << hard_offset << ", mixture " << soft_offset
+            << "; line RMS in mu: hard " << hard_rms << ", mixture " << soft_rms << '\n';
+  EXPECT_LT(hard_offset, -0.15);
+  EXPECT_LT(std::abs(soft_offset), 0.1);
+  EXPECT_LT(soft_rms, 0.85 * hard_rms);
+}
+
+TEST(Recovery, MixtureOptionsAreChecked) {
+  RecoveryOptions r;
+  EXPECT_NO_THROW(r.validate());
+  for (const int bad : {-1, 101}) {
+    r.mixture_iterations = bad;
+    EXPECT_THROW(r.validate(), std::invalid_argument) << bad;
+  }
+  r.mixture_iterations = 0;
+  EXPECT_NO_THROW(r.validate());
+  for (const double bad : {0.0, -1.0, std::numeric_limits<double>::quiet_NaN()}) {
+    r.mixture_outlier = bad;
+    EXPECT_THROW(r.validate(), std::invalid_argument) << bad;
+  }
+  ExtractOptions o;
+  EXPECT_EQ(o.recovery.mixture_iterations, -1);  // auto
+  EXPECT_NO_THROW(o.validate());
+  o.recovery.mixture_iterations = -2;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+}
+
 // ---------------------------------------------------------------- fandisk
 
 TEST(Recovery, FandiskWithNoiseRecoveredLinesAreCloser) {
@@ -202,6 +272,27 @@ TEST(Recovery, FandiskWithNoiseRecoveredLinesAreCloser) {
   EXPECT_LT(q.rms_recovered, 0.75 * q.rms_detected);
   EXPECT_LT(q.rms_smoothed, q.rms_detected);
   EXPECT_LT(q.corner_recovered, q.corner_detected);
+}
+
+/// The noise of 0.5 mu on fandisk: the mixture fits against hard
+/// groups (linear fits, without the Ceres refinement, to keep the test short).
+TEST(Recovery, FandiskAtHalfAMuOfNoiseMixtureFitsAreCloser) {
+  const TriangleMesh mesh = read_triangle_mesh(FEATLINE_DATA "/fandisk.off");
+  const Shape s = testing::sample_mesh(mesh, 100000, 2, 0.73);  // 0.5 mu
+  ExtractOptions o;
+  o.recovery.refine = RefineMethod::None;
+  const FeatureResult soft = extract_features(s.cloud, o);
+  o.recovery.mixture_iterations = 0;
+  const FeatureResult hard = extract_features(s.cloud, o);
+  const double mu = soft.mean_density;
+  const testing::RecoveryQuality qs = testing::recovery_quality(s, soft, 1.5 * mu);
+  const testing::RecoveryQuality qh = testing::recovery_quality(s, hard, 1.5 * mu);
+  std::cout << std::fixed << std::setprecision(4) << "fandisk 100k, noise 0.5 mu: " << qs.measured << " of "
+            << qs.vertices << " vertices measured; line RMS in mu: detected " << qs.rms_detected / mu
+            << ", hard groups " << qh.rms_recovered / mu << ", mixture " << qs.rms_recovered / mu << '\n';
+  ASSERT_GT(qs.measured, qs.vertices / 2);
+  EXPECT_LT(qs.rms_recovered / mu, 0.25);
+  EXPECT_LT(qs.rms_recovered, 0.85 * qh.rms_recovered);
 }
 
 // ---------------------------------------------------------------- clean cube
@@ -276,19 +367,24 @@ TEST(Recovery, NoRecoverSkipsTheStage) {
 }
 
 TEST(Recovery, SameBytesForOneAndTwoThreads) {
-  const Shape s = testing::sample_cube_surface(20000, 4, 0.3);
-  ExtractOptions o1, o2;
-  o1.threads = 1;
-  o2.threads = 2;
-  const FeatureResult a = extract_features(s.cloud, o1), b = extract_features(s.cloud, o2);
-  ASSERT_TRUE(a.recovered && b.recovered);
-  EXPECT_TRUE(a.recovery.positions == b.recovery.positions);
-  EXPECT_EQ(a.recovery.side, b.recovery.side);
-  ASSERT_EQ(a.recovery.corners.size(), b.recovery.corners.size());
-  for (std::size_t j = 0; j < a.recovery.corners.size(); ++j)
-    EXPECT_TRUE(a.recovery.corners[j] == b.recovery.corners[j]);
-  EXPECT_EQ(a.recovery.stats.refined, b.recovery.stats.refined);
-  EXPECT_EQ(a.recovery.stats.refine_final_cost, b.recovery.stats.refine_final_cost);
+  // Clean and noisy (hard groups and mixture fits).
+  for (const double noise : {0.0, 0.73}) {
+    SCOPED_TRACE(noise);
+    const Shape s = testing::sample_cube_surface(20000, 4, noise);
+    ExtractOptions o1, o2;
+    o1.threads = 1;
+    o2.threads = 2;
+    const FeatureResult a = extract_features(s.cloud, o1), b = extract_features(s.cloud, o2);
+    ASSERT_TRUE(a.recovered && b.recovered);
+    EXPECT_EQ(a.parameters.mixture_iterations, noise > 0.5 ? 3 : 0);
+    EXPECT_TRUE(a.recovery.positions == b.recovery.positions);
+    EXPECT_EQ(a.recovery.side, b.recovery.side);
+    ASSERT_EQ(a.recovery.corners.size(), b.recovery.corners.size());
+    for (std::size_t j = 0; j < a.recovery.corners.size(); ++j)
+      EXPECT_TRUE(a.recovery.corners[j] == b.recovery.corners[j]);
+    EXPECT_EQ(a.recovery.stats.refined, b.recovery.stats.refined);
+    EXPECT_EQ(a.recovery.stats.refine_final_cost, b.recovery.stats.refine_final_cost);
+  }
 }
 
 TEST(Recovery, CeresRefinementChangesSomeFitsOnNoisyData) {

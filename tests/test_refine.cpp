@@ -719,5 +719,93 @@ TEST(RefineThreads, ConcurrentCallsGiveTheSerialResults) {
     }
 }
 
+// ---------------------------------------------------------------- weights
+
+// A point of weight 2 counts like two copies of it, weight 0 like no point,
+// weight 1 like no weight at all (the mixture fits of recovery.cpp pass
+// their soft groups this way).
+double plane_gap(const Plane& a, const Plane& b) {
+  return std::max((a.normal - b.normal).norm(), std::abs(a.offset - b.offset));
+}
+
+TEST(RefineWedge, WeightsCountLikeRepeatedPoints) {
+  const WedgeCase w = make_wedge(131, 100.0, 0.05, 0.15);
+  const std::array<Plane, 2> start = wedge_start(w, 132, 0.05, 0.05);
+  std::vector<double> wa(w.a.size()), wb(w.b.size());
+  std::vector<std::int32_t> ra, rb;  // the same as repeated or removed points
+  for (std::size_t i = 0; i < w.a.size(); ++i) {
+    wa[i] = i % 3 == 0 ? 2.0 : 1.0;
+    for (int r = 0; r < static_cast<int>(wa[i]); ++r) ra.push_back(w.a[i]);
+  }
+  for (std::size_t i = 0; i < w.b.size(); ++i) {
+    wb[i] = i % 4 == 0 ? 0.0 : 1.0;
+    if (wb[i] > 0) rb.push_back(w.b[i]);
+  }
+  for (const RobustLoss loss : {RobustLoss::None, RobustLoss::Huber, RobustLoss::Cauchy}) {
+    SCOPED_TRACE(static_cast<int>(loss));
+    RefineOptions opt;
+    opt.loss = loss;
+    opt.scale = 0.1;
+    std::array<Plane, 2> weighted = start, repeated = start, ones = start, plain = start;
+    const RefineSummary sw = refine_wedge(w.points, w.a, w.b, weighted, w.crease.point, w.unit, opt, &wa, &wb);
+    const RefineSummary sr = refine_wedge(w.points, ra, rb, repeated, w.crease.point, w.unit, opt);
+    ASSERT_TRUE(sw.usable && sr.usable);
+    EXPECT_NEAR(sw.initial_cost, sr.initial_cost, 1e-9 * sr.initial_cost);
+    EXPECT_NEAR(sw.final_cost, sr.final_cost, 1e-6 * sr.final_cost);
+    for (int j = 0; j < 2; ++j) EXPECT_LT(plane_gap(weighted[j], repeated[j]), 1e-6);
+    const std::vector<double> one_a(w.a.size(), 1.0), one_b(w.b.size(), 1.0);
+    const RefineSummary so = refine_wedge(w.points, w.a, w.b, ones, w.crease.point, w.unit, opt, &one_a, &one_b);
+    const RefineSummary sp = refine_wedge(w.points, w.a, w.b, plain, w.crease.point, w.unit, opt);
+    EXPECT_EQ(so.final_cost, sp.final_cost);
+    for (int j = 0; j < 2; ++j) EXPECT_TRUE(same(ones[j], plain[j]));
+  }
+}
+
+TEST(RefineCorner, WeightsCountLikeRepeatedPoints) {
+  const CornerCase c = make_corner(141, 0.05, 0.15);
+  std::vector<std::vector<double>> weights(3);
+  std::vector<std::vector<std::int32_t>> repeated_groups(3);
+  for (std::size_t j = 0; j < 3; ++j)
+    for (std::size_t i = 0; i < c.groups[j].size(); ++i) {
+      const double wt = (i + j) % 5 == 0 ? 0.0 : ((i + j) % 3 == 0 ? 3.0 : 1.0);
+      weights[j].push_back(wt);
+      for (int r = 0; r < static_cast<int>(wt); ++r) repeated_groups[j].push_back(c.groups[j][i]);
+    }
+  std::vector<Plane> wp = c.truth, rp = c.truth;
+  for (std::size_t j = 0; j < 3; ++j) {
+    wp[j].normal = Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitZ()) * wp[j].normal;
+    rp[j] = wp[j];
+  }
+  Eigen::Vector3d wx = c.corner + Eigen::Vector3d(0.05, -0.03, 0.02), rx = wx;
+  const RefineSummary sw = refine_corner(c.points, c.groups, wp, wx, c.unit, RefineOptions{}, &weights);
+  const RefineSummary sr = refine_corner(c.points, repeated_groups, rp, rx, c.unit, RefineOptions{});
+  ASSERT_TRUE(sw.usable && sr.usable);
+  EXPECT_NEAR(sw.final_cost, sr.final_cost, 1e-6 * sr.final_cost);
+  EXPECT_LT((wx - rx).norm(), 1e-6);
+  for (std::size_t j = 0; j < 3; ++j) EXPECT_LT(plane_gap(wp[j], rp[j]), 1e-6);
+}
+
+TEST(RefineWedge, InvalidWeightsThrow) {
+  const WedgeCase w = make_wedge(151, 90.0, 0.05, 0.0);
+  std::array<Plane, 2> p = w.truth;
+  const std::vector<double> good(w.a.size(), 1.0), short_list(w.a.size() - 1, 1.0);
+  std::vector<double> negative = good, nan = good;
+  negative[3] = -1.0;
+  nan[4] = kNaN;
+  for (const std::vector<double>* bad : std::vector<const std::vector<double>*>{&short_list, &negative, &nan}) {
+    EXPECT_THROW(refine_wedge(w.points, w.a, w.b, p, w.crease.point, 1.0, {}, bad, nullptr), std::invalid_argument);
+    std::vector<std::vector<std::int32_t>> groups = {w.a, w.b};
+    std::vector<Plane> planes = {w.truth[0], w.truth[1]};
+    Eigen::Vector3d x = w.crease.point;
+    const std::vector<std::vector<double>> corner_weights = {*bad, std::vector<double>(w.b.size(), 1.0)};
+    EXPECT_THROW(refine_corner(w.points, groups, planes, x, 1.0, {}, &corner_weights), std::invalid_argument);
+  }
+  std::vector<std::vector<std::int32_t>> groups = {w.a, w.b};
+  std::vector<Plane> planes = {w.truth[0], w.truth[1]};
+  Eigen::Vector3d x = w.crease.point;
+  const std::vector<std::vector<double>> one_list = {good};
+  EXPECT_THROW(refine_corner(w.points, groups, planes, x, 1.0, {}, &one_list), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace featline

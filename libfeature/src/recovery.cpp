@@ -32,6 +32,8 @@ Eigen::Vector3d any_orthogonal(const Eigen::Vector3d& z) {
 
 // Largest number of faces of a mixture fit (the sectors of a junction).
 constexpr std::size_t kMaxMixture = 16;
+// Mixture terms exp(-x) with x above this are taken as 0.
+constexpr double kMaxExponent = 40.0;
 // Weights below this are left out of the Ceres refinement's groups.
 constexpr double kMinMixtureWeight = 1e-3;
 // Floor of a mixture's noise deviation, in mu (exact data: hard groups).
@@ -174,12 +176,16 @@ bool mixture_weights(const Points& points, const std::vector<std::int32_t>& hood
       }
     }
     if (patches != nullptr)
-      for (std::size_t t = 0; t < k; ++t) d[t] = patches[t].value(x);
+      for (std::size_t t = 0; t < k; ++t)
+        if (on[t]) d[t] = patches[t].value(x);
     for (std::size_t t = 0; t < k; ++t)
       if (on[t]) dmin = std::min(dmin, d[t] * d[t]);
-    double total = std::exp(-(bg - dmin) * inv);
+    // exp(-x) below exp(-kMaxExponent) is dropped: negligible against the
+    // largest term, which is 1.
+    const auto term = [&](double excess) { return excess * inv < kMaxExponent ? std::exp(-excess * inv) : 0.0; };
+    double total = term(bg - dmin);
     for (std::size_t t = 0; t < k; ++t) {
-      e[t] = on[t] ? std::exp(-(d[t] * d[t] - dmin) * inv) : 0.0;
+      e[t] = on[t] ? term(d[t] * d[t] - dmin) : 0.0;
       total += e[t];
     }
     for (std::size_t t = 0; t < k; ++t) weights[t][j] = e[t] / total;

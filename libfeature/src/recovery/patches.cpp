@@ -75,8 +75,10 @@ bool fit_quadratic_patch(const Points& points, const std::int32_t* ids, std::siz
   for (std::size_t j = 0; j < count; ++j) {
     if (!(weight(j) > 0.0)) continue;
     const Eigen::Vector3d d = points.row(ids[j]).transpose() - p.origin;
-    scale = std::max(scale, std::hypot(d.dot(p.u), d.dot(p.w)));
+    const double a = d.dot(p.u), b = d.dot(p.w);
+    scale = std::max(scale, a * a + b * b);
   }
+  scale = std::sqrt(scale);
   if (!(scale > 0.0)) return false;
   Eigen::Matrix<double, 6, 6> ata = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Matrix<double, 6, 1> atb = Eigen::Matrix<double, 6, 1>::Zero();
@@ -84,10 +86,13 @@ bool fit_quadratic_patch(const Points& points, const std::int32_t* ids, std::siz
     const Eigen::Vector3d d = points.row(ids[j]).transpose() - p.origin;
     if (weight(j) == 0.0) continue;  // adds nothing
     const Eigen::Matrix<double, 6, 1> m = monomials(d.dot(p.u) / scale, d.dot(p.w) / scale);
-    ata.selfadjointView<Eigen::Lower>().rankUpdate(m, weight(j));
-    atb += weight(j) * m * (d.dot(p.n) / scale);
+    const Eigen::Matrix<double, 6, 1> wm = weight(j) * m;
+    for (int c = 0; c < 6; ++c)
+      for (int r = c; r < 6; ++r) ata(r, c) += wm[r] * m[c];
+    atb += wm * (d.dot(p.n) / scale);
   }
-  ata = ata.selfadjointView<Eigen::Lower>();
+  for (int c = 0; c < 6; ++c)
+    for (int r = c + 1; r < 6; ++r) ata(c, r) = ata(r, c);
   const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(ata);
   const Eigen::VectorXd diag = ldlt.vectorD();
   if (ldlt.info() != Eigen::Success || !(diag.minCoeff() > 1e-9 * diag.maxCoeff())) return false;

@@ -207,14 +207,21 @@ bool fit_plane(const Points& points, const std::int32_t* ids, std::size_t count,
   if (positive < 3 || !(total > 0.0)) return false;
   centroid /= total;
   // Correlation matrix about the centroid (Sec. 4.1 "Projection").
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  double sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0, szz = 0;
   for (std::size_t k = 0; k < count; ++k) {
     const double wk = weights != nullptr ? weights[k] : 1.0;
     if (wk == 0.0) continue;
     const Eigen::Vector3d d = row(k) - centroid;
-    cov.selfadjointView<Eigen::Lower>().rankUpdate(d, wk);
+    const Eigen::Vector3d wd = wk * d;
+    sxx += wd.x() * d.x();
+    sxy += wd.x() * d.y();
+    sxz += wd.x() * d.z();
+    syy += wd.y() * d.y();
+    syz += wd.y() * d.z();
+    szz += wd.z() * d.z();
   }
-  cov = cov.selfadjointView<Eigen::Lower>();
+  Eigen::Matrix3d cov;
+  cov << sxx, sxy, sxz, sxy, syy, syz, sxz, syz, szz;
   Eigen::Vector3d values;
   Eigen::Matrix3d vectors;
   eigen_symmetric3(cov, values, vectors);
