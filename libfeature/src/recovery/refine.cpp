@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <memory>
 
 namespace featline {
@@ -26,13 +27,20 @@ constexpr double kGradientTolerance = 1e-12;
 // All residuals are evaluated in a local frame: positions minus a center,
 // divided by `unit`, so the problem is O(1) whatever the cloud's scale.
 
-// Signed distance n . q - d of a point q from the plane (n, d).
-class PlanePointResidual {
+// Signed distance n . q - d of a point q from the plane (n, d), with its
+// derivatives q (by n) and -1 (by d). Analytic: the residual is linear in
+// each block, and the problems hold thousands of these.
+class PlanePointCost final : public ceres::SizedCostFunction<1, 3, 1> {
  public:
-  explicit PlanePointResidual(const Eigen::Vector3d& q) : q_{q.x(), q.y(), q.z()} {}
-  template <typename T>
-  bool operator()(const T* n, const T* d, T* r) const {
-    r[0] = n[0] * q_[0] + n[1] * q_[1] + n[2] * q_[2] - d[0];
+  explicit PlanePointCost(const Eigen::Vector3d& q) : q_{q.x(), q.y(), q.z()} {}
+  bool Evaluate(double const* const* p, double* r, double** jac) const override {
+    const double* n = p[0];
+    r[0] = n[0] * q_[0] + n[1] * q_[1] + n[2] * q_[2] - p[1][0];
+    if (jac != nullptr) {
+      if (jac[0] != nullptr)
+        for (int i = 0; i < 3; ++i) jac[0][i] = q_[i];
+      if (jac[1] != nullptr) jac[1][0] = -1.0;
+    }
     return true;
   }
 
@@ -40,13 +48,22 @@ class PlanePointResidual {
   double q_[3];
 };
 
-// Signed distance n . (q - x) of a point q from the plane with normal n through x (Sec. 4.2).
-class CornerPointResidual {
+// Signed distance n . (q - x) of a point q from the plane with normal n
+// through x (Sec. 4.2), with its derivatives q - x (by n) and -n (by x).
+class CornerPointCost final : public ceres::SizedCostFunction<1, 3, 3> {
  public:
-  explicit CornerPointResidual(const Eigen::Vector3d& q) : q_{q.x(), q.y(), q.z()} {}
-  template <typename T>
-  bool operator()(const T* n, const T* x, T* r) const {
-    r[0] = n[0] * (q_[0] - x[0]) + n[1] * (q_[1] - x[1]) + n[2] * (q_[2] - x[2]);
+  explicit CornerPointCost(const Eigen::Vector3d& q) : q_{q.x(), q.y(), q.z()} {}
+  bool Evaluate(double const* const* p, double* r, double** jac) const override {
+    const double* n = p[0];
+    const double* x = p[1];
+    const double d[3] = {q_[0] - x[0], q_[1] - x[1], q_[2] - x[2]};
+    r[0] = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
+    if (jac != nullptr) {
+      if (jac[0] != nullptr)
+        for (int i = 0; i < 3; ++i) jac[0][i] = d[i];
+      if (jac[1] != nullptr)
+        for (int i = 0; i < 3; ++i) jac[1][i] = -n[i];
+    }
     return true;
   }
 
@@ -108,6 +125,7 @@ ceres::Problem::Options problem_options() {
   // and blocks are added once, so Ceres' own checks would only cost time.
   o.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   o.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  o.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   o.disable_all_safety_checks = true;
   return o;
 }
@@ -152,10 +170,10 @@ void check_weights(const std::vector<double>* weights, std::size_t count) {
 // The loss of point i of a group: `loss` itself, or scaled by the point's
 // weight (kept alive in `scaled`).
 ceres::LossFunction* point_loss(ceres::LossFunction* loss, const std::vector<double>* weights, std::size_t i,
-                                std::vector<std::unique_ptr<ceres::LossFunction>>& scaled) {
+                                std::deque<ceres::ScaledLoss>& scaled) {
   if (weights == nullptr) return loss;
-  scaled.push_back(std::make_unique<ceres::ScaledLoss>(loss, (*weights)[i], ceres::DO_NOT_TAKE_OWNERSHIP));
-  return scaled.back().get();
+  scaled.emplace_back(loss, (*weights)[i], ceres::DO_NOT_TAKE_OWNERSHIP);
+  return &scaled.back();
 }
 
 // Unit normal and offset of `plane` with its normal rescaled to unit length;
@@ -256,14 +274,16 @@ RefineSummary refine_wedge(const Points& points, const std::vector<std::int32_t>
   }
   ceres::SphereManifold<3> sphere;
   ceres::Problem problem(problem_options());
-  std::vector<std::unique_ptr<ceres::LossFunction>> scaled;
+  std::deque<ceres::ScaledLoss> scaled;
+  std::deque<PlanePointCost> costs;  // owned here; a deque keeps their addresses
   for (int j = 0; j < 2; ++j) {
     problem.AddParameterBlock(param[j], 3, &sphere);
     problem.AddParameterBlock(param[j] + 3, 1);
-    for (std::size_t i = begin[j]; i < begin[j + 1]; ++i)
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<PlanePointResidual, 1, 3, 1>(new PlanePointResidual(q[i])),
-          point_loss(loss.get(), weights[j], i - begin[j], scaled), param[j], param[j] + 3);
+    for (std::size_t i = begin[j]; i < begin[j + 1]; ++i) {
+      costs.emplace_back(q[i]);
+      problem.AddResidualBlock(&costs.back(), point_loss(loss.get(), weights[j], i - begin[j], scaled), param[j],
+                               param[j] + 3);
+    }
   }
   ceres::Solver::Summary cs;
   ceres::Solve(solver_options(opt), &problem, &cs);
@@ -349,17 +369,19 @@ RefineSummary refine_corner(const Points& points, const std::vector<std::vector<
   double* x = param.data() + 3 * k;
   ceres::SphereManifold<3> sphere;
   ceres::Problem problem(problem_options());
-  std::vector<std::unique_ptr<ceres::LossFunction>> scaled;
+  std::deque<ceres::ScaledLoss> scaled;
+  std::deque<CornerPointCost> costs;  // owned here; a deque keeps their addresses
   problem.AddParameterBlock(x, 3);
   for (std::size_t j = 0; j < k; ++j) {
     double* nj = param.data() + 3 * j;
     problem.AddParameterBlock(nj, 3, &sphere);
-    for (std::size_t i = begin[j]; i < begin[j + 1]; ++i)
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<CornerPointResidual, 1, 3, 3>(new CornerPointResidual(q[i])),
-          point_loss(loss.get(), group_weights(j), i - begin[j], scaled), nj, x);
+    for (std::size_t i = begin[j]; i < begin[j + 1]; ++i) {
+      costs.emplace_back(q[i]);
+      problem.AddResidualBlock(&costs.back(), point_loss(loss.get(), group_weights(j), i - begin[j], scaled), nj, x);
+    }
   }
-  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CornerPrior, 3, 3>(new CornerPrior), nullptr, x);
+  ceres::AutoDiffCostFunction<CornerPrior, 3, 3> prior(new CornerPrior);
+  problem.AddResidualBlock(&prior, nullptr, x);
   ceres::Solver::Summary cs;
   ceres::Solve(solver_options(opt), &problem, &cs);
   if (cs.termination_type == ceres::FAILURE || !cs.IsSolutionUsable()) return s;
