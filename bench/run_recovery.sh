@@ -51,30 +51,35 @@ echo "lies within 1.5 mu of a true crease (the same vertices in every column); c
 echo "the junctions within 4.5 mu of a true corner. Noise: std. dev. along the normal, in units of the"
 echo "clean sample's mu (1 mu = 1.47 spacings sqrt(area / N) here; the column in brackets)."
 echo
-echo "| shape | noise | regime | vertices | detected | splines | linear | Ceres | corners | corner detected | corner linear | corner Ceres | refined | changed | curved | grown |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| shape | noise | regime | vertices | detected | splines | linear | Ceres | Ceres, hard sides | corners | corner detected | corner linear | corner Ceres | refined | changed | curved | grown |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 NOISES=(0 0.2 0.5 1)
 [[ $QUICK == 1 ]] && NOISES=(0 0.5)
 for shape in cube fandisk; do
   for noise in "${NOISES[@]}"; do
     line=$("$BENCH" --shape "$shape" --n 100000 --noise-mu "$noise" --threads "$THREADS" --tsv)
-    printf '| %s | %s (%s) | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$shape" "$noise" "$(field "$line" noise)" \
+    hard=$("$BENCH" --shape "$shape" --n 100000 --noise-mu "$noise" --threads "$THREADS" --mixture 0 --tsv)
+    printf '| %s | %s (%s) | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$shape" "$noise" "$(field "$line" noise)" \
       "$(field "$line" regime)" "$(field "$line" measured)" "$(field "$line" rms_detected_mu)" \
       "$(field "$line" rms_spline_mu)" "$(field "$line" rms_linear_mu)" "$(field "$line" rms_ceres_mu)" \
+      "$(field "$hard" rms_ceres_mu)" \
       "$(field "$line" corners)" "$(field "$line" corner_detected_mu)" "$(field "$line" corner_linear_mu)" \
       "$(field "$line" corner_ceres_mu)" "$(field "$line" refined)" "$(field "$line" refine_changed)" \
       "$(field "$line" wedges_curved)" "$(field "$line" wedges_grown)"
   done
 done
 line=$("$BENCH" --shape random-cube --n 10000 --threads "$THREADS" --tsv)
-printf '| random cube (10k, paper) | 20%% | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' \
+hard=$("$BENCH" --shape random-cube --n 10000 --threads "$THREADS" --mixture 0 --tsv)
+printf '| random cube (10k, paper) | 20%% | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' \
   "$(field "$line" regime)" "$(field "$line" measured)" "$(field "$line" rms_detected_mu)" \
   "$(field "$line" rms_spline_mu)" "$(field "$line" rms_linear_mu)" "$(field "$line" rms_ceres_mu)" \
+  "$(field "$hard" rms_ceres_mu)" \
   "$(field "$line" corners)" "$(field "$line" corner_detected_mu)" "$(field "$line" corner_linear_mu)" \
   "$(field "$line" corner_ceres_mu)" "$(field "$line" refined)" "$(field "$line" refine_changed)" \
   "$(field "$line" wedges_curved)" "$(field "$line" wedges_grown)"
 echo
-echo "## Recovery time (noise 0)"
+for NOISE in 0 0.5; do
+echo "## Recovery time (noise $NOISE mu)"
 echo
 echo "Median ms over R runs; detection: all stages before recovery; ratio: recovery with Ceres / detection."
 echo
@@ -86,7 +91,7 @@ for shape in fandisk cube; do
     reps=5
     [[ $n == 1000000 ]] && reps=3
     [[ $QUICK == 1 ]] && reps=1
-    line=$("$BENCH" --shape "$shape" --n "$n" --threads "$THREADS" --reps "$reps" --tsv)
+    line=$("$BENCH" --shape "$shape" --n "$n" --noise-mu "$NOISE" --threads "$THREADS" --reps "$reps" --tsv)
     printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$shape" "$n" "$reps" \
       "$(field "$line" t_detection)" "$(field "$line" t_ceres_splines)" "$(field "$line" t_ceres_wedge_grouping)" \
       "$(field "$line" t_ceres_wedge_fits)" "$(field "$line" t_ceres_wedge_refinement)" "$(field "$line" t_ceres_curved_sides)" \
@@ -95,6 +100,7 @@ for shape in fandisk cube; do
   done
 done
 echo
+done
 echo "Targets: at noise 0.5 mu the recovered lines within 0.15 mu RMS; recovery at most 50% of detection at 1M."
 echo
 echo "_Run time: $(( $(date +%s) - start )) s._"
