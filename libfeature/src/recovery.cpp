@@ -126,8 +126,8 @@ void regroup_wedge(const Points& points, const std::vector<std::int32_t>& hood, 
 // (a third face, a nearby feature). Unlike any hard split of the points,
 // which the noise carries across the crease and which pulls the planes
 // toward each other, the weighted fits of this model are not biased by the
-// noise (cube at noise 0.5 mu: corners 0.32 mu inside with nearest-plane
-// groups, 0.08 with these weights).
+// noise (cube at noise 0.5 mu: corners 0.33 mu inside with hard groups,
+// 0.02 with these weights).
 //
 // Fills weights[t][j] for the hood's point j; false when a face has no
 // point nearest to its plane (nothing to orient the planes by).
@@ -248,7 +248,8 @@ double groups_kurtosis(const Points& points, const std::vector<std::int32_t>* gr
   std::size_t count = 0;
   for (std::size_t t = 0; t < k; ++t)
     for (std::int32_t q : groups[t]) {
-      const double d2 = std::pow(planes[t].signed_distance(row(points, q)), 2);
+      const double d = planes[t].signed_distance(row(points, q));
+      const double d2 = d * d;
       m2 += d2;
       m4 += d2 * d2;
       ++count;
@@ -461,7 +462,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
         // Left to a junction inside its neighborhood. With the mixture fits,
         // whose background term drops a third face's points, only where the
         // point's own neighborhood reaches the junction (fandisk at noise
-        // 0.5 mu: 0.25 mu RMS by the junction's radius, 0.21 by this).
+        // 0.5 mu: 0.27 mu RMS by the junction's radius, 0.21 by this).
         double hood_radius = 0;
         if (mixture)
           for (std::int32_t q : cv.hood) hood_radius = std::max(hood_radius, (row(points, q) - cv.smooth).norm());
@@ -533,7 +534,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
                 cv.planes = planes;
             }
             // The mixture's noise deviation: the hard fit's residual.
-            if (cv.fitted) {
+            if (cv.fitted && mixture) {
               regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
               cv.sigma = std::max(groups_rms(points, side.data(), cv.planes.data(), 2), kMinMixtureSigma * mu);
             }
