@@ -344,6 +344,22 @@ TEST(EndToEnd, ExtremeScales) {
   EXPECT_THROW(extract_features(big), std::invalid_argument);
 }
 
+/// A noisy cloud near the bottom of the double range (found by
+/// fuzz_extract): the mixture fits' noise deviation squared underflows, and
+/// they must fall back to the hard fits instead of weighting by NaN (which
+/// tripped fit_plane's check on its weights in the sanitizer build).
+TEST(EndToEnd, MixtureFitsAtSubnormalScale) {
+  const Shape s = testing::sample_cube_surface(4000, 32, 0.73);
+  PointCloud tiny = s.cloud;
+  tiny.points *= std::ldexp(1.0, -530);  // mu about 4e-161: sigma^2 is subnormal, 1 / (2 sigma^2) infinite
+  const FeatureResult r = extract_features(tiny);
+  ASSERT_TRUE(r.recovered);
+  EXPECT_EQ(r.parameters.mixture_iterations, 3);
+  EXPECT_TRUE(all_finite(r));
+  EXPECT_TRUE(r.recovery.positions.allFinite());
+  EXPECT_EQ(count_features(r).junctions, 8u);
+}
+
 /// Without input normals, e0 is oriented outward over a closed surface,
 /// across its creases too; given normals are passed through.
 TEST(EndToEnd, NormalsOrientedOrPassedThrough) {

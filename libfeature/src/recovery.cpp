@@ -130,7 +130,8 @@ void regroup_wedge(const Points& points, const std::vector<std::int32_t>& hood, 
 // 0.02 with these weights).
 //
 // Fills weights[t][j] for the hood's point j; false when a face has no
-// point nearest to its plane (nothing to orient the planes by).
+// point nearest to its plane (nothing to orient the planes by), or when
+// sigma or a distance is out of range (the callers keep the hard fit).
 bool mixture_weights(const Points& points, const std::vector<std::int32_t>& hood, const Plane* planes, std::size_t k,
                      double sigma, double outlier, std::vector<std::vector<double>>& weights,
                      const QuadraticPatch* patches = nullptr) {
@@ -159,6 +160,7 @@ bool mixture_weights(const Points& points, const std::vector<std::int32_t>& hood
   }
   const double inv = 1.0 / (2.0 * sigma * sigma);
   const double bg = outlier * outlier * sigma * sigma;
+  if (!std::isfinite(inv) || !std::isfinite(bg)) return false;  // sigma out of range
   weights.resize(k);
   for (std::size_t t = 0; t < k; ++t) weights[t].assign(hood.size(), 0.0);
   std::array<double, kMaxMixture> d, e;
@@ -188,6 +190,8 @@ bool mixture_weights(const Points& points, const std::vector<std::int32_t>& hood
       e[t] = on[t] ? term(d[t] * d[t] - dmin) : 0.0;
       total += e[t];
     }
+    // At least the largest term is 1; not so only with non-finite distances.
+    if (!(total >= 1.0) || !std::isfinite(total)) return false;
     for (std::size_t t = 0; t < k; ++t) weights[t][j] = e[t] / total;
   }
   return true;
