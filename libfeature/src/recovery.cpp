@@ -663,15 +663,16 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
             if (!ok) break;
             // Keep the side's plane unless the patch explains significantly
             // more: the F statistic of the three quadratic terms.
-            double k = 0, ss_plane = 0, ss_patch = 0;
+            // The patch's residual is its (weighted) RMS; the plane's here.
+            double k = 0, ss_plane = 0;
             for (std::size_t j = 0; j < ids.size(); ++j) {
-              const Eigen::Vector3d x = row(points, ids[j]);
               const double wj = wt != nullptr ? wt[j] : 1.0;
-              const double dp = cv.planes[g].signed_distance(x), dq = patch[g].value(x);
+              if (wj == 0.0) continue;
+              const double dp = cv.planes[g].signed_distance(row(points, ids[j]));
               k += wj;
               ss_plane += wj * dp * dp;
-              ss_patch += wj * dq * dq;
             }
+            const double ss_patch = patch[g].rms * patch[g].rms * k;
             const double f = (ss_plane - ss_patch) / 3.0 / std::max(ss_patch / std::max(k - 6.0, 1.0), 1e-300);
             if (f > opt.curved_f) {
               curved = true;

@@ -83,8 +83,8 @@ bool fit_quadratic_patch(const Points& points, const std::int32_t* ids, std::siz
   Eigen::Matrix<double, 6, 6> ata = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Matrix<double, 6, 1> atb = Eigen::Matrix<double, 6, 1>::Zero();
   for (std::size_t j = 0; j < count; ++j) {
-    const Eigen::Vector3d d = points.row(ids[j]).transpose() - p.origin;
     if (weight(j) == 0.0) continue;  // adds nothing
+    const Eigen::Vector3d d = points.row(ids[j]).transpose() - p.origin;
     const Eigen::Matrix<double, 6, 1> m = monomials(d.dot(p.u) / scale, d.dot(p.w) / scale);
     const Eigen::Matrix<double, 6, 1> wm = weight(j) * m;
     for (int c = 0; c < 6; ++c)

@@ -353,12 +353,12 @@ RefineSummary refine_corner(const Points& points, const std::vector<std::vector<
 
   const std::unique_ptr<ceres::LossFunction> loss = make_loss(opt);
   const auto group_weights = [&](std::size_t j) { return weights != nullptr ? &(*weights)[j] : nullptr; };
+  const auto weight = [&](std::size_t j, std::size_t i) { return weights ? (*weights)[j][i - begin[j]] : 1.0; };
   const auto cost = [&](const std::vector<Eigen::Vector3d>& normal, const Eigen::Vector3d& x) {
     double sum = 0;
     for (std::size_t j = 0; j < k; ++j)
       for (std::size_t i = begin[j]; i < begin[j + 1]; ++i)
-        sum +=
-            (weights != nullptr ? (*weights)[j][i - begin[j]] : 1.0) * robust_cost(loss.get(), normal[j].dot(q[i] - x));
+        sum += weight(j, i) * robust_cost(loss.get(), normal[j].dot(q[i] - x));
     return sum;
   };
   const double start_cost = cost(n, Eigen::Vector3d::Zero());

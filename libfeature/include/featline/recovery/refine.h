@@ -77,7 +77,11 @@ struct RefineSummary {
 ///                          point nearest to it
 /// @param[in]     unit      sampling density mu at the crease, length units, > 0
 /// @param[in]     opt       options
-/// Throws std::invalid_argument on invalid options, unit <= 0 or a point id out of range.
+/// @param[in]     weights_a optional, one value >= 0 per id of group_a: each point's loss (and
+///                          cost) is scaled by it, so 2 counts like a repeated point, 0 like none
+/// @param[in]     weights_b the same for group_b
+/// Throws std::invalid_argument on invalid options, unit <= 0, a point id out of range, or
+/// weights of the wrong count, negative or not finite.
 RefineSummary refine_wedge(const Points& points, const std::vector<std::int32_t>& group_a,
                            const std::vector<std::int32_t>& group_b, std::array<Plane, 2>& planes,
                            const Eigen::Vector3d& reference, double unit, const RefineOptions& opt = {},
@@ -107,8 +111,10 @@ RefineSummary refine_wedge(const Points& points, const std::vector<std::int32_t>
 /// @param[in,out] corner  start: the linear (quadric error) corner; result: the refined corner
 /// @param[in]     unit    sampling density mu at the corner, length units, > 0
 /// @param[in]     opt     options
+/// @param[in]     weights optional, one list per group with one value >= 0 per id, as in
+///                        refine_wedge
 /// Throws std::invalid_argument on invalid options, unit <= 0, k < 2,
-/// planes.size() != groups.size() or a point id out of range.
+/// planes.size() != groups.size(), a point id out of range, or invalid weights.
 RefineSummary refine_corner(const Points& points, const std::vector<std::vector<std::int32_t>>& groups,
                             std::vector<Plane>& planes, Eigen::Vector3d& corner, double unit,
                             const RefineOptions& opt = {}, const std::vector<std::vector<double>>* weights = nullptr);
