@@ -37,7 +37,8 @@ constexpr const char* kUsage =
     "usage: bench_recovery [--shape cube|fandisk|random-cube] [--n N] [--noise X | --noise-mu X] [--seed S]\n"
     "                      [--threads T] [--reps R] [--tol F] [--rings R] [--tau T] [--alpha A]\n"
     "                      [--recovery-rings R] [--junction-rings R] [--grow-rings R] [--grow-tolerance X]\n"
-    "                      [--mixture N] [--loss huber|cauchy] [--loss-scale S] [--tsv]\n"
+    "                      [--mixture N] [--fit-stride K] [--fit-agreement X] [--loss huber|cauchy]\n"
+    "                      [--loss-scale S] [--tsv]\n"
     "  --shape   cube: cube surface of edge 2; fandisk: data/fandisk.off, edges over 30 degrees;\n"
     "            random-cube: the paper's cube (uniform in the solid between cubes of edge 2 and\n"
     "            1.6; truth: the middle cube of edge 1.8; --noise is ignored)\n"
@@ -46,6 +47,8 @@ constexpr const char* kUsage =
     "  --reps    timed runs; times are medians (default 1)\n"
     "  --tol     detected points within tol mu of a true crease are measured (default 1.5)\n"
     "  --mixture rounds of the wedge and corner mixture fits (default: auto; 0: hard sides)\n"
+    "  --fit-stride  wedge fits at every K-th strip vertex (default 4; 1: all), the vertices\n"
+    "            between placed between the fits' lines where these agree within X mu (0.2)\n"
     "  --loss    robust loss of the Ceres refinement (default huber); --loss-scale: its scale in\n"
     "            mu (default: from the noise estimate)\n"
     "  --tsv     one line of tab-separated key=value fields\n";
@@ -120,6 +123,10 @@ Config parse(int argc, char** argv) {
       c.opt.recovery.mixture_iterations = static_cast<int>(number(a, value()));
     } else if (a == "--grow-rings") {
       c.opt.recovery.grow_rings = static_cast<int>(number(a, value()));
+    } else if (a == "--fit-stride") {
+      c.opt.recovery.fit_stride = static_cast<int>(number(a, value()));
+    } else if (a == "--fit-agreement") {
+      c.opt.recovery.fit_agreement = number(a, value());
     } else if (a == "--grow-tolerance") {
       c.opt.recovery.grow_tolerance = number(a, value());
     } else if (a == "--loss-scale") {
@@ -232,6 +239,7 @@ int run(int argc, char** argv) {
   f.push_back({"refine_changed", std::to_string(stats.refine_changed)});
   f.push_back({"wedges_curved", std::to_string(stats.wedges_curved)});
   f.push_back({"wedges_grown", std::to_string(stats.wedges_grown)});
+  f.push_back({"wedges_interpolated", std::to_string(stats.wedges_interpolated)});
   f.push_back({"refine_cost_before", fixed(stats.refine_initial_cost, 1)});
   f.push_back({"refine_cost_after", fixed(stats.refine_final_cost, 1)});
   f.push_back({"t_detection", fixed(median(detect_ms), 1)});

@@ -181,7 +181,9 @@ TEST(Recovery, NoisyCubeWideFitsKeepTheLinesWithinTheTarget) {
             << '\n';
   EXPECT_EQ(grown.parameters.regime, "noisy");
   EXPECT_EQ(grown.parameters.grow_rings, 8);
-  EXPECT_GT(grown.recovery.stats.wedges_grown, grown.recovery.stats.wedges / 2);
+  // More than half of the fits (the vertices not placed between fits) grew.
+  const std::size_t fits = grown.recovery.stats.wedges - grown.recovery.stats.wedges_interpolated;
+  EXPECT_GT(grown.recovery.stats.wedges_grown, fits / 2);
   EXPECT_EQ(narrow.recovery.stats.wedges_grown, 0u);
   ASSERT_GT(q.measured, q.vertices / 2);
   EXPECT_LT(q.rms_recovered / mu, 0.15);
@@ -293,6 +295,65 @@ TEST(Recovery, FandiskAtHalfAMuOfNoiseMixtureFitsAreCloser) {
   ASSERT_GT(qs.measured, qs.vertices / 2);
   EXPECT_LT(qs.rms_recovered / mu, 0.25);
   EXPECT_LT(qs.rms_recovered, 0.85 * qh.rms_recovered);
+}
+
+TEST(Recovery, FitStrideKeepsTheLinesOfFittingEveryVertex) {
+  // Fandisk at 0.5 mu (curved creases and sides, junctions): fits at every
+  // 4th strip vertex, the vertices between placed between the fits' lines.
+  const TriangleMesh mesh = read_triangle_mesh(FEATLINE_DATA "/fandisk.off");
+  const Shape s = testing::sample_mesh(mesh, 60000, 3, 0.73);
+  ExtractOptions o;
+  o.recovery.refine = RefineMethod::None;
+  const FeatureResult strided = extract_features(s.cloud, o);
+  o.recovery.fit_stride = 1;
+  const FeatureResult every = extract_features(s.cloud, o);
+  const double mu = strided.mean_density;
+  const testing::RecoveryQuality q4 = testing::recovery_quality(s, strided, 1.5 * mu);
+  const testing::RecoveryQuality q1 = testing::recovery_quality(s, every, 1.5 * mu);
+  const RecoveryStats& st = strided.recovery.stats;
+  std::cout << std::fixed << std::setprecision(4) << "fandisk 60k, noise 0.5 mu: " << st.wedges_interpolated << " of "
+            << st.wedges << " crease points placed between fits; line RMS in mu: every vertex fitted "
+            << q1.rms_recovered / mu << ", every 4th " << q4.rms_recovered / mu << '\n';
+  EXPECT_EQ(o.recovery.fit_stride, 1);
+  EXPECT_EQ(ExtractOptions().recovery.fit_stride, 4);
+  EXPECT_EQ(every.recovery.stats.wedges_interpolated, 0u);
+  // At most 3 of 4 can be placed; most are, where the fits agree.
+  EXPECT_GT(st.wedges_interpolated, st.wedges / 3);
+  EXPECT_LT(st.wedges_interpolated, 3 * st.wedges / 4 + 1);
+  ASSERT_GT(q4.measured, q4.vertices / 2);
+  EXPECT_LT(q4.rms_recovered, 1.05 * q1.rms_recovered);
+  EXPECT_LT(q4.rms_recovered / mu, 0.35);  // 60k points: 0.29
+}
+
+TEST(Recovery, FitStrideWithoutAgreementFitsEveryVertexAlike) {
+  // Lines of noisy fits never coincide: with fit_agreement 0 every vertex
+  // gets its own fit, and the result is that of fitting every vertex.
+  const Shape s = testing::sample_cube_surface(20000, 5, 0.73);
+  ExtractOptions o;
+  o.recovery.fit_agreement = 0.0;
+  const FeatureResult none = extract_features(s.cloud, o);
+  o.recovery.fit_stride = 1;
+  const FeatureResult every = extract_features(s.cloud, o);
+  EXPECT_EQ(none.recovery.stats.wedges_interpolated, 0u);
+  EXPECT_EQ(none.recovery.stats.wedges, every.recovery.stats.wedges);
+  ASSERT_EQ(none.recovery.positions.rows(), every.recovery.positions.rows());
+  EXPECT_TRUE((none.recovery.positions.array() == every.recovery.positions.array()).all());
+  EXPECT_EQ(none.recovery.side, every.recovery.side);
+}
+
+TEST(Recovery, FitStrideOptionsAreChecked) {
+  RecoveryOptions r;
+  EXPECT_NO_THROW(r.validate());
+  for (const int bad : {0, -1, 65}) {
+    r.fit_stride = bad;
+    EXPECT_THROW(r.validate(), std::invalid_argument) << bad;
+  }
+  r.fit_stride = 1;
+  EXPECT_NO_THROW(r.validate());
+  for (const double bad : {-0.1, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
+    r.fit_agreement = bad;
+    EXPECT_THROW(r.validate(), std::invalid_argument) << bad;
+  }
 }
 
 // ---------------------------------------------------------------- clean cube

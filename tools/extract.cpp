@@ -79,6 +79,8 @@ nlohmann::ordered_json options_json(const ExtractArgs& a) {
           {"junction_rings", o.recovery.junction_rings},
           {"grow_rings", o.recovery.grow_rings},
           {"mixture", o.recovery.mixture_iterations},
+          {"fit_stride", o.recovery.fit_stride},
+          {"fit_agreement", o.recovery.fit_agreement},
           {"knot_spacing", o.recovery.spline.knot_spacing},
           {"threads", o.threads}};
 }
@@ -168,6 +170,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
                             {"wedges_failed", st.wedges_failed},
                             {"wedges_curved", st.wedges_curved},
                             {"wedges_grown", st.wedges_grown},
+                            {"wedges_interpolated", st.wedges_interpolated},
                             {"corners", st.corners},
                             {"corners_failed", st.corners_failed},
                             {"junction_rounds_max", st.junction_rounds_max},
@@ -295,6 +298,15 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
                  "rounds of the mixture fit of every wedge and corner: soft sides from the noise, "
                  "unbiased where noise carries points across a crease (0: hard sides) [auto: 0, 3 or 3]")
       ->check(CLI::Range(0, 100));
+  app.add_option("--fit-stride", o.recovery.fit_stride,
+                 "wedge fits at every K-th vertex of a crease strip (and its last); the vertices between "
+                 "go between the fits' lines where these agree (1: fit every vertex)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  app.add_option("--fit-agreement", o.recovery.fit_agreement,
+                 "largest distance, in mu, between two fits' lines at a vertex placed between them")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--merge-junctions", o.merge_junctions,
                  "merge junctions joined by strips shorter than this x rings x mu (0: off)")
       ->capture_default_str()

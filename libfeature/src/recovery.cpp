@@ -269,11 +269,17 @@ struct CreaseVertex {
   Eigen::Vector3d smooth = Eigen::Vector3d::Zero();    // p_s
   Eigen::Vector3d tangent = Eigen::Vector3d::UnitZ();  // d_s
   Eigen::Vector3d frame_x = Eigen::Vector3d::UnitX();
-  std::vector<std::int32_t> hood;
+  std::vector<std::int32_t> hood;  // `rings` about the point: the votes, the junctions' votes
+  std::vector<std::int32_t> wide;  // the grown fit's neighborhood (empty: the fit is on hood)
+  const std::vector<std::int32_t>& fit_hood() const { return wide.empty() ? hood : wide; }
   std::array<Plane, 2> planes;
-  bool fitted = false;         // linear two-plane fit succeeded
-  bool near_junction = false;  // inside a junction's neighborhood: the junction decides
-  double sigma = 0;            // noise deviation of its mixture fits, length units
+  bool fitted = false;                           // linear two-plane fit succeeded
+  bool near_junction = false;                    // inside a junction's neighborhood: the junction decides
+  double sigma = 0;                              // noise deviation of its mixture fits, length units
+  bool own = true;                               // fitted by itself (an anchor, or between anchors that disagree)
+  std::size_t prev_anchor = 0, next_anchor = 0;  // the anchors about it (itself for an anchor)
+  bool curved = false;                           // moved onto its curved side patches
+  std::array<QuadraticPatch, 2> patch;
 };
 
 struct StripWork {
@@ -284,7 +290,7 @@ struct StripWork {
   std::vector<std::tuple<std::int32_t, std::uint8_t, double>> groups;
   std::vector<Eigen::Vector3d> recovered;
   std::size_t grown = 0;  // wedge fits on the wider neighborhood
-  std::size_t refined = 0, changed = 0, wedges = 0, failed = 0, curved = 0;
+  std::size_t refined = 0, changed = 0, wedges = 0, failed = 0, curved = 0, interpolated = 0;
   double cost0 = 0, cost1 = 0;
 };
 
@@ -338,6 +344,8 @@ void RecoveryOptions::validate() const {
   FEATLINE_CHECK(mixture_outlier > 0 && std::isfinite(mixture_outlier), "mixture_outlier must be positive and finite");
   FEATLINE_CHECK(grow_rings >= 0 && grow_rings <= 16, "grow_rings must lie in [0, 16]");
   FEATLINE_CHECK(grow_tolerance >= 0 && std::isfinite(grow_tolerance), "grow_tolerance must be finite and >= 0");
+  FEATLINE_CHECK(fit_stride >= 1 && fit_stride <= 64, "fit_stride must lie in [1, 64]");
+  FEATLINE_CHECK(fit_agreement >= 0 && std::isfinite(fit_agreement), "fit_agreement must be finite and >= 0");
   FEATLINE_CHECK(regroup_passes >= 0 && regroup_passes <= 100, "regroup_passes must lie in [0, 100]");
   FEATLINE_CHECK(max_move > 0 && std::isfinite(max_move), "max_move must be positive");
   FEATLINE_CHECK(threads >= 0, "threads must be >= 0");
@@ -497,6 +505,39 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
 
   // --- Two-plane fits and projection onto their intersection (Sec. 4.1) -----
   t0 = Clock::now();
+  // The line of a fitted vertex's planes, as the projection of point p
+  // onto it; false where the planes give none or p would move too far.
+  const auto line_point = [&](const CreaseVertex& cv, std::int32_t p, Eigen::Vector3d& r, Eigen::Vector3d& dir) {
+    const double mu = density[p] > 0 ? density[p] : 1.0;
+    Eigen::Vector3d point;
+    if (!cv.fitted || !intersect_planes(cv.planes[0], cv.planes[1], cv.smooth, point, dir, min_angle)) return false;
+    r = project_onto_line(row(points, p), point, dir);
+    return r.allFinite() && (r - row(points, p)).norm() <= opt.max_move * mu;
+  };
+  // Fits at every fit_stride-th vertex of a strip and at its last one (the
+  // anchors); neighborhoods of several rings overlap almost wholly from one
+  // vertex to the next. A vertex between two anchors whose lines place it
+  // within fit_agreement mu of each other is placed between the two, by its
+  // index; elsewhere it gets a fit of its own.
+  const auto interpolate = [&](StripWork& w, const Strip& strip, std::size_t i, bool check) {
+    CreaseVertex& cv = w.v[i];
+    const std::size_t a = cv.prev_anchor, b = cv.next_anchor;
+    const std::int32_t p = strip.vertices[i];
+    const double mu = density[p] > 0 ? density[p] : 1.0;
+    // A wedge fit inside a junction's neighborhood may hold a third face;
+    // the junction replaces it, not the vertices outside.
+    if (w.v[a].near_junction != cv.near_junction || w.v[b].near_junction != cv.near_junction) return false;
+    Eigen::Vector3d ra, rb, da, db;
+    if (!line_point(w.v[a], p, ra, da) || !line_point(w.v[b], p, rb, db)) return false;
+    if (check && (ra - rb).norm() > opt.fit_agreement * mu) return false;
+    const double t = static_cast<double>(i - a) / static_cast<double>(b - a);
+    const CreaseVertex& near = t <= 0.5 ? w.v[a] : w.v[b];
+    cv.planes = near.planes;
+    cv.sigma = near.sigma;
+    cv.fitted = true;
+    w.recovered[i] = (1.0 - t) * ra + t * rb;
+    return true;
+  };
   const auto fit_wedges = [&](bool robust) {
 #pragma omp parallel num_threads(threads)
     {
@@ -505,109 +546,140 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       std::vector<std::vector<std::int32_t>> mix_groups;
       RingCollector rings(robust || opt.grow_rings <= opt.rings ? 0 : n);
       std::vector<std::int32_t> wide;
+      const auto fit_vertex = [&](StripWork& w, const Strip& strip, std::size_t i) {
+        CreaseVertex& cv = w.v[i];
+        const std::int32_t p = strip.vertices[i];
+        const double mu = density[p] > 0 ? density[p] : 1.0;
+        if (!robust) {
+          side[0].clear();
+          side[1].clear();
+          for (std::int32_t q : cv.hood) {
+            const int g = group_of(w, q);
+            if (g >= 0) side[static_cast<std::size_t>(g)].push_back(q);
+          }
+          cv.fitted = fit_plane(points, side[0].data(), side[0].size(), cv.planes[0]) &&
+                      fit_plane(points, side[1].data(), side[1].size(), cv.planes[1]);
+          // The votes split about the spline point, which is off the true
+          // crease; regroup the neighbors and refit: first by the nearer
+          // plane, which finds the two faces even from poor first planes,
+          // then by the planes' bisector, which is not biased by noise.
+          for (int pass = 0; pass < 2 * opt.regroup_passes && cv.fitted; ++pass) {
+            if (pass < opt.regroup_passes)
+              regroup(points, cv.hood, cv.planes.data(), 2, 0.1 * mu, side.data());
+            else
+              regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
+            std::array<Plane, 2> planes = cv.planes;
+            if (fit_plane(points, side[0].data(), side[0].size(), planes[0]) &&
+                fit_plane(points, side[1].data(), side[1].size(), planes[1]))
+              cv.planes = planes;
+          }
+          // The mixture's noise deviation: the hard fit's residual.
+          if (cv.fitted && mixture) {
+            regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
+            cv.sigma = std::max(groups_rms(points, side.data(), cv.planes.data(), 2), kMinMixtureSigma * mu);
+          }
+          if (cv.fitted && mixture)
+            fit_mixture(points, cv.hood, cv.planes.data(), 2, cv.sigma, opt.mixture_outlier, opt.mixture_iterations);
+          // A side that is no plane (curved, or a third face): no wedge.
+          if (cv.fitted && opt.regroup_passes > 0) regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
+          const double rms0 = cv.fitted ? plane_rms(points, side[0], cv.planes[0]) : 0.0;
+          const double rms1 = cv.fitted ? plane_rms(points, side[1], cv.planes[1]) : 0.0;
+          if (cv.fitted && opt.regroup_passes > 0) cv.fitted = rms0 <= max_rms * mu && rms1 <= max_rms * mu;
+          // A wider neighborhood where both sides stay planar: the fits'
+          // variance falls with their size, but a curved side or a third
+          // face raises the residual, and then the narrow fit stays.
+          if (cv.fitted && !cv.near_junction && opt.grow_rings > opt.rings) {
+            rings.collect(graph, p, opt.grow_rings, wide);
+            std::array<Plane, 2> planes = cv.planes;
+            bool ok = true;
+            for (int pass = 0; pass < std::max(1, opt.regroup_passes) && ok; ++pass) {
+              regroup_wedge(points, wide, planes.data(), wide_side.data());
+              ok = fit_plane(points, wide_side[0].data(), wide_side[0].size(), planes[0]) &&
+                   fit_plane(points, wide_side[1].data(), wide_side[1].size(), planes[1]);
+            }
+            if (ok && mixture)
+              ok = fit_mixture(points, wide, planes.data(), 2, cv.sigma, opt.mixture_outlier, opt.mixture_iterations);
+            if (ok) {
+              regroup_wedge(points, wide, planes.data(), wide_side.data());
+              const double tol = 1.0 + opt.grow_tolerance;
+              if (plane_rms(points, wide_side[0], planes[0]) <= tol * rms0 &&
+                  plane_rms(points, wide_side[1], planes[1]) <= tol * rms1) {
+                cv.planes = planes;
+                cv.wide.swap(wide);
+                ++w.grown;
+              }
+            }
+          }
+        } else if (cv.fitted) {
+          RefineSummary sum;
+          if (mixture &&
+              mixture_weights(points, cv.fit_hood(), cv.planes.data(), 2, cv.sigma, opt.mixture_outlier, mix)) {
+            weighted_groups(cv.fit_hood(), mix, mix_groups, mix_weights);
+            sum = refine_wedge(points, mix_groups[0], mix_groups[1], cv.planes, row(points, p), mu, opt.refine_options,
+                               &mix_weights[0], &mix_weights[1]);
+          } else {
+            regroup_wedge(points, cv.fit_hood(), cv.planes.data(), side.data());
+            sum = refine_wedge(points, side[0], side[1], cv.planes, row(points, p), mu, opt.refine_options);
+          }
+          if (sum.usable) {
+            ++w.refined;
+            w.changed += sum.changed ? 1 : 0;
+            w.cost0 += sum.initial_cost;
+            w.cost1 += sum.final_cost;
+          }
+        }
+        if (!cv.fitted) return;
+        Eigen::Vector3d point, dir;
+        if (!intersect_planes(cv.planes[0], cv.planes[1], cv.smooth, point, dir, min_angle)) {
+          if (!robust) cv.fitted = false;
+          return;
+        }
+        const Eigen::Vector3d r = project_onto_line(row(points, p), point, dir);
+        if ((r - row(points, p)).norm() <= opt.max_move * mu && r.allFinite()) {
+          w.recovered[i] = r;
+        } else if (!robust) {
+          cv.fitted = false;
+        }
+      };
 #pragma omp for schedule(dynamic, 1)
       for (std::int64_t s = 0; s < S; ++s) {
         StripWork& w = work[static_cast<std::size_t>(s)];
         if (!w.crease) continue;
         const Strip& strip = strips[static_cast<std::size_t>(s)];
-        for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
-          CreaseVertex& cv = w.v[i];
-          const std::int32_t p = strip.vertices[i];
-          const double mu = density[p] > 0 ? density[p] : 1.0;
-          if (!robust) {
-            side[0].clear();
-            side[1].clear();
-            for (std::int32_t q : cv.hood) {
-              const int g = group_of(w, q);
-              if (g >= 0) side[static_cast<std::size_t>(g)].push_back(q);
-            }
-            cv.fitted = fit_plane(points, side[0].data(), side[0].size(), cv.planes[0]) &&
-                        fit_plane(points, side[1].data(), side[1].size(), cv.planes[1]);
-            // The votes split about the spline point, which is off the true
-            // crease; regroup the neighbors and refit: first by the nearer
-            // plane, which finds the two faces even from poor first planes,
-            // then by the planes' bisector, which is not biased by noise.
-            for (int pass = 0; pass < 2 * opt.regroup_passes && cv.fitted; ++pass) {
-              if (pass < opt.regroup_passes)
-                regroup(points, cv.hood, cv.planes.data(), 2, 0.1 * mu, side.data());
-              else
-                regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
-              std::array<Plane, 2> planes = cv.planes;
-              if (fit_plane(points, side[0].data(), side[0].size(), planes[0]) &&
-                  fit_plane(points, side[1].data(), side[1].size(), planes[1]))
-                cv.planes = planes;
-            }
-            // The mixture's noise deviation: the hard fit's residual.
-            if (cv.fitted && mixture) {
-              regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
-              cv.sigma = std::max(groups_rms(points, side.data(), cv.planes.data(), 2), kMinMixtureSigma * mu);
-            }
-            if (cv.fitted && mixture)
-              fit_mixture(points, cv.hood, cv.planes.data(), 2, cv.sigma, opt.mixture_outlier, opt.mixture_iterations);
-            // A side that is no plane (curved, or a third face): no wedge.
-            if (cv.fitted && opt.regroup_passes > 0) regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
-            const double rms0 = cv.fitted ? plane_rms(points, side[0], cv.planes[0]) : 0.0;
-            const double rms1 = cv.fitted ? plane_rms(points, side[1], cv.planes[1]) : 0.0;
-            if (cv.fitted && opt.regroup_passes > 0) cv.fitted = rms0 <= max_rms * mu && rms1 <= max_rms * mu;
-            // A wider neighborhood where both sides stay planar: the fits'
-            // variance falls with their size, but a curved side or a third
-            // face raises the residual, and then the narrow fit stays.
-            if (cv.fitted && !cv.near_junction && opt.grow_rings > opt.rings) {
-              rings.collect(graph, p, opt.grow_rings, wide);
-              std::array<Plane, 2> planes = cv.planes;
-              bool ok = true;
-              for (int pass = 0; pass < std::max(1, opt.regroup_passes) && ok; ++pass) {
-                regroup_wedge(points, wide, planes.data(), wide_side.data());
-                ok = fit_plane(points, wide_side[0].data(), wide_side[0].size(), planes[0]) &&
-                     fit_plane(points, wide_side[1].data(), wide_side[1].size(), planes[1]);
-              }
-              if (ok && mixture)
-                ok = fit_mixture(points, wide, planes.data(), 2, cv.sigma, opt.mixture_outlier, opt.mixture_iterations);
-              if (ok) {
-                regroup_wedge(points, wide, planes.data(), wide_side.data());
-                const double tol = 1.0 + opt.grow_tolerance;
-                if (plane_rms(points, wide_side[0], planes[0]) <= tol * rms0 &&
-                    plane_rms(points, wide_side[1], planes[1]) <= tol * rms1) {
-                  cv.planes = planes;
-                  cv.hood.swap(wide);
-                  ++w.grown;
-                }
-              }
-            }
-          } else if (cv.fitted) {
-            RefineSummary sum;
-            if (mixture && mixture_weights(points, cv.hood, cv.planes.data(), 2, cv.sigma, opt.mixture_outlier, mix)) {
-              weighted_groups(cv.hood, mix, mix_groups, mix_weights);
-              sum = refine_wedge(points, mix_groups[0], mix_groups[1], cv.planes, row(points, p), mu,
-                                 opt.refine_options, &mix_weights[0], &mix_weights[1]);
-            } else {
-              regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
-              sum = refine_wedge(points, side[0], side[1], cv.planes, row(points, p), mu, opt.refine_options);
-            }
-            if (sum.usable) {
-              ++w.refined;
-              w.changed += sum.changed ? 1 : 0;
-              w.cost0 += sum.initial_cost;
-              w.cost1 += sum.final_cost;
-            }
-          }
-          if (!cv.fitted) continue;
-          Eigen::Vector3d point, dir;
-          if (!intersect_planes(cv.planes[0], cv.planes[1], cv.smooth, point, dir, min_angle)) {
-            if (!robust) cv.fitted = false;
-            continue;
-          }
-          const Eigen::Vector3d r = project_onto_line(row(points, p), point, dir);
-          if ((r - row(points, p)).norm() <= opt.max_move * mu && r.allFinite()) {
-            w.recovered[i] = r;
-          } else if (!robust) {
-            cv.fitted = false;
-          }
-        }
+        const std::size_t m = strip.vertices.size();
         if (!robust) {
+          const auto stride = static_cast<std::size_t>(opt.fit_stride);
+          for (std::size_t i = 0, last = 0; i < m; ++i) {
+            CreaseVertex& cv = w.v[i];
+            cv.own = i % stride == 0 || i + 1 == m;
+            cv.prev_anchor = cv.own ? i : last;
+            if (cv.own) last = i;
+          }
+          for (std::size_t i = m, next = m; i-- > 0;) {
+            if (w.v[i].own) next = i;
+            w.v[i].next_anchor = next;
+          }
+          for (std::size_t i = 0; i < m; ++i)
+            if (w.v[i].own) fit_vertex(w, strip, i);
+          for (std::size_t i = 0; i < m; ++i) {
+            if (w.v[i].own || interpolate(w, strip, i, true)) continue;
+            w.v[i].own = true;
+            fit_vertex(w, strip, i);
+          }
           w.wedges = 0;
           w.failed = 0;
-          for (const CreaseVertex& cv : w.v) ++(cv.fitted ? w.wedges : w.failed);
+          w.interpolated = 0;
+          for (const CreaseVertex& cv : w.v) {
+            ++(cv.fitted ? w.wedges : w.failed);
+            w.interpolated += cv.fitted && !cv.own ? 1 : 0;
+          }
+        } else {
+          for (std::size_t i = 0; i < m; ++i)
+            if (w.v[i].own) fit_vertex(w, strip, i);
+          // Between the refined anchors; where their lines no longer allow
+          // it, the linear placement stays.
+          for (std::size_t i = 0; i < m; ++i)
+            if (!w.v[i].own) interpolate(w, strip, i, false);
         }
       }
     }
@@ -634,30 +706,30 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
         const Strip& strip = strips[static_cast<std::size_t>(s)];
         std::size_t moved = 0;
         for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
-          const CreaseVertex& cv = w.v[i];
-          if (!cv.fitted || cv.near_junction) continue;
+          CreaseVertex& cv = w.v[i];
+          if (!cv.fitted || cv.near_junction || !cv.own) continue;
           const std::int32_t p = strip.vertices[i];
           const double mu = density[p] > 0 ? density[p] : 1.0;
           Eigen::Vector3d point, dir;
           if (!intersect_planes(cv.planes[0], cv.planes[1], cv.smooth, point, dir, min_angle)) continue;
           // Each side's points: the mixture weights of the two planes over
           // the whole neighborhood, else the bisector's groups.
-          const bool soft =
-              mixture && mixture_weights(points, cv.hood, cv.planes.data(), 2, cv.sigma, opt.mixture_outlier, mix);
-          if (!soft) regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
+          const bool soft = mixture && mixture_weights(points, cv.fit_hood(), cv.planes.data(), 2, cv.sigma,
+                                                       opt.mixture_outlier, mix);
+          if (!soft) regroup_wedge(points, cv.fit_hood(), cv.planes.data(), side.data());
           std::array<QuadraticPatch, 2> patch;
           bool curved = false, ok = true;
           if (soft) {
             // One round of the mixture with the patches' residuals: far from
             // the crease a curved side leaves its plane by more than the noise.
             for (std::size_t g = 0; g < 2 && ok; ++g)
-              ok = fit_quadratic_patch(points, cv.hood.data(), cv.hood.size(), cv.planes[g], w.recovered[i], dir,
-                                       patch[g], mix[g].data());
-            ok = ok && mixture_weights(points, cv.hood, cv.planes.data(), 2, cv.sigma, opt.mixture_outlier, mix,
+              ok = fit_quadratic_patch(points, cv.fit_hood().data(), cv.fit_hood().size(), cv.planes[g], w.recovered[i],
+                                       dir, patch[g], mix[g].data());
+            ok = ok && mixture_weights(points, cv.fit_hood(), cv.planes.data(), 2, cv.sigma, opt.mixture_outlier, mix,
                                        patch.data());
           }
           for (std::size_t g = 0; g < 2 && ok; ++g) {
-            const std::vector<std::int32_t>& ids = soft ? cv.hood : side[g];
+            const std::vector<std::int32_t>& ids = soft ? cv.fit_hood() : side[g];
             const double* wt = soft ? mix[g].data() : nullptr;
             ok = fit_quadratic_patch(points, ids.data(), ids.size(), cv.planes[g], w.recovered[i], dir, patch[g], wt);
             if (!ok) break;
@@ -684,8 +756,36 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
           if (ok && curved &&
               intersect_patches(patch[0], patch[1], w.recovered[i], dir, opt.curved_max_move * mu, min_angle, x)) {
             w.recovered[i] = x;
+            cv.curved = true;
+            cv.patch = patch;
             ++moved;
           }
+        }
+        // Between two anchors: each anchor's patches (or its line) place the
+        // vertex, which goes between the two places as in the wedge fits.
+        for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
+          const CreaseVertex& cv = w.v[i];
+          if (!cv.fitted || cv.near_junction || cv.own) continue;
+          const CreaseVertex& va = w.v[cv.prev_anchor];
+          const CreaseVertex& vb = w.v[cv.next_anchor];
+          if (!va.curved && !vb.curved) continue;
+          const std::int32_t p = strip.vertices[i];
+          const double mu = density[p] > 0 ? density[p] : 1.0;
+          Eigen::Vector3d x[2], dir;
+          bool ok = true;
+          for (int e = 0; e < 2 && ok; ++e) {
+            const CreaseVertex& anchor = e == 0 ? va : vb;
+            ok = line_point(anchor, p, x[e], dir);
+            Eigen::Vector3d y;
+            if (ok && anchor.curved &&
+                intersect_patches(anchor.patch[0], anchor.patch[1], x[e], dir, opt.curved_max_move * mu, min_angle, y))
+              x[e] = y;
+          }
+          if (!ok) continue;
+          const double t =
+              static_cast<double>(i - cv.prev_anchor) / static_cast<double>(cv.next_anchor - cv.prev_anchor);
+          w.recovered[i] = (1.0 - t) * x[0] + t * x[1];
+          ++moved;
         }
         w.curved = moved;
       }
@@ -709,7 +809,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
         const CreaseVertex& cv = w.v[i];
         if (!cv.fitted || cv.near_junction) continue;
         const double mu = density[strip.vertices[i]] > 0 ? density[strip.vertices[i]] : 1.0;
-        for (std::int32_t q : cv.hood) {
+        for (std::int32_t q : cv.fit_hood()) {
           const Eigen::Vector3d x = row(points, q);
           const int g = nearest_plane(x, cv.planes.data(), 2, 0.1 * mu);
           if (g < 0) continue;
@@ -1029,6 +1129,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     out.stats.wedges += w.wedges;
     out.stats.wedges_failed += w.failed;
     out.stats.wedges_grown += w.grown;
+    out.stats.wedges_interpolated += w.interpolated;
     out.stats.wedges_curved += w.curved;
     out.stats.refined += w.refined;
     out.stats.refine_changed += w.changed;

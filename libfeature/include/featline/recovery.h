@@ -46,6 +46,14 @@ struct RecoveryOptions {
   /// Background term of the mixture, in standard deviations of the noise:
   /// points farther than about this from every face's plane drop out.
   double mixture_outlier = 3.0;
+  /// Wedge fits at every fit_stride-th vertex of a crease strip and at its
+  /// last one (project choice: neighborhoods of several rings overlap almost
+  /// wholly from one strip vertex to the next). A vertex between two such
+  /// anchors whose lines place it within `fit_agreement` mu of each other
+  /// goes between the two places, by its index along the strip; elsewhere
+  /// it is fitted by itself. 1: every vertex is fitted.
+  int fit_stride = 4;
+  double fit_agreement = 0.2;
   int junction_rounds = 3;  ///< cap on the voting rounds at a junction (Sec. 4.2: 2-3 suffice)
   int junction_rings = 4;   ///< neighborhood of a junction, in graph edges
   /// A crease point is not moved farther than this, in units of mu (a fit

@@ -13,10 +13,12 @@ namespace featline {
 
 /// Counters of a recovery run, in the manner of a solver summary.
 struct RecoveryStats {
-  std::size_t splines = 0;         ///< strips and loops smoothed
-  std::size_t wedges = 0;          ///< crease points with a two-plane fit
-  std::size_t wedges_failed = 0;   ///< crease points left at their spline position
-  std::size_t wedges_grown = 0;    ///< crease points fitted on the wider neighborhood (RecoveryOptions::grow_rings)
+  std::size_t splines = 0;        ///< strips and loops smoothed
+  std::size_t wedges = 0;         ///< crease points with a two-plane fit
+  std::size_t wedges_failed = 0;  ///< crease points left at their spline position
+  std::size_t wedges_grown = 0;   ///< crease points fitted on the wider neighborhood (RecoveryOptions::grow_rings)
+  std::size_t wedges_interpolated =
+      0;                           ///< ... of which placed between the fits about them (RecoveryOptions::fit_stride)
   std::size_t wedges_curved = 0;   ///< crease points moved onto curved side patches (recovery/patches.h)
   std::size_t corners = 0;         ///< junctions with a corner fit
   std::size_t corners_failed = 0;  ///< junctions left at their detected position
