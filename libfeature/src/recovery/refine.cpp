@@ -27,48 +27,69 @@ constexpr double kGradientTolerance = 1e-12;
 // All residuals are evaluated in a local frame: positions minus a center,
 // divided by `unit`, so the problem is O(1) whatever the cloud's scale.
 
-// Signed distance n . q - d of a point q from the plane (n, d), with its
-// derivatives q (by n) and -1 (by d). Analytic: the residual is linear in
-// each block, and the problems hold thousands of these.
-class PlanePointCost final : public ceres::SizedCostFunction<1, 3, 1> {
+// One plane's group of points as one residual block (Sec. 4.1, 4.2): the
+// signed distance r_i of point q_i is n . q_i - d (a wedge's plane (n, d))
+// or n . (q_i - x) (a corner's plane with normal n through x). Residual i
+// is sign(r_i) sqrt(w_i rho(r_i^2)), so that half the block's squared norm
+// is the group's robust cost sum_i w_i rho(r_i^2) / 2 (Ceres' convention
+// for a loss on each residual) and Ceres minimizes exactly that cost; its
+// derivative by r_i is sqrt(w_i) rho'(r_i^2) |r_i| / sqrt(rho(r_i^2)). One
+// block per plane instead of one per point: Ceres' cost per residual block
+// dominated the refinement (most of its time at thousands of blocks).
+class GroupCost final : public ceres::CostFunction {
  public:
-  explicit PlanePointCost(const Eigen::Vector3d& q) : q_{q.x(), q.y(), q.z()} {}
-  bool Evaluate(double const* const* p, double* r, double** jac) const override {
-    const double* n = p[0];
-    r[0] = n[0] * q_[0] + n[1] * q_[1] + n[2] * q_[2] - p[1][0];
-    if (jac != nullptr) {
+  enum class Form { Wedge, Corner };
+  GroupCost(Form form, const Eigen::Vector3d* q, std::size_t count, const std::vector<double>* weights,
+            const ceres::LossFunction* loss)
+      : form_(form), q_(q), weights_(weights), loss_(loss) {
+    set_num_residuals(static_cast<int>(count));
+    mutable_parameter_block_sizes()->push_back(3);
+    mutable_parameter_block_sizes()->push_back(form == Form::Wedge ? 1 : 3);
+  }
+  bool Evaluate(double const* const* p, double* residuals, double** jac) const override {
+    const Eigen::Map<const Eigen::Vector3d> n(p[0]);
+    const int count = num_residuals();
+    for (int i = 0; i < count; ++i) {
+      const Eigen::Vector3d& q = q_[i];
+      double r;
+      Eigen::Vector3d by_n;  // dr / dn
+      if (form_ == Form::Wedge) {
+        r = n.dot(q) - p[1][0];
+        by_n = q;
+      } else {
+        by_n = q - Eigen::Map<const Eigen::Vector3d>(p[1]);
+        r = n.dot(by_n);
+      }
+      const double w = weights_ != nullptr ? (*weights_)[static_cast<std::size_t>(i)] : 1.0;
+      double f = r, g = 1.0;  // residual, d residual / dr
+      if (loss_ != nullptr) {
+        double rho[3];
+        loss_->Evaluate(r * r, rho);
+        const double root = std::sqrt(rho[0]);
+        f = std::copysign(root, r);
+        g = root > 0 ? rho[1] * std::abs(r) / root : std::sqrt(rho[1]);
+      }
+      const double sw = std::sqrt(w);
+      residuals[i] = sw * f;
+      if (jac == nullptr) continue;
+      const double d = sw * g;
       if (jac[0] != nullptr)
-        for (int i = 0; i < 3; ++i) jac[0][i] = q_[i];
-      if (jac[1] != nullptr) jac[1][0] = -1.0;
+        for (int c = 0; c < 3; ++c) jac[0][3 * i + c] = d * by_n[c];
+      if (jac[1] != nullptr) {
+        if (form_ == Form::Wedge)
+          jac[1][i] = -d;
+        else
+          for (int c = 0; c < 3; ++c) jac[1][3 * i + c] = -d * n[c];
+      }
     }
     return true;
   }
 
  private:
-  double q_[3];
-};
-
-// Signed distance n . (q - x) of a point q from the plane with normal n
-// through x (Sec. 4.2), with its derivatives q - x (by n) and -n (by x).
-class CornerPointCost final : public ceres::SizedCostFunction<1, 3, 3> {
- public:
-  explicit CornerPointCost(const Eigen::Vector3d& q) : q_{q.x(), q.y(), q.z()} {}
-  bool Evaluate(double const* const* p, double* r, double** jac) const override {
-    const double* n = p[0];
-    const double* x = p[1];
-    const double d[3] = {q_[0] - x[0], q_[1] - x[1], q_[2] - x[2]};
-    r[0] = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
-    if (jac != nullptr) {
-      if (jac[0] != nullptr)
-        for (int i = 0; i < 3; ++i) jac[0][i] = d[i];
-      if (jac[1] != nullptr)
-        for (int i = 0; i < 3; ++i) jac[1][i] = -n[i];
-    }
-    return true;
-  }
-
- private:
-  double q_[3];
+  Form form_;
+  const Eigen::Vector3d* q_;
+  const std::vector<double>* weights_;
+  const ceres::LossFunction* loss_;
 };
 
 // Weak prior w x on the corner (its start is the frame's origin): fixes the
@@ -165,15 +186,6 @@ void check_weights(const std::vector<double>* weights, std::size_t count) {
   if (weights == nullptr) return;
   FEATLINE_CHECK(weights->size() == count, "weights must have one value per point of the group");
   for (const double w : *weights) FEATLINE_CHECK(std::isfinite(w) && w >= 0, "weights must be finite and >= 0");
-}
-
-// The loss of point i of a group: `loss` itself, or scaled by the point's
-// weight (kept alive in `scaled`).
-ceres::LossFunction* point_loss(ceres::LossFunction* loss, const std::vector<double>* weights, std::size_t i,
-                                std::deque<ceres::ScaledLoss>& scaled) {
-  if (weights == nullptr) return loss;
-  scaled.emplace_back(loss, (*weights)[i], ceres::DO_NOT_TAKE_OWNERSHIP);
-  return &scaled.back();
 }
 
 // Unit normal and offset of `plane` with its normal rescaled to unit length;
@@ -274,16 +286,12 @@ RefineSummary refine_wedge(const Points& points, const std::vector<std::int32_t>
   }
   ceres::SphereManifold<3> sphere;
   ceres::Problem problem(problem_options());
-  std::deque<ceres::ScaledLoss> scaled;
-  std::deque<PlanePointCost> costs;  // owned here; a deque keeps their addresses
+  std::deque<GroupCost> costs;  // owned here; a deque keeps their addresses
   for (int j = 0; j < 2; ++j) {
     problem.AddParameterBlock(param[j], 3, &sphere);
     problem.AddParameterBlock(param[j] + 3, 1);
-    for (std::size_t i = begin[j]; i < begin[j + 1]; ++i) {
-      costs.emplace_back(q[i]);
-      problem.AddResidualBlock(&costs.back(), point_loss(loss.get(), weights[j], i - begin[j], scaled), param[j],
-                               param[j] + 3);
-    }
+    costs.emplace_back(GroupCost::Form::Wedge, q.data() + begin[j], begin[j + 1] - begin[j], weights[j], loss.get());
+    problem.AddResidualBlock(&costs.back(), nullptr, param[j], param[j] + 3);
   }
   ceres::Solver::Summary cs;
   ceres::Solve(solver_options(opt), &problem, &cs);
@@ -369,16 +377,14 @@ RefineSummary refine_corner(const Points& points, const std::vector<std::vector<
   double* x = param.data() + 3 * k;
   ceres::SphereManifold<3> sphere;
   ceres::Problem problem(problem_options());
-  std::deque<ceres::ScaledLoss> scaled;
-  std::deque<CornerPointCost> costs;  // owned here; a deque keeps their addresses
+  std::deque<GroupCost> costs;  // owned here; a deque keeps their addresses
   problem.AddParameterBlock(x, 3);
   for (std::size_t j = 0; j < k; ++j) {
     double* nj = param.data() + 3 * j;
     problem.AddParameterBlock(nj, 3, &sphere);
-    for (std::size_t i = begin[j]; i < begin[j + 1]; ++i) {
-      costs.emplace_back(q[i]);
-      problem.AddResidualBlock(&costs.back(), point_loss(loss.get(), group_weights(j), i - begin[j], scaled), nj, x);
-    }
+    costs.emplace_back(GroupCost::Form::Corner, q.data() + begin[j], begin[j + 1] - begin[j], group_weights(j),
+                       loss.get());
+    problem.AddResidualBlock(&costs.back(), nullptr, nj, x);
   }
   ceres::AutoDiffCostFunction<CornerPrior, 3, 3> prior(new CornerPrior);
   problem.AddResidualBlock(&prior, nullptr, x);
