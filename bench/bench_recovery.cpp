@@ -38,7 +38,7 @@ constexpr const char* kUsage =
     "                      [--threads T] [--reps R] [--tol F] [--rings R] [--tau T] [--alpha A]\n"
     "                      [--recovery-rings R] [--junction-rings R] [--grow-rings R] [--grow-tolerance X]\n"
     "                      [--mixture N] [--fit-stride K] [--fit-agreement X] [--loss huber|cauchy]\n"
-    "                      [--loss-scale S] [--tsv]\n"
+    "                      [--line-window X] [--loss-scale S] [--tsv]\n"
     "  --shape   cube: cube surface of edge 2; fandisk: data/fandisk.off, edges over 30 degrees;\n"
     "            random-cube: the paper's cube (uniform in the solid between cubes of edge 2 and\n"
     "            1.6; truth: the middle cube of edge 1.8; --noise is ignored)\n"
@@ -49,6 +49,8 @@ constexpr const char* kUsage =
     "  --mixture rounds of the wedge and corner mixture fits (default: auto; 0: hard sides)\n"
     "  --fit-stride  wedge fits at every K-th strip vertex (default 4; 1: all), the vertices\n"
     "            between placed between the fits' lines where these agree within X mu (0.2)\n"
+    "  --line-window  half-width, in mu, of the local regression along each recovered line\n"
+    "            (default 8; 0: off)\n"
     "  --loss    robust loss of the Ceres refinement (default huber); --loss-scale: its scale in\n"
     "            mu (default: from the noise estimate)\n"
     "  --tsv     one line of tab-separated key=value fields\n";
@@ -125,6 +127,8 @@ Config parse(int argc, char** argv) {
       c.opt.recovery.grow_rings = static_cast<int>(number(a, value()));
     } else if (a == "--fit-stride") {
       c.opt.recovery.fit_stride = static_cast<int>(number(a, value()));
+    } else if (a == "--line-window") {
+      c.opt.recovery.line_window = number(a, value());
     } else if (a == "--fit-agreement") {
       c.opt.recovery.fit_agreement = number(a, value());
     } else if (a == "--grow-tolerance") {
@@ -161,7 +165,7 @@ std::string fixed(double v, int digits) {
 }
 
 const char* const kRecoveryStages[] = {"splines",      "wedge grouping", "wedge fits", "wedge refinement",
-                                       "curved sides", "sides",          "junctions"};
+                                       "curved sides", "sides",          "junctions",  "line smoothing"};
 
 bool is_recovery_stage(const std::string& name) {
   for (const char* s : kRecoveryStages)

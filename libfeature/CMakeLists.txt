@@ -20,6 +20,7 @@ add_library(feature
   src/recovery/wedges.cpp
   src/recovery/corners.cpp
   src/recovery/refine.cpp
+  src/recovery/line_smoothing.cpp
   src/recovery.cpp
   src/feature_lines.cpp
   src/triangles.cpp

@@ -219,6 +219,7 @@ TEST(CurvedSides, CylinderLoopsCloserAndCubeUnchanged) {
     const testing::Shape s = testing::sample_closed_cylinder(40000, 4, noise, 1.0, 2.0);
     ExtractOptions on, off;
     off.recovery.curved = false;
+    on.recovery.line_window = off.recovery.line_window = 0;  // the patches alone
     const FeatureResult a = extract_features(s.cloud, on);
     const FeatureResult b = extract_features(s.cloud, off);
     const double mu = a.mean_density;

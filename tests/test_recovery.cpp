@@ -325,6 +325,36 @@ TEST(Recovery, FitStrideKeepsTheLinesOfFittingEveryVertex) {
   EXPECT_LT(q4.rms_recovered / mu, 0.35);  // 60k points: 0.29
 }
 
+TEST(Recovery, LineSmoothingBringsTheNoisyLinesCloser) {
+  // Fandisk at 0.5 mu: the crease points of neighboring fits scatter about
+  // the line; local regression along the strips averages that out.
+  const TriangleMesh mesh = read_triangle_mesh(FEATLINE_DATA "/fandisk.off");
+  const Shape s = testing::sample_mesh(mesh, 60000, 4, 0.73);
+  ExtractOptions o;
+  o.recovery.refine = RefineMethod::None;
+  const FeatureResult smoothed = extract_features(s.cloud, o);
+  o.recovery.line_window = 0;
+  const FeatureResult raw = extract_features(s.cloud, o);
+  const double mu = smoothed.mean_density;
+  const testing::RecoveryQuality qs = testing::recovery_quality(s, smoothed, 1.5 * mu);
+  const testing::RecoveryQuality qr = testing::recovery_quality(s, raw, 1.5 * mu);
+  std::cout << std::fixed << std::setprecision(4) << "fandisk 60k, noise 0.5 mu: line RMS in mu " << qr.rms_recovered / mu
+            << " as fitted, " << qs.rms_recovered / mu << " smoothed along the strips\n";
+  EXPECT_DOUBLE_EQ(ExtractOptions().recovery.line_window, 8.0);
+  ASSERT_GT(qs.measured, qs.vertices / 2);
+  EXPECT_LT(qs.rms_recovered, 0.95 * qr.rms_recovered);
+  // Junctions keep their corners.
+  ASSERT_EQ(smoothed.recovery.corners.size(), raw.recovery.corners.size());
+  for (std::size_t j = 0; j < smoothed.recovery.corners.size(); ++j)
+    EXPECT_EQ(smoothed.recovery.corners[j], raw.recovery.corners[j]) << j;
+  RecoveryOptions bad;
+  bad.line_window = -1;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  bad.line_window = 8;
+  bad.line_robust = 101;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+}
+
 TEST(Recovery, FitStrideWithoutAgreementFitsEveryVertexAlike) {
   // Lines of noisy fits never coincide: with fit_agreement 0 every vertex
   // gets its own fit, and the result is that of fitting every vertex.

@@ -81,6 +81,7 @@ nlohmann::ordered_json options_json(const ExtractArgs& a) {
           {"mixture", o.recovery.mixture_iterations},
           {"fit_stride", o.recovery.fit_stride},
           {"fit_agreement", o.recovery.fit_agreement},
+          {"line_window", o.recovery.line_window},
           {"knot_spacing", o.recovery.spline.knot_spacing},
           {"threads", o.threads}};
 }
@@ -305,6 +306,11 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
       ->check(CLI::Range(1, 64));
   app.add_option("--fit-agreement", o.recovery.fit_agreement,
                  "largest distance, in mu, between two fits' lines at a vertex placed between them")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--line-window", o.recovery.line_window,
+                 "the recovered lines are smoothed along their strips by local quadratic regression over "
+                 "+-X mu (0: off)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_option("--merge-junctions", o.merge_junctions,

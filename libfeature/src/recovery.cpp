@@ -12,6 +12,7 @@
 #include "detail/parallel.h"
 #include "featline/neighborhoods.h"
 #include "featline/recovery/corners.h"
+#include "featline/recovery/line_smoothing.h"
 #include "featline/recovery/patches.h"
 #include "featline/recovery/wedges.h"
 
@@ -344,6 +345,8 @@ void RecoveryOptions::validate() const {
   FEATLINE_CHECK(mixture_outlier > 0 && std::isfinite(mixture_outlier), "mixture_outlier must be positive and finite");
   FEATLINE_CHECK(grow_rings >= 0 && grow_rings <= 16, "grow_rings must lie in [0, 16]");
   FEATLINE_CHECK(grow_tolerance >= 0 && std::isfinite(grow_tolerance), "grow_tolerance must be finite and >= 0");
+  FEATLINE_CHECK(line_window >= 0 && std::isfinite(line_window), "line_window must be finite and >= 0");
+  FEATLINE_CHECK(line_robust >= 0 && line_robust <= 100, "line_robust must lie in [0, 100]");
   FEATLINE_CHECK(fit_stride >= 1 && fit_stride <= 64, "fit_stride must lie in [1, 64]");
   FEATLINE_CHECK(fit_agreement >= 0 && std::isfinite(fit_agreement), "fit_agreement must be finite and >= 0");
   FEATLINE_CHECK(regroup_passes >= 0 && regroup_passes <= 100, "regroup_passes must lie in [0, 100]");
@@ -1104,6 +1107,57 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
   }
   std::unordered_map<std::int32_t, std::size_t> junction_index;
   for (std::size_t j = 0; j < jw.size(); ++j) junction_index[jw[j].point] = j;
+  // A strip vertex's final position: a junction's corner, else its recovered point.
+  const auto final_position = [&](const StripWork& w, const Strip& strip, std::size_t i) {
+    const std::int32_t p = strip.vertices[i];
+    const auto it = junction_index.find(p);
+    if (it != junction_index.end() && (labels[p] & kLabelJunction)) {
+      const JunctionWork& jn = jw[it->second];
+      return jn.fitted ? jn.corner : row(points, jn.point);
+    }
+    return w.recovered[i];
+  };
+
+  // --- Line smoothing (this project's addition to Sec. 4.1) -------------------
+  // Each crease point comes from a fit of its own (or between two): local
+  // regression along the strip averages the fits' scatter; junctions stay
+  // at their corners.
+  if (opt.line_window > 0) {
+    t0 = Clock::now();
+#pragma omp parallel num_threads(threads)
+    {
+      Points line;
+      std::vector<char> fixed;
+#pragma omp for schedule(dynamic, 1)
+      for (std::int64_t s = 0; s < S; ++s) {
+        StripWork& w = work[static_cast<std::size_t>(s)];
+        const Strip& strip = strips[static_cast<std::size_t>(s)];
+        const std::size_t m = strip.vertices.size();
+        if (!w.crease || m < 3) continue;
+        line.resize(static_cast<Eigen::Index>(m), 3);
+        fixed.assign(m, 0);
+        double mu = 0;
+        for (std::size_t i = 0; i < m; ++i) {
+          line.row(static_cast<Eigen::Index>(i)) = final_position(w, strip, i).transpose();
+          fixed[i] = (labels[strip.vertices[i]] & kLabelJunction) ? 1 : 0;
+          mu += density[strip.vertices[i]];
+        }
+        mu /= static_cast<double>(m);
+        if (!(mu > 0)) continue;
+        const std::vector<double>& t = w.fit.params;
+        const double period =
+            t.back() + (points.row(strip.vertices.back()) - points.row(strip.vertices.front())).norm();
+        if (strip.closed && !(period > t.back() - t.front())) continue;
+        LineSmoothingOptions lo;
+        lo.half_width = opt.line_window * mu;
+        lo.robust_iterations = opt.line_robust;
+        const Points smoothed = smooth_polyline(line, t, strip.closed, period, fixed, lo);
+        for (std::size_t i = 0; i < m; ++i)
+          if (!fixed[i]) w.recovered[i] = smoothed.row(static_cast<Eigen::Index>(i)).transpose();
+      }
+    }
+    out.timings.push_back({"line smoothing", ms_since(t0)});
+  }
   double rms_sum = 0;
   std::size_t rms_count = 0;
   for (std::int64_t s = 0; s < S; ++s) {
@@ -1113,9 +1167,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     Points smooth(static_cast<Eigen::Index>(strip.vertices.size()), 3);
     for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
       const std::int32_t p = strip.vertices[i];
-      Eigen::Vector3d r = w.recovered[i];
-      auto it = junction_index.find(p);
-      if (it != junction_index.end() && (labels[p] & kLabelJunction)) r = out.corners[it->second];
+      const Eigen::Vector3d r = final_position(w, strip, i);
       line.row(static_cast<Eigen::Index>(i)) = r.transpose();
       smooth.row(static_cast<Eigen::Index>(i)) = w.v[i].smooth.transpose();
       out.positions.row(p) = r.transpose();

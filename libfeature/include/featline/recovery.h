@@ -54,6 +54,12 @@ struct RecoveryOptions {
   /// it is fitted by itself. 1: every vertex is fitted.
   int fit_stride = 4;
   double fit_agreement = 0.2;
+  /// Last, the recovered points of each crease strip are smoothed along it
+  /// by local quadratic regression (recovery/line_smoothing.h) over
+  /// +-line_window mu of chord length, with `line_robust` reweighting
+  /// rounds; junctions keep their corners (project choice). 0: off.
+  double line_window = 8.0;
+  int line_robust = 2;
   int junction_rounds = 3;  ///< cap on the voting rounds at a junction (Sec. 4.2: 2-3 suffice)
   int junction_rings = 4;   ///< neighborhood of a junction, in graph edges
   /// A crease point is not moved farther than this, in units of mu (a fit
