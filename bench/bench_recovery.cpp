@@ -244,6 +244,7 @@ int run(int argc, char** argv) {
   f.push_back({"wedges_curved", std::to_string(stats.wedges_curved)});
   f.push_back({"wedges_grown", std::to_string(stats.wedges_grown)});
   f.push_back({"wedges_interpolated", std::to_string(stats.wedges_interpolated)});
+  f.push_back({"wedges_borrowed", std::to_string(stats.wedges_borrowed)});
   f.push_back({"refine_cost_before", fixed(stats.refine_initial_cost, 1)});
   f.push_back({"refine_cost_after", fixed(stats.refine_final_cost, 1)});
   f.push_back({"t_detection", fixed(median(detect_ms), 1)});

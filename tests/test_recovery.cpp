@@ -313,13 +313,16 @@ TEST(Recovery, FitStrideKeepsTheLinesOfFittingEveryVertex) {
   const RecoveryStats& st = strided.recovery.stats;
   std::cout << std::fixed << std::setprecision(4) << "fandisk 60k, noise 0.5 mu: " << st.wedges_interpolated << " of "
             << st.wedges << " crease points placed between fits; line RMS in mu: every vertex fitted "
-            << q1.rms_recovered / mu << ", every 4th " << q4.rms_recovered / mu << '\n';
+            << q1.rms_recovered / mu << ", every 4th " << q4.rms_recovered / mu << "; " << st.wedges_borrowed
+            << " on a neighbor's line, their own fit having failed\n";
   EXPECT_EQ(o.recovery.fit_stride, 1);
   EXPECT_EQ(ExtractOptions().recovery.fit_stride, 4);
   EXPECT_EQ(every.recovery.stats.wedges_interpolated, 0u);
   // At most 3 of 4 can be placed; most are, where the fits agree.
   EXPECT_GT(st.wedges_interpolated, st.wedges / 3);
   EXPECT_LT(st.wedges_interpolated, 3 * st.wedges / 4 + 1);
+  EXPECT_GT(st.wedges_borrowed, 0u);
+  EXPECT_LT(st.wedges_borrowed, st.wedges / 10);
   ASSERT_GT(q4.measured, q4.vertices / 2);
   EXPECT_LT(q4.rms_recovered, 1.05 * q1.rms_recovered);
   EXPECT_LT(q4.rms_recovered / mu, 0.35);  // 60k points: 0.29
@@ -338,8 +341,8 @@ TEST(Recovery, LineSmoothingBringsTheNoisyLinesCloser) {
   const double mu = smoothed.mean_density;
   const testing::RecoveryQuality qs = testing::recovery_quality(s, smoothed, 1.5 * mu);
   const testing::RecoveryQuality qr = testing::recovery_quality(s, raw, 1.5 * mu);
-  std::cout << std::fixed << std::setprecision(4) << "fandisk 60k, noise 0.5 mu: line RMS in mu " << qr.rms_recovered / mu
-            << " as fitted, " << qs.rms_recovered / mu << " smoothed along the strips\n";
+  std::cout << std::fixed << std::setprecision(4) << "fandisk 60k, noise 0.5 mu: line RMS in mu "
+            << qr.rms_recovered / mu << " as fitted, " << qs.rms_recovered / mu << " smoothed along the strips\n";
   EXPECT_DOUBLE_EQ(ExtractOptions().recovery.line_window, 8.0);
   ASSERT_GT(qs.measured, qs.vertices / 2);
   EXPECT_LT(qs.rms_recovered, 0.95 * qr.rms_recovered);

@@ -172,6 +172,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
                             {"wedges_curved", st.wedges_curved},
                             {"wedges_grown", st.wedges_grown},
                             {"wedges_interpolated", st.wedges_interpolated},
+                            {"wedges_borrowed", st.wedges_borrowed},
                             {"corners", st.corners},
                             {"corners_failed", st.corners_failed},
                             {"junction_rounds_max", st.junction_rounds_max},

@@ -50,6 +50,12 @@ constexpr double kMinMixtureKurtosis = 2.4;
 // A junction of 4 or more strips is refined as one corner when the quadric
 // corner lies within this many noise deviations of its planes (RMS).
 constexpr double kMergedCornerRms = 1.0;
+// A crease vertex without a fit of its own takes a neighbor's line only
+// where that moves it at most this, in mu (fandisk at 0.5 mu, seeds 1-8:
+// 0.189 -> 0.186, none worse; with no bound, 0.206 -> 0.228 on one seed,
+// where such lines near a corner were another crease's).
+constexpr double kBorrowedMove = 1.2;
+constexpr std::size_t kBorrowedReach = 4;  // strip vertices (about 1 mu apart)
 
 // Weight of a neighbor's vote, decreasing with its distance from the apex (Sec. 4.1).
 double vote_weight(double dist, double mu) {
@@ -276,6 +282,7 @@ struct CreaseVertex {
   std::array<Plane, 2> planes;
   bool fitted = false;                           // linear two-plane fit succeeded
   bool near_junction = false;                    // inside a junction's neighborhood: the junction decides
+  double hood_radius = 0;                        // farthest point of hood from smooth
   double sigma = 0;                              // noise deviation of its mixture fits, length units
   bool own = true;                               // fitted by itself (an anchor, or between anchors that disagree)
   std::size_t prev_anchor = 0, next_anchor = 0;  // the anchors about it (itself for an anchor)
@@ -291,7 +298,7 @@ struct StripWork {
   std::vector<std::tuple<std::int32_t, std::uint8_t, double>> groups;
   std::vector<Eigen::Vector3d> recovered;
   std::size_t grown = 0;  // wedge fits on the wider neighborhood
-  std::size_t refined = 0, changed = 0, wedges = 0, failed = 0, curved = 0, interpolated = 0;
+  std::size_t refined = 0, changed = 0, wedges = 0, failed = 0, curved = 0, interpolated = 0, borrowed = 0;
   double cost0 = 0, cost1 = 0;
 };
 
@@ -450,382 +457,48 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     }
   }
   const double junction_hood_ms = ms_since(t0);
-  // Per strip: the junctions at its ends, as (center, radius).
-  std::vector<std::vector<std::pair<Eigen::Vector3d, double>>> strip_junctions(strips.size());
-  for (const JunctionWork& jn : jw)
-    for (const auto& [s, front] : jn.incident)
-      strip_junctions[static_cast<std::size_t>(s)].emplace_back(row(points, jn.point), jn.radius);
+  // Per strip: the junctions at its ends, as (junction, center, radius).
+  std::vector<std::vector<std::tuple<std::size_t, Eigen::Vector3d, double>>> strip_junctions(strips.size());
+  for (std::size_t j = 0; j < jw.size(); ++j)
+    for (const auto& [s, front] : jw[j].incident)
+      strip_junctions[static_cast<std::size_t>(s)].emplace_back(j, row(points, jw[j].point), jw[j].radius);
 
-  // --- Wedge grouping by votes along each crease strip (Sec. 4.1) ------------
+  // --- Neighborhoods of the strip vertices ------------------------------------
   t0 = Clock::now();
+  // A vertex is left to a junction inside its neighborhood. With the mixture
+  // fits, whose background term drops a third face's points, only where the
+  // point's own neighborhood reaches the junction (fandisk at noise 0.5 mu:
+  // 0.27 mu RMS by the junction's radius, 0.21 by this).
+  const auto mark_near_junctions = [&](bool fitted_only) {
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+    for (std::int64_t s = 0; s < S; ++s) {
+      StripWork& w = work[static_cast<std::size_t>(s)];
+      if (!w.crease) continue;
+      for (CreaseVertex& cv : w.v) {
+        cv.near_junction = false;
+        for (const auto& [j, c, radius] : strip_junctions[static_cast<std::size_t>(s)])
+          if (!fitted_only || jw[j].fitted)
+            cv.near_junction |= (cv.smooth - c).norm() < (mixture ? cv.hood_radius : radius);
+      }
+    }
+  };
 #pragma omp parallel num_threads(threads)
   {
     RingCollector rings(n);
-    std::vector<Eigen::Vector2d> flat;
-    std::unordered_map<std::int32_t, std::pair<double, double>> votes;  // point -> (vote, total weight)
 #pragma omp for schedule(dynamic, 1)
     for (std::int64_t s = 0; s < S; ++s) {
       StripWork& w = work[static_cast<std::size_t>(s)];
       if (!w.crease) continue;
       const Strip& strip = strips[static_cast<std::size_t>(s)];
-      votes.clear();
       for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
         CreaseVertex& cv = w.v[i];
-        const std::int32_t p = strip.vertices[i];
-        const double mu = density[p] > 0 ? density[p] : 1.0;
-        rings.collect(graph, p, opt.rings, cv.hood);
-        // Left to a junction inside its neighborhood. With the mixture fits,
-        // whose background term drops a third face's points, only where the
-        // point's own neighborhood reaches the junction (fandisk at noise
-        // 0.5 mu: 0.27 mu RMS by the junction's radius, 0.21 by this).
-        double hood_radius = 0;
-        if (mixture)
-          for (std::int32_t q : cv.hood) hood_radius = std::max(hood_radius, (row(points, q) - cv.smooth).norm());
-        for (const auto& [c, radius] : strip_junctions[static_cast<std::size_t>(s)])
-          cv.near_junction |= (cv.smooth - c).norm() < (mixture ? hood_radius : radius);
-        if (cv.near_junction) continue;
-        const Eigen::Vector3d y = cv.tangent.cross(cv.frame_x);
-        flat.clear();
-        for (std::int32_t q : cv.hood) {
-          const Eigen::Vector3d d = row(points, q) - cv.smooth;
-          flat.emplace_back(d.dot(cv.frame_x), d.dot(y));
-        }
-        const WedgeSplit split = fit_wedge_2d(flat);
-        if (!split.valid) continue;
-        for (std::size_t j = 0; j < cv.hood.size(); ++j) {
-          const double r = flat[j].norm();
-          if (r < 0.3 * mu) continue;  // on the apex: no side
-          const double wt = vote_weight(r, mu);
-          auto& v = votes[cv.hood[j]];
-          v.first += split.group[j] == 0 ? wt : -wt;
-          v.second += wt;
-        }
-      }
-      w.groups = groups_from_votes(votes, opt.vote_margin);
-    }
-  }
-  out.timings.push_back({"wedge grouping", ms_since(t0)});
-
-  // --- Two-plane fits and projection onto their intersection (Sec. 4.1) -----
-  t0 = Clock::now();
-  // The line of a fitted vertex's planes, as the projection of point p
-  // onto it; false where the planes give none or p would move too far.
-  const auto line_point = [&](const CreaseVertex& cv, std::int32_t p, Eigen::Vector3d& r, Eigen::Vector3d& dir) {
-    const double mu = density[p] > 0 ? density[p] : 1.0;
-    Eigen::Vector3d point;
-    if (!cv.fitted || !intersect_planes(cv.planes[0], cv.planes[1], cv.smooth, point, dir, min_angle)) return false;
-    r = project_onto_line(row(points, p), point, dir);
-    return r.allFinite() && (r - row(points, p)).norm() <= opt.max_move * mu;
-  };
-  // Fits at every fit_stride-th vertex of a strip and at its last one (the
-  // anchors); neighborhoods of several rings overlap almost wholly from one
-  // vertex to the next. A vertex between two anchors whose lines place it
-  // within fit_agreement mu of each other is placed between the two, by its
-  // index; elsewhere it gets a fit of its own.
-  const auto interpolate = [&](StripWork& w, const Strip& strip, std::size_t i, bool check) {
-    CreaseVertex& cv = w.v[i];
-    const std::size_t a = cv.prev_anchor, b = cv.next_anchor;
-    const std::int32_t p = strip.vertices[i];
-    const double mu = density[p] > 0 ? density[p] : 1.0;
-    // A wedge fit inside a junction's neighborhood may hold a third face;
-    // the junction replaces it, not the vertices outside.
-    if (w.v[a].near_junction != cv.near_junction || w.v[b].near_junction != cv.near_junction) return false;
-    Eigen::Vector3d ra, rb, da, db;
-    if (!line_point(w.v[a], p, ra, da) || !line_point(w.v[b], p, rb, db)) return false;
-    if (check && (ra - rb).norm() > opt.fit_agreement * mu) return false;
-    const double t = static_cast<double>(i - a) / static_cast<double>(b - a);
-    const CreaseVertex& near = t <= 0.5 ? w.v[a] : w.v[b];
-    cv.planes = near.planes;
-    cv.sigma = near.sigma;
-    cv.fitted = true;
-    w.recovered[i] = (1.0 - t) * ra + t * rb;
-    return true;
-  };
-  const auto fit_wedges = [&](bool robust) {
-#pragma omp parallel num_threads(threads)
-    {
-      std::array<std::vector<std::int32_t>, 2> side, wide_side;
-      std::vector<std::vector<double>> mix, mix_weights;
-      std::vector<std::vector<std::int32_t>> mix_groups;
-      RingCollector rings(robust || opt.grow_rings <= opt.rings ? 0 : n);
-      std::vector<std::int32_t> wide;
-      const auto fit_vertex = [&](StripWork& w, const Strip& strip, std::size_t i) {
-        CreaseVertex& cv = w.v[i];
-        const std::int32_t p = strip.vertices[i];
-        const double mu = density[p] > 0 ? density[p] : 1.0;
-        if (!robust) {
-          side[0].clear();
-          side[1].clear();
-          for (std::int32_t q : cv.hood) {
-            const int g = group_of(w, q);
-            if (g >= 0) side[static_cast<std::size_t>(g)].push_back(q);
-          }
-          cv.fitted = fit_plane(points, side[0].data(), side[0].size(), cv.planes[0]) &&
-                      fit_plane(points, side[1].data(), side[1].size(), cv.planes[1]);
-          // The votes split about the spline point, which is off the true
-          // crease; regroup the neighbors and refit: first by the nearer
-          // plane, which finds the two faces even from poor first planes,
-          // then by the planes' bisector, which is not biased by noise.
-          for (int pass = 0; pass < 2 * opt.regroup_passes && cv.fitted; ++pass) {
-            if (pass < opt.regroup_passes)
-              regroup(points, cv.hood, cv.planes.data(), 2, 0.1 * mu, side.data());
-            else
-              regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
-            std::array<Plane, 2> planes = cv.planes;
-            if (fit_plane(points, side[0].data(), side[0].size(), planes[0]) &&
-                fit_plane(points, side[1].data(), side[1].size(), planes[1]))
-              cv.planes = planes;
-          }
-          // The mixture's noise deviation: the hard fit's residual.
-          if (cv.fitted && mixture) {
-            regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
-            cv.sigma = std::max(groups_rms(points, side.data(), cv.planes.data(), 2), kMinMixtureSigma * mu);
-          }
-          if (cv.fitted && mixture)
-            fit_mixture(points, cv.hood, cv.planes.data(), 2, cv.sigma, opt.mixture_outlier, opt.mixture_iterations);
-          // A side that is no plane (curved, or a third face): no wedge.
-          if (cv.fitted && opt.regroup_passes > 0) regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
-          const double rms0 = cv.fitted ? plane_rms(points, side[0], cv.planes[0]) : 0.0;
-          const double rms1 = cv.fitted ? plane_rms(points, side[1], cv.planes[1]) : 0.0;
-          if (cv.fitted && opt.regroup_passes > 0) cv.fitted = rms0 <= max_rms * mu && rms1 <= max_rms * mu;
-          // A wider neighborhood where both sides stay planar: the fits'
-          // variance falls with their size, but a curved side or a third
-          // face raises the residual, and then the narrow fit stays.
-          if (cv.fitted && !cv.near_junction && opt.grow_rings > opt.rings) {
-            rings.collect(graph, p, opt.grow_rings, wide);
-            std::array<Plane, 2> planes = cv.planes;
-            bool ok = true;
-            for (int pass = 0; pass < std::max(1, opt.regroup_passes) && ok; ++pass) {
-              regroup_wedge(points, wide, planes.data(), wide_side.data());
-              ok = fit_plane(points, wide_side[0].data(), wide_side[0].size(), planes[0]) &&
-                   fit_plane(points, wide_side[1].data(), wide_side[1].size(), planes[1]);
-            }
-            if (ok && mixture)
-              ok = fit_mixture(points, wide, planes.data(), 2, cv.sigma, opt.mixture_outlier, opt.mixture_iterations);
-            if (ok) {
-              regroup_wedge(points, wide, planes.data(), wide_side.data());
-              const double tol = 1.0 + opt.grow_tolerance;
-              if (plane_rms(points, wide_side[0], planes[0]) <= tol * rms0 &&
-                  plane_rms(points, wide_side[1], planes[1]) <= tol * rms1) {
-                cv.planes = planes;
-                cv.wide.swap(wide);
-                ++w.grown;
-              }
-            }
-          }
-        } else if (cv.fitted) {
-          RefineSummary sum;
-          if (mixture &&
-              mixture_weights(points, cv.fit_hood(), cv.planes.data(), 2, cv.sigma, opt.mixture_outlier, mix)) {
-            weighted_groups(cv.fit_hood(), mix, mix_groups, mix_weights);
-            sum = refine_wedge(points, mix_groups[0], mix_groups[1], cv.planes, row(points, p), mu, opt.refine_options,
-                               &mix_weights[0], &mix_weights[1]);
-          } else {
-            regroup_wedge(points, cv.fit_hood(), cv.planes.data(), side.data());
-            sum = refine_wedge(points, side[0], side[1], cv.planes, row(points, p), mu, opt.refine_options);
-          }
-          if (sum.usable) {
-            ++w.refined;
-            w.changed += sum.changed ? 1 : 0;
-            w.cost0 += sum.initial_cost;
-            w.cost1 += sum.final_cost;
-          }
-        }
-        if (!cv.fitted) return;
-        Eigen::Vector3d point, dir;
-        if (!intersect_planes(cv.planes[0], cv.planes[1], cv.smooth, point, dir, min_angle)) {
-          if (!robust) cv.fitted = false;
-          return;
-        }
-        const Eigen::Vector3d r = project_onto_line(row(points, p), point, dir);
-        if ((r - row(points, p)).norm() <= opt.max_move * mu && r.allFinite()) {
-          w.recovered[i] = r;
-        } else if (!robust) {
-          cv.fitted = false;
-        }
-      };
-#pragma omp for schedule(dynamic, 1)
-      for (std::int64_t s = 0; s < S; ++s) {
-        StripWork& w = work[static_cast<std::size_t>(s)];
-        if (!w.crease) continue;
-        const Strip& strip = strips[static_cast<std::size_t>(s)];
-        const std::size_t m = strip.vertices.size();
-        if (!robust) {
-          const auto stride = static_cast<std::size_t>(opt.fit_stride);
-          for (std::size_t i = 0, last = 0; i < m; ++i) {
-            CreaseVertex& cv = w.v[i];
-            cv.own = i % stride == 0 || i + 1 == m;
-            cv.prev_anchor = cv.own ? i : last;
-            if (cv.own) last = i;
-          }
-          for (std::size_t i = m, next = m; i-- > 0;) {
-            if (w.v[i].own) next = i;
-            w.v[i].next_anchor = next;
-          }
-          for (std::size_t i = 0; i < m; ++i)
-            if (w.v[i].own) fit_vertex(w, strip, i);
-          for (std::size_t i = 0; i < m; ++i) {
-            if (w.v[i].own || interpolate(w, strip, i, true)) continue;
-            w.v[i].own = true;
-            fit_vertex(w, strip, i);
-          }
-          w.wedges = 0;
-          w.failed = 0;
-          w.interpolated = 0;
-          for (const CreaseVertex& cv : w.v) {
-            ++(cv.fitted ? w.wedges : w.failed);
-            w.interpolated += cv.fitted && !cv.own ? 1 : 0;
-          }
-        } else {
-          for (std::size_t i = 0; i < m; ++i)
-            if (w.v[i].own) fit_vertex(w, strip, i);
-          // Between the refined anchors; where their lines no longer allow
-          // it, the linear placement stays.
-          for (std::size_t i = 0; i < m; ++i)
-            if (!w.v[i].own) interpolate(w, strip, i, false);
-        }
+        rings.collect(graph, strip.vertices[i], opt.rings, cv.hood);
+        for (std::int32_t q : cv.hood) cv.hood_radius = std::max(cv.hood_radius, (row(points, q) - cv.smooth).norm());
       }
     }
-  };
-  fit_wedges(false);
-  out.timings.push_back({"wedge fits", ms_since(t0)});
-  if (refine) {
-    t0 = Clock::now();
-    fit_wedges(true);
-    out.timings.push_back({"wedge refinement", ms_since(t0)});
   }
-
-  // Curved sides: quadratic patches over the two planes (recovery/patches.h).
-  if (opt.curved) {
-    t0 = Clock::now();
-#pragma omp parallel num_threads(threads)
-    {
-      std::array<std::vector<std::int32_t>, 2> side;
-      std::vector<std::vector<double>> mix;
-#pragma omp for schedule(dynamic, 1)
-      for (std::int64_t s = 0; s < S; ++s) {
-        StripWork& w = work[static_cast<std::size_t>(s)];
-        if (!w.crease) continue;
-        const Strip& strip = strips[static_cast<std::size_t>(s)];
-        std::size_t moved = 0;
-        for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
-          CreaseVertex& cv = w.v[i];
-          if (!cv.fitted || cv.near_junction || !cv.own) continue;
-          const std::int32_t p = strip.vertices[i];
-          const double mu = density[p] > 0 ? density[p] : 1.0;
-          Eigen::Vector3d point, dir;
-          if (!intersect_planes(cv.planes[0], cv.planes[1], cv.smooth, point, dir, min_angle)) continue;
-          // Each side's points: the mixture weights of the two planes over
-          // the whole neighborhood, else the bisector's groups.
-          const bool soft = mixture && mixture_weights(points, cv.fit_hood(), cv.planes.data(), 2, cv.sigma,
-                                                       opt.mixture_outlier, mix);
-          if (!soft) regroup_wedge(points, cv.fit_hood(), cv.planes.data(), side.data());
-          std::array<QuadraticPatch, 2> patch;
-          bool curved = false, ok = true;
-          if (soft) {
-            // One round of the mixture with the patches' residuals: far from
-            // the crease a curved side leaves its plane by more than the noise.
-            for (std::size_t g = 0; g < 2 && ok; ++g)
-              ok = fit_quadratic_patch(points, cv.fit_hood().data(), cv.fit_hood().size(), cv.planes[g], w.recovered[i],
-                                       dir, patch[g], mix[g].data());
-            ok = ok && mixture_weights(points, cv.fit_hood(), cv.planes.data(), 2, cv.sigma, opt.mixture_outlier, mix,
-                                       patch.data());
-          }
-          for (std::size_t g = 0; g < 2 && ok; ++g) {
-            const std::vector<std::int32_t>& ids = soft ? cv.fit_hood() : side[g];
-            const double* wt = soft ? mix[g].data() : nullptr;
-            ok = fit_quadratic_patch(points, ids.data(), ids.size(), cv.planes[g], w.recovered[i], dir, patch[g], wt);
-            if (!ok) break;
-            // Keep the side's plane unless the patch explains significantly
-            // more: the F statistic of the three quadratic terms.
-            // The patch's residual is its (weighted) RMS; the plane's here.
-            double k = 0, ss_plane = 0;
-            for (std::size_t j = 0; j < ids.size(); ++j) {
-              const double wj = wt != nullptr ? wt[j] : 1.0;
-              if (wj == 0.0) continue;
-              const double dp = cv.planes[g].signed_distance(row(points, ids[j]));
-              k += wj;
-              ss_plane += wj * dp * dp;
-            }
-            const double ss_patch = patch[g].rms * patch[g].rms * k;
-            const double f = (ss_plane - ss_patch) / 3.0 / std::max(ss_patch / std::max(k - 6.0, 1.0), 1e-300);
-            if (f > opt.curved_f) {
-              curved = true;
-            } else {
-              patch[g].c.setZero();  // the plane itself, in the patch's frame
-            }
-          }
-          Eigen::Vector3d x;
-          if (ok && curved &&
-              intersect_patches(patch[0], patch[1], w.recovered[i], dir, opt.curved_max_move * mu, min_angle, x)) {
-            w.recovered[i] = x;
-            cv.curved = true;
-            cv.patch = patch;
-            ++moved;
-          }
-        }
-        // Between two anchors: each anchor's patches (or its line) place the
-        // vertex, which goes between the two places as in the wedge fits.
-        for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
-          const CreaseVertex& cv = w.v[i];
-          if (!cv.fitted || cv.near_junction || cv.own) continue;
-          const CreaseVertex& va = w.v[cv.prev_anchor];
-          const CreaseVertex& vb = w.v[cv.next_anchor];
-          if (!va.curved && !vb.curved) continue;
-          const std::int32_t p = strip.vertices[i];
-          const double mu = density[p] > 0 ? density[p] : 1.0;
-          Eigen::Vector3d x[2], dir;
-          bool ok = true;
-          for (int e = 0; e < 2 && ok; ++e) {
-            const CreaseVertex& anchor = e == 0 ? va : vb;
-            ok = line_point(anchor, p, x[e], dir);
-            Eigen::Vector3d y;
-            if (ok && anchor.curved &&
-                intersect_patches(anchor.patch[0], anchor.patch[1], x[e], dir, opt.curved_max_move * mu, min_angle, y))
-              x[e] = y;
-          }
-          if (!ok) continue;
-          const double t =
-              static_cast<double>(i - cv.prev_anchor) / static_cast<double>(cv.next_anchor - cv.prev_anchor);
-          w.recovered[i] = (1.0 - t) * x[0] + t * x[1];
-          ++moved;
-        }
-        w.curved = moved;
-      }
-    }
-    out.timings.push_back({"curved sides", ms_since(t0)});
-  }
-
-  // Final sides: each neighbor's nearer plane of the fits around it, by
-  // weighted majority (the votes above split about the spline point).
-  t0 = Clock::now();
-#pragma omp parallel num_threads(threads)
-  {
-    std::unordered_map<std::int32_t, std::pair<double, double>> votes;
-#pragma omp for schedule(dynamic, 1)
-    for (std::int64_t s = 0; s < S; ++s) {
-      StripWork& w = work[static_cast<std::size_t>(s)];
-      if (!w.crease) continue;
-      votes.clear();
-      const Strip& strip = strips[static_cast<std::size_t>(s)];
-      for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
-        const CreaseVertex& cv = w.v[i];
-        if (!cv.fitted || cv.near_junction) continue;
-        const double mu = density[strip.vertices[i]] > 0 ? density[strip.vertices[i]] : 1.0;
-        for (std::int32_t q : cv.fit_hood()) {
-          const Eigen::Vector3d x = row(points, q);
-          const int g = nearest_plane(x, cv.planes.data(), 2, 0.1 * mu);
-          if (g < 0) continue;
-          const double wt = vote_weight((x - w.recovered[i]).norm(), mu);
-          auto& v = votes[q];
-          v.first += g == 0 ? wt : -wt;
-          v.second += wt;
-        }
-      }
-      w.groups = groups_from_votes(votes, opt.vote_margin);
-    }
-  }
-  out.timings.push_back({"sides", ms_since(t0)});
+  mark_near_junctions(false);
+  const double vertex_hood_ms = ms_since(t0);
 
   // --- Junctions (Sec. 4.2) ---------------------------------------------------
   t0 = Clock::now();
@@ -1061,6 +734,400 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     }
   }
   out.timings.push_back({"junctions", junction_hood_ms + ms_since(t0)});
+  // The vertices about a junction whose fit was rejected are fitted like
+  // any other crease vertex (they keep no junction planes).
+  t0 = Clock::now();
+  mark_near_junctions(true);
+
+  // --- Wedge grouping by votes along each crease strip (Sec. 4.1) ------------
+#pragma omp parallel num_threads(threads)
+  {
+    std::vector<Eigen::Vector2d> flat;
+    std::unordered_map<std::int32_t, std::pair<double, double>> votes;  // point -> (vote, total weight)
+#pragma omp for schedule(dynamic, 1)
+    for (std::int64_t s = 0; s < S; ++s) {
+      StripWork& w = work[static_cast<std::size_t>(s)];
+      if (!w.crease) continue;
+      const Strip& strip = strips[static_cast<std::size_t>(s)];
+      votes.clear();
+      for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
+        CreaseVertex& cv = w.v[i];
+        const std::int32_t p = strip.vertices[i];
+        const double mu = density[p] > 0 ? density[p] : 1.0;
+        if (cv.near_junction) continue;
+        const Eigen::Vector3d y = cv.tangent.cross(cv.frame_x);
+        flat.clear();
+        for (std::int32_t q : cv.hood) {
+          const Eigen::Vector3d d = row(points, q) - cv.smooth;
+          flat.emplace_back(d.dot(cv.frame_x), d.dot(y));
+        }
+        const WedgeSplit split = fit_wedge_2d(flat);
+        if (!split.valid) continue;
+        for (std::size_t j = 0; j < cv.hood.size(); ++j) {
+          const double r = flat[j].norm();
+          if (r < 0.3 * mu) continue;  // on the apex: no side
+          const double wt = vote_weight(r, mu);
+          auto& v = votes[cv.hood[j]];
+          v.first += split.group[j] == 0 ? wt : -wt;
+          v.second += wt;
+        }
+      }
+      w.groups = groups_from_votes(votes, opt.vote_margin);
+    }
+  }
+  out.timings.push_back({"wedge grouping", vertex_hood_ms + ms_since(t0)});
+
+  // --- Two-plane fits and projection onto their intersection (Sec. 4.1) -----
+  t0 = Clock::now();
+  // The line of a fitted vertex's planes, as the projection of point p
+  // onto it; false where the planes give none or p would move too far.
+  const auto line_point = [&](const CreaseVertex& cv, std::int32_t p, Eigen::Vector3d& r, Eigen::Vector3d& dir) {
+    const double mu = density[p] > 0 ? density[p] : 1.0;
+    Eigen::Vector3d point;
+    if (!cv.fitted || !intersect_planes(cv.planes[0], cv.planes[1], cv.smooth, point, dir, min_angle)) return false;
+    r = project_onto_line(row(points, p), point, dir);
+    return r.allFinite() && (r - row(points, p)).norm() <= opt.max_move * mu;
+  };
+  // Fits at every fit_stride-th vertex of a strip and at its last one (the
+  // anchors); neighborhoods of several rings overlap almost wholly from one
+  // vertex to the next. A vertex between two anchors whose lines place it
+  // within fit_agreement mu of each other is placed between the two, by its
+  // index; elsewhere it gets a fit of its own.
+  const auto interpolate = [&](StripWork& w, const Strip& strip, std::size_t i, bool check) {
+    CreaseVertex& cv = w.v[i];
+    const std::size_t a = cv.prev_anchor, b = cv.next_anchor;
+    const std::int32_t p = strip.vertices[i];
+    const double mu = density[p] > 0 ? density[p] : 1.0;
+    // A wedge fit inside a junction's neighborhood may hold a third face;
+    // the junction replaces it, not the vertices outside.
+    if (w.v[a].near_junction != cv.near_junction || w.v[b].near_junction != cv.near_junction) return false;
+    Eigen::Vector3d ra, rb, da, db;
+    if (!line_point(w.v[a], p, ra, da) || !line_point(w.v[b], p, rb, db)) return false;
+    if (check && (ra - rb).norm() > opt.fit_agreement * mu) return false;
+    const double t = b > a ? static_cast<double>(i - a) / static_cast<double>(b - a) : 0.0;
+    const CreaseVertex& near = t <= 0.5 ? w.v[a] : w.v[b];
+    cv.planes = near.planes;
+    cv.sigma = near.sigma;
+    cv.fitted = true;
+    w.recovered[i] = (1.0 - t) * ra + t * rb;
+    return true;
+  };
+  const auto fit_wedges = [&](bool robust) {
+#pragma omp parallel num_threads(threads)
+    {
+      std::array<std::vector<std::int32_t>, 2> side, wide_side;
+      std::vector<std::vector<double>> mix, mix_weights;
+      std::vector<std::vector<std::int32_t>> mix_groups;
+      RingCollector rings(robust || opt.grow_rings <= opt.rings ? 0 : n);
+      std::vector<std::int32_t> wide;
+      const auto fit_vertex = [&](StripWork& w, const Strip& strip, std::size_t i) {
+        CreaseVertex& cv = w.v[i];
+        const std::int32_t p = strip.vertices[i];
+        const double mu = density[p] > 0 ? density[p] : 1.0;
+        if (!robust) {
+          side[0].clear();
+          side[1].clear();
+          for (std::int32_t q : cv.hood) {
+            const int g = group_of(w, q);
+            if (g >= 0) side[static_cast<std::size_t>(g)].push_back(q);
+          }
+          cv.fitted = fit_plane(points, side[0].data(), side[0].size(), cv.planes[0]) &&
+                      fit_plane(points, side[1].data(), side[1].size(), cv.planes[1]);
+          // The votes split about the spline point, which is off the true
+          // crease; regroup the neighbors and refit: first by the nearer
+          // plane, which finds the two faces even from poor first planes,
+          // then by the planes' bisector, which is not biased by noise.
+          for (int pass = 0; pass < 2 * opt.regroup_passes && cv.fitted; ++pass) {
+            if (pass < opt.regroup_passes)
+              regroup(points, cv.hood, cv.planes.data(), 2, 0.1 * mu, side.data());
+            else
+              regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
+            std::array<Plane, 2> planes = cv.planes;
+            if (fit_plane(points, side[0].data(), side[0].size(), planes[0]) &&
+                fit_plane(points, side[1].data(), side[1].size(), planes[1]))
+              cv.planes = planes;
+          }
+          // The mixture's noise deviation: the hard fit's residual.
+          if (cv.fitted && mixture) {
+            regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
+            cv.sigma = std::max(groups_rms(points, side.data(), cv.planes.data(), 2), kMinMixtureSigma * mu);
+          }
+          if (cv.fitted && mixture)
+            fit_mixture(points, cv.hood, cv.planes.data(), 2, cv.sigma, opt.mixture_outlier, opt.mixture_iterations);
+          // A side that is no plane (curved, or a third face): no wedge.
+          if (cv.fitted && opt.regroup_passes > 0) regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
+          const double rms0 = cv.fitted ? plane_rms(points, side[0], cv.planes[0]) : 0.0;
+          const double rms1 = cv.fitted ? plane_rms(points, side[1], cv.planes[1]) : 0.0;
+          if (cv.fitted && opt.regroup_passes > 0) cv.fitted = rms0 <= max_rms * mu && rms1 <= max_rms * mu;
+          // A wider neighborhood where both sides stay planar: the fits'
+          // variance falls with their size, but a curved side or a third
+          // face raises the residual, and then the narrow fit stays.
+          if (cv.fitted && !cv.near_junction && opt.grow_rings > opt.rings) {
+            rings.collect(graph, p, opt.grow_rings, wide);
+            std::array<Plane, 2> planes = cv.planes;
+            bool ok = true;
+            for (int pass = 0; pass < std::max(1, opt.regroup_passes) && ok; ++pass) {
+              regroup_wedge(points, wide, planes.data(), wide_side.data());
+              ok = fit_plane(points, wide_side[0].data(), wide_side[0].size(), planes[0]) &&
+                   fit_plane(points, wide_side[1].data(), wide_side[1].size(), planes[1]);
+            }
+            if (ok && mixture)
+              ok = fit_mixture(points, wide, planes.data(), 2, cv.sigma, opt.mixture_outlier, opt.mixture_iterations);
+            if (ok) {
+              regroup_wedge(points, wide, planes.data(), wide_side.data());
+              const double tol = 1.0 + opt.grow_tolerance;
+              if (plane_rms(points, wide_side[0], planes[0]) <= tol * rms0 &&
+                  plane_rms(points, wide_side[1], planes[1]) <= tol * rms1) {
+                cv.planes = planes;
+                cv.wide.swap(wide);
+                ++w.grown;
+              }
+            }
+          }
+        } else if (cv.fitted) {
+          RefineSummary sum;
+          if (mixture &&
+              mixture_weights(points, cv.fit_hood(), cv.planes.data(), 2, cv.sigma, opt.mixture_outlier, mix)) {
+            weighted_groups(cv.fit_hood(), mix, mix_groups, mix_weights);
+            sum = refine_wedge(points, mix_groups[0], mix_groups[1], cv.planes, row(points, p), mu, opt.refine_options,
+                               &mix_weights[0], &mix_weights[1]);
+          } else {
+            regroup_wedge(points, cv.fit_hood(), cv.planes.data(), side.data());
+            sum = refine_wedge(points, side[0], side[1], cv.planes, row(points, p), mu, opt.refine_options);
+          }
+          if (sum.usable) {
+            ++w.refined;
+            w.changed += sum.changed ? 1 : 0;
+            w.cost0 += sum.initial_cost;
+            w.cost1 += sum.final_cost;
+          }
+        }
+        if (!cv.fitted) return;
+        Eigen::Vector3d point, dir;
+        if (!intersect_planes(cv.planes[0], cv.planes[1], cv.smooth, point, dir, min_angle)) {
+          if (!robust) cv.fitted = false;
+          return;
+        }
+        const Eigen::Vector3d r = project_onto_line(row(points, p), point, dir);
+        if ((r - row(points, p)).norm() <= opt.max_move * mu && r.allFinite()) {
+          w.recovered[i] = r;
+        } else if (!robust) {
+          cv.fitted = false;
+        }
+      };
+#pragma omp for schedule(dynamic, 1)
+      for (std::int64_t s = 0; s < S; ++s) {
+        StripWork& w = work[static_cast<std::size_t>(s)];
+        if (!w.crease) continue;
+        const Strip& strip = strips[static_cast<std::size_t>(s)];
+        const std::size_t m = strip.vertices.size();
+        if (!robust) {
+          const auto stride = static_cast<std::size_t>(opt.fit_stride);
+          for (std::size_t i = 0, last = 0; i < m; ++i) {
+            CreaseVertex& cv = w.v[i];
+            cv.own = i % stride == 0 || i + 1 == m;
+            cv.prev_anchor = cv.own ? i : last;
+            if (cv.own) last = i;
+          }
+          for (std::size_t i = m, next = m; i-- > 0;) {
+            if (w.v[i].own) next = i;
+            w.v[i].next_anchor = next;
+          }
+          for (std::size_t i = 0; i < m; ++i)
+            if (w.v[i].own) fit_vertex(w, strip, i);
+          for (std::size_t i = 0; i < m; ++i) {
+            if (w.v[i].own || interpolate(w, strip, i, true)) continue;
+            w.v[i].own = true;
+            fit_vertex(w, strip, i);
+          }
+          // A vertex whose own fit failed (a third face, a curved side) takes
+          // the line of the nearest vertex within kBorrowedReach that has a
+          // fit of its own, where that moves it at most kBorrowedMove mu:
+          // farther, near a corner, the line is another crease's.
+          for (std::size_t i = 0; i < m; ++i) {
+            CreaseVertex& cv = w.v[i];
+            if (cv.fitted) continue;
+            const auto source = [&](std::size_t j) {
+              return w.v[j].fitted && w.v[j].own && w.v[j].near_junction == cv.near_junction;
+            };
+            std::size_t src = m;
+            for (std::size_t d = 1; d <= kBorrowedReach && src == m; ++d) {
+              if (i >= d && source(i - d))
+                src = i - d;
+              else if (i + d < m && source(i + d))
+                src = i + d;
+            }
+            if (src == m) continue;
+            const Eigen::Vector3d spline_point = w.recovered[i];
+            cv.prev_anchor = cv.next_anchor = src;
+            cv.own = false;
+            const std::int32_t p = strip.vertices[i];
+            const double mu = density[p] > 0 ? density[p] : 1.0;
+            if (!interpolate(w, strip, i, false) || (w.recovered[i] - row(points, p)).norm() > kBorrowedMove * mu) {
+              w.recovered[i] = spline_point;
+              cv.own = true;
+              cv.fitted = false;
+            }
+          }
+          w.wedges = 0;
+          w.failed = 0;
+          w.interpolated = 0;
+          w.borrowed = 0;
+          for (const CreaseVertex& cv : w.v) {
+            ++(cv.fitted ? w.wedges : w.failed);
+            if (cv.fitted && !cv.own) ++(cv.prev_anchor == cv.next_anchor ? w.borrowed : w.interpolated);
+          }
+        } else {
+          for (std::size_t i = 0; i < m; ++i)
+            if (w.v[i].own) fit_vertex(w, strip, i);
+          // Between the refined anchors; where their lines no longer allow
+          // it, the linear placement stays.
+          for (std::size_t i = 0; i < m; ++i)
+            if (!w.v[i].own) interpolate(w, strip, i, false);
+        }
+      }
+    }
+  };
+  fit_wedges(false);
+  out.timings.push_back({"wedge fits", ms_since(t0)});
+  if (refine) {
+    t0 = Clock::now();
+    fit_wedges(true);
+    out.timings.push_back({"wedge refinement", ms_since(t0)});
+  }
+
+  // Curved sides: quadratic patches over the two planes (recovery/patches.h).
+  if (opt.curved) {
+    t0 = Clock::now();
+#pragma omp parallel num_threads(threads)
+    {
+      std::array<std::vector<std::int32_t>, 2> side;
+      std::vector<std::vector<double>> mix;
+#pragma omp for schedule(dynamic, 1)
+      for (std::int64_t s = 0; s < S; ++s) {
+        StripWork& w = work[static_cast<std::size_t>(s)];
+        if (!w.crease) continue;
+        const Strip& strip = strips[static_cast<std::size_t>(s)];
+        std::size_t moved = 0;
+        for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
+          CreaseVertex& cv = w.v[i];
+          if (!cv.fitted || cv.near_junction || !cv.own) continue;
+          const std::int32_t p = strip.vertices[i];
+          const double mu = density[p] > 0 ? density[p] : 1.0;
+          Eigen::Vector3d point, dir;
+          if (!intersect_planes(cv.planes[0], cv.planes[1], cv.smooth, point, dir, min_angle)) continue;
+          // Each side's points: the mixture weights of the two planes over
+          // the whole neighborhood, else the bisector's groups.
+          const bool soft = mixture && mixture_weights(points, cv.fit_hood(), cv.planes.data(), 2, cv.sigma,
+                                                       opt.mixture_outlier, mix);
+          if (!soft) regroup_wedge(points, cv.fit_hood(), cv.planes.data(), side.data());
+          std::array<QuadraticPatch, 2> patch;
+          bool curved = false, ok = true;
+          if (soft) {
+            // One round of the mixture with the patches' residuals: far from
+            // the crease a curved side leaves its plane by more than the noise.
+            for (std::size_t g = 0; g < 2 && ok; ++g)
+              ok = fit_quadratic_patch(points, cv.fit_hood().data(), cv.fit_hood().size(), cv.planes[g], w.recovered[i],
+                                       dir, patch[g], mix[g].data());
+            ok = ok && mixture_weights(points, cv.fit_hood(), cv.planes.data(), 2, cv.sigma, opt.mixture_outlier, mix,
+                                       patch.data());
+          }
+          for (std::size_t g = 0; g < 2 && ok; ++g) {
+            const std::vector<std::int32_t>& ids = soft ? cv.fit_hood() : side[g];
+            const double* wt = soft ? mix[g].data() : nullptr;
+            ok = fit_quadratic_patch(points, ids.data(), ids.size(), cv.planes[g], w.recovered[i], dir, patch[g], wt);
+            if (!ok) break;
+            // Keep the side's plane unless the patch explains significantly
+            // more: the F statistic of the three quadratic terms.
+            // The patch's residual is its (weighted) RMS; the plane's here.
+            double k = 0, ss_plane = 0;
+            for (std::size_t j = 0; j < ids.size(); ++j) {
+              const double wj = wt != nullptr ? wt[j] : 1.0;
+              if (wj == 0.0) continue;
+              const double dp = cv.planes[g].signed_distance(row(points, ids[j]));
+              k += wj;
+              ss_plane += wj * dp * dp;
+            }
+            const double ss_patch = patch[g].rms * patch[g].rms * k;
+            const double f = (ss_plane - ss_patch) / 3.0 / std::max(ss_patch / std::max(k - 6.0, 1.0), 1e-300);
+            if (f > opt.curved_f) {
+              curved = true;
+            } else {
+              patch[g].c.setZero();  // the plane itself, in the patch's frame
+            }
+          }
+          Eigen::Vector3d x;
+          if (ok && curved &&
+              intersect_patches(patch[0], patch[1], w.recovered[i], dir, opt.curved_max_move * mu, min_angle, x)) {
+            w.recovered[i] = x;
+            cv.curved = true;
+            cv.patch = patch;
+            ++moved;
+          }
+        }
+        // Between two anchors: each anchor's patches (or its line) place the
+        // vertex, which goes between the two places as in the wedge fits.
+        for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
+          const CreaseVertex& cv = w.v[i];
+          if (!cv.fitted || cv.near_junction || cv.own) continue;
+          const CreaseVertex& va = w.v[cv.prev_anchor];
+          const CreaseVertex& vb = w.v[cv.next_anchor];
+          if (!va.curved && !vb.curved) continue;
+          const std::int32_t p = strip.vertices[i];
+          const double mu = density[p] > 0 ? density[p] : 1.0;
+          Eigen::Vector3d x[2], dir;
+          bool ok = true;
+          for (int e = 0; e < 2 && ok; ++e) {
+            const CreaseVertex& anchor = e == 0 ? va : vb;
+            ok = line_point(anchor, p, x[e], dir);
+            Eigen::Vector3d y;
+            if (ok && anchor.curved &&
+                intersect_patches(anchor.patch[0], anchor.patch[1], x[e], dir, opt.curved_max_move * mu, min_angle, y))
+              x[e] = y;
+          }
+          if (!ok) continue;
+          const double t = cv.next_anchor > cv.prev_anchor ? static_cast<double>(i - cv.prev_anchor) /
+                                                                 static_cast<double>(cv.next_anchor - cv.prev_anchor)
+                                                           : 0.0;
+          w.recovered[i] = (1.0 - t) * x[0] + t * x[1];
+          ++moved;
+        }
+        w.curved = moved;
+      }
+    }
+    out.timings.push_back({"curved sides", ms_since(t0)});
+  }
+
+  // Final sides: each neighbor's nearer plane of the fits around it, by
+  // weighted majority (the votes above split about the spline point).
+  t0 = Clock::now();
+#pragma omp parallel num_threads(threads)
+  {
+    std::unordered_map<std::int32_t, std::pair<double, double>> votes;
+#pragma omp for schedule(dynamic, 1)
+    for (std::int64_t s = 0; s < S; ++s) {
+      StripWork& w = work[static_cast<std::size_t>(s)];
+      if (!w.crease) continue;
+      votes.clear();
+      const Strip& strip = strips[static_cast<std::size_t>(s)];
+      for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
+        const CreaseVertex& cv = w.v[i];
+        if (!cv.fitted || cv.near_junction) continue;
+        const double mu = density[strip.vertices[i]] > 0 ? density[strip.vertices[i]] : 1.0;
+        for (std::int32_t q : cv.fit_hood()) {
+          const Eigen::Vector3d x = row(points, q);
+          const int g = nearest_plane(x, cv.planes.data(), 2, 0.1 * mu);
+          if (g < 0) continue;
+          const double wt = vote_weight((x - w.recovered[i]).norm(), mu);
+          auto& v = votes[q];
+          v.first += g == 0 ? wt : -wt;
+          v.second += wt;
+        }
+      }
+      w.groups = groups_from_votes(votes, opt.vote_margin);
+    }
+  }
+  out.timings.push_back({"sides", ms_since(t0)});
 
   // --- Gather, in a fixed order ---------------------------------------------
   // Sides: the strongest crease vote; points near a junction take its sector.
@@ -1182,6 +1249,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     out.stats.wedges_failed += w.failed;
     out.stats.wedges_grown += w.grown;
     out.stats.wedges_interpolated += w.interpolated;
+    out.stats.wedges_borrowed += w.borrowed;
     out.stats.wedges_curved += w.curved;
     out.stats.refined += w.refined;
     out.stats.refine_changed += w.changed;

@@ -17,8 +17,11 @@ struct RecoveryStats {
   std::size_t wedges = 0;         ///< crease points with a two-plane fit
   std::size_t wedges_failed = 0;  ///< crease points left at their spline position
   std::size_t wedges_grown = 0;   ///< crease points fitted on the wider neighborhood (RecoveryOptions::grow_rings)
-  std::size_t wedges_interpolated =
-      0;                           ///< ... of which placed between the fits about them (RecoveryOptions::fit_stride)
+  /// crease points of `wedges` placed between the fits about them (RecoveryOptions::fit_stride)
+  std::size_t wedges_interpolated = 0;
+  /// crease points of `wedges` placed on the line of a neighbor's fit,
+  /// their own having failed (within 4 strip vertices, moving at most 1.2 mu)
+  std::size_t wedges_borrowed = 0;
   std::size_t wedges_curved = 0;   ///< crease points moved onto curved side patches (recovery/patches.h)
   std::size_t corners = 0;         ///< junctions with a corner fit
   std::size_t corners_failed = 0;  ///< junctions left at their detected position
