@@ -51,54 +51,69 @@ echo "lies within 1.5 mu of a true crease (the same vertices in every column); c
 echo "the junctions within 4.5 mu of a true corner. Noise: std. dev. along the normal, in units of the"
 echo "clean sample's mu (1 mu = 1.47 spacings sqrt(area / N) here; the column in brackets)."
 echo
-echo "| shape | noise | regime | vertices | detected | splines | linear | Ceres | Ceres, hard sides | corners | corner detected | corner linear | corner Ceres | refined | changed | curved | grown |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| shape | noise | regime | vertices | detected | splines | linear | Ceres | Ceres, hard sides | Ceres, every vertex fitted | Ceres, lines not smoothed | corners | corner detected | corner linear | corner Ceres | refined | changed | curved | grown | between fits |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 NOISES=(0 0.2 0.5 1)
 [[ $QUICK == 1 ]] && NOISES=(0 0.5)
 for shape in cube fandisk; do
   for noise in "${NOISES[@]}"; do
     line=$("$BENCH" --shape "$shape" --n 100000 --noise-mu "$noise" --threads "$THREADS" --tsv)
     hard=$("$BENCH" --shape "$shape" --n 100000 --noise-mu "$noise" --threads "$THREADS" --mixture 0 --tsv)
-    printf '| %s | %s (%s) | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$shape" "$noise" "$(field "$line" noise)" \
+    every=$("$BENCH" --shape "$shape" --n 100000 --noise-mu "$noise" --threads "$THREADS" --fit-stride 1 --tsv)
+    raw=$("$BENCH" --shape "$shape" --n 100000 --noise-mu "$noise" --threads "$THREADS" --line-window 0 --tsv)
+    printf '| %s | %s (%s) | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$shape" "$noise" "$(field "$line" noise)" \
       "$(field "$line" regime)" "$(field "$line" measured)" "$(field "$line" rms_detected_mu)" \
       "$(field "$line" rms_spline_mu)" "$(field "$line" rms_linear_mu)" "$(field "$line" rms_ceres_mu)" \
-      "$(field "$hard" rms_ceres_mu)" \
+      "$(field "$hard" rms_ceres_mu)" "$(field "$every" rms_ceres_mu)" "$(field "$raw" rms_ceres_mu)" \
       "$(field "$line" corners)" "$(field "$line" corner_detected_mu)" "$(field "$line" corner_linear_mu)" \
       "$(field "$line" corner_ceres_mu)" "$(field "$line" refined)" "$(field "$line" refine_changed)" \
-      "$(field "$line" wedges_curved)" "$(field "$line" wedges_grown)"
+      "$(field "$line" wedges_curved)" "$(field "$line" wedges_grown)" "$(field "$line" wedges_interpolated)"
   done
 done
 line=$("$BENCH" --shape random-cube --n 10000 --threads "$THREADS" --tsv)
 hard=$("$BENCH" --shape random-cube --n 10000 --threads "$THREADS" --mixture 0 --tsv)
-printf '| random cube (10k, paper) | 20%% | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' \
+every=$("$BENCH" --shape random-cube --n 10000 --threads "$THREADS" --fit-stride 1 --tsv)
+raw=$("$BENCH" --shape random-cube --n 10000 --threads "$THREADS" --line-window 0 --tsv)
+printf '| random cube (10k, paper) | 20%% | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' \
   "$(field "$line" regime)" "$(field "$line" measured)" "$(field "$line" rms_detected_mu)" \
   "$(field "$line" rms_spline_mu)" "$(field "$line" rms_linear_mu)" "$(field "$line" rms_ceres_mu)" \
-  "$(field "$hard" rms_ceres_mu)" \
+  "$(field "$hard" rms_ceres_mu)" "$(field "$every" rms_ceres_mu)" "$(field "$raw" rms_ceres_mu)" \
   "$(field "$line" corners)" "$(field "$line" corner_detected_mu)" "$(field "$line" corner_linear_mu)" \
   "$(field "$line" corner_ceres_mu)" "$(field "$line" refined)" "$(field "$line" refine_changed)" \
-  "$(field "$line" wedges_curved)" "$(field "$line" wedges_grown)"
+  "$(field "$line" wedges_curved)" "$(field "$line" wedges_grown)" "$(field "$line" wedges_interpolated)"
 echo
+time_row() {  # label shape n reps [options]
+  local label=$1 shape=$2 n=$3 reps=$4
+  shift 4
+  local line
+  line=$("$BENCH" --shape "$shape" --n "$n" --noise-mu "$NOISE" --threads "$THREADS" --reps "$reps" --tsv "$@")
+  printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$label" "$n" "$reps" \
+    "$(field "$line" t_detection)" "$(field "$line" t_ceres_splines)" "$(field "$line" t_ceres_wedge_grouping)" \
+    "$(field "$line" t_ceres_wedge_fits)" "$(field "$line" t_ceres_wedge_refinement)" "$(field "$line" t_ceres_curved_sides)" \
+    "$(field "$line" t_ceres_sides)" "$(field "$line" t_ceres_junctions)" "$(field "$line" t_ceres_line_smoothing)" \
+    "$(field "$line" t_ceres_total)" \
+    "$(field "$line" t_linear_total)" "$(field "$line" ceres_over_detection)"
+}
 for NOISE in 0 0.5; do
 echo "## Recovery time (noise $NOISE mu)"
 echo
 echo "Median ms over R runs; detection: all stages before recovery; ratio: recovery with Ceres / detection."
 echo
-echo "| shape | N | R | detection | splines | wedge grouping | wedge fits | wedge refinement | curved sides | sides | junctions | recovery (Ceres) | recovery (linear) | ratio |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| shape | N | R | detection | splines | wedge grouping | wedge fits | wedge refinement | curved sides | sides | junctions | line smoothing | recovery (Ceres) | recovery (linear) | ratio |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 SIZES=(100000 1000000)
 for shape in fandisk cube; do
   for n in "${SIZES[@]}"; do
     reps=5
     [[ $n == 1000000 ]] && reps=3
     [[ $QUICK == 1 ]] && reps=1
-    line=$("$BENCH" --shape "$shape" --n "$n" --noise-mu "$NOISE" --threads "$THREADS" --reps "$reps" --tsv)
-    printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$shape" "$n" "$reps" \
-      "$(field "$line" t_detection)" "$(field "$line" t_ceres_splines)" "$(field "$line" t_ceres_wedge_grouping)" \
-      "$(field "$line" t_ceres_wedge_fits)" "$(field "$line" t_ceres_wedge_refinement)" "$(field "$line" t_ceres_curved_sides)" \
-      "$(field "$line" t_ceres_sides)" "$(field "$line" t_ceres_junctions)" "$(field "$line" t_ceres_total)" \
-      "$(field "$line" t_linear_total)" "$(field "$line" ceres_over_detection)"
+    time_row "$shape" "$shape" "$n" "$reps"
   done
 done
+# The same with a fit at every crease vertex (choice 22), for comparison.
+reps=3
+[[ $QUICK == 1 ]] && reps=1
+time_row "fandisk, every vertex fitted" fandisk 1000000 "$reps" --fit-stride 1
 echo
 done
 echo "Targets: at noise 0.5 mu the recovered lines within 0.15 mu RMS; recovery at most 50% of detection at 1M."

@@ -83,7 +83,7 @@ struct RecoveryOptions {
   /// lower the residual significantly: F statistic above `curved_f`.
   bool curved = true;
   double curved_max_move = 1.0;
-  double curved_f = 10.0;
+  double curved_f = 5.0;
   RefineMethod refine = RefineMethod::Ceres;
   RefineOptions refine_options;  ///< loss and scale of the Ceres refinement
   int threads = 0;               ///< 0: OpenMP's default; results do not depend on it
