@@ -297,35 +297,48 @@ TEST(Recovery, FandiskAtHalfAMuOfNoiseMixtureFitsAreCloser) {
   EXPECT_LT(qs.rms_recovered, 0.85 * qh.rms_recovered);
 }
 
+/// Two extractions of one cloud, options `a` and `b`, and their line quality.
+struct TwoRuns {
+  FeatureResult a, b;
+  testing::RecoveryQuality qa, qb;
+  double mu = 0;
+};
+
+TwoRuns two_runs(const Shape& s, const ExtractOptions& a, const ExtractOptions& b) {
+  TwoRuns r;
+  r.a = extract_features(s.cloud, a);
+  r.b = extract_features(s.cloud, b);
+  r.mu = r.a.mean_density;
+  r.qa = testing::recovery_quality(s, r.a, 1.5 * r.mu);
+  r.qb = testing::recovery_quality(s, r.b, 1.5 * r.mu);
+  return r;
+}
+
 TEST(Recovery, FitStrideKeepsTheLinesOfFittingEveryVertex) {
   // Fandisk at 0.5 mu (curved creases and sides, junctions): fits at every
   // 4th strip vertex, the vertices between placed between the fits' lines.
   const TriangleMesh mesh = read_triangle_mesh(FEATLINE_DATA "/fandisk.off");
   const Shape s = testing::sample_mesh(mesh, 60000, 3, 0.73);
-  ExtractOptions o;
-  o.recovery.refine = RefineMethod::None;
-  const FeatureResult strided = extract_features(s.cloud, o);
-  o.recovery.fit_stride = 1;
-  const FeatureResult every = extract_features(s.cloud, o);
-  const double mu = strided.mean_density;
-  const testing::RecoveryQuality q4 = testing::recovery_quality(s, strided, 1.5 * mu);
-  const testing::RecoveryQuality q1 = testing::recovery_quality(s, every, 1.5 * mu);
-  const RecoveryStats& st = strided.recovery.stats;
+  ExtractOptions strided;
+  strided.recovery.refine = RefineMethod::None;
+  ExtractOptions every = strided;
+  every.recovery.fit_stride = 1;
+  const TwoRuns r = two_runs(s, strided, every);
+  const RecoveryStats& st = r.a.recovery.stats;
   std::cout << std::fixed << std::setprecision(4) << "fandisk 60k, noise 0.5 mu: " << st.wedges_interpolated << " of "
             << st.wedges << " crease points placed between fits; line RMS in mu: every vertex fitted "
-            << q1.rms_recovered / mu << ", every 4th " << q4.rms_recovered / mu << "; " << st.wedges_borrowed
+            << r.qb.rms_recovered / r.mu << ", every 4th " << r.qa.rms_recovered / r.mu << "; " << st.wedges_borrowed
             << " on a neighbor's line, their own fit having failed\n";
-  EXPECT_EQ(o.recovery.fit_stride, 1);
-  EXPECT_EQ(ExtractOptions().recovery.fit_stride, 4);
-  EXPECT_EQ(every.recovery.stats.wedges_interpolated, 0u);
+  EXPECT_EQ(strided.recovery.fit_stride, 4);
+  EXPECT_EQ(r.b.recovery.stats.wedges_interpolated, 0u);
   // At most 3 of 4 can be placed; most are, where the fits agree.
   EXPECT_GT(st.wedges_interpolated, st.wedges / 3);
   EXPECT_LT(st.wedges_interpolated, 3 * st.wedges / 4 + 1);
   EXPECT_GT(st.wedges_borrowed, 0u);
   EXPECT_LT(st.wedges_borrowed, st.wedges / 10);
-  ASSERT_GT(q4.measured, q4.vertices / 2);
-  EXPECT_LT(q4.rms_recovered, 1.05 * q1.rms_recovered);
-  EXPECT_LT(q4.rms_recovered / mu, 0.35);  // 60k points: 0.29
+  ASSERT_GT(r.qa.measured, r.qa.vertices / 2);
+  EXPECT_LT(r.qa.rms_recovered, 1.05 * r.qb.rms_recovered);
+  EXPECT_LT(r.qa.rms_recovered / r.mu, 0.35);  // 60k points: 0.26
 }
 
 TEST(Recovery, LineSmoothingBringsTheNoisyLinesCloser) {
@@ -333,23 +346,21 @@ TEST(Recovery, LineSmoothingBringsTheNoisyLinesCloser) {
   // the line; local regression along the strips averages that out.
   const TriangleMesh mesh = read_triangle_mesh(FEATLINE_DATA "/fandisk.off");
   const Shape s = testing::sample_mesh(mesh, 60000, 4, 0.73);
-  ExtractOptions o;
-  o.recovery.refine = RefineMethod::None;
-  const FeatureResult smoothed = extract_features(s.cloud, o);
-  o.recovery.line_window = 0;
-  const FeatureResult raw = extract_features(s.cloud, o);
-  const double mu = smoothed.mean_density;
-  const testing::RecoveryQuality qs = testing::recovery_quality(s, smoothed, 1.5 * mu);
-  const testing::RecoveryQuality qr = testing::recovery_quality(s, raw, 1.5 * mu);
+  ExtractOptions smooth;
+  smooth.recovery.refine = RefineMethod::None;
+  ExtractOptions raw = smooth;
+  raw.recovery.line_window = 0;
+  const TwoRuns r = two_runs(s, smooth, raw);
   std::cout << std::fixed << std::setprecision(4) << "fandisk 60k, noise 0.5 mu: line RMS in mu "
-            << qr.rms_recovered / mu << " as fitted, " << qs.rms_recovered / mu << " smoothed along the strips\n";
-  EXPECT_DOUBLE_EQ(ExtractOptions().recovery.line_window, 8.0);
-  ASSERT_GT(qs.measured, qs.vertices / 2);
-  EXPECT_LT(qs.rms_recovered, 0.95 * qr.rms_recovered);
+            << r.qb.rms_recovered / r.mu << " as fitted, " << r.qa.rms_recovered / r.mu
+            << " smoothed along the strips\n";
+  EXPECT_DOUBLE_EQ(smooth.recovery.line_window, 8.0);
+  ASSERT_GT(r.qa.measured, r.qa.vertices / 2);
+  EXPECT_LT(r.qa.rms_recovered, 0.95 * r.qb.rms_recovered);
   // Junctions keep their corners.
-  ASSERT_EQ(smoothed.recovery.corners.size(), raw.recovery.corners.size());
-  for (std::size_t j = 0; j < smoothed.recovery.corners.size(); ++j)
-    EXPECT_EQ(smoothed.recovery.corners[j], raw.recovery.corners[j]) << j;
+  ASSERT_EQ(r.a.recovery.corners.size(), r.b.recovery.corners.size());
+  for (std::size_t j = 0; j < r.a.recovery.corners.size(); ++j)
+    EXPECT_EQ(r.a.recovery.corners[j], r.b.recovery.corners[j]) << j;
   RecoveryOptions bad;
   bad.line_window = -1;
   EXPECT_THROW(bad.validate(), std::invalid_argument);
