@@ -142,9 +142,9 @@ ceres::Solver::Options solver_options(const RefineOptions& opt) {
 
 ceres::Problem::Options problem_options() {
   ceres::Problem::Options o;
-  // The loss and the manifold live on the caller's stack; ids are checked
-  // and blocks are added once, so Ceres' own checks would only cost time.
-  o.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  // The manifold and the costs live on the caller's stack (the costs apply
+  // the loss themselves); ids are checked and blocks are added once, so
+  // Ceres' own checks would only cost time.
   o.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   o.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   o.disable_all_safety_checks = true;
