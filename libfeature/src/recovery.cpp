@@ -282,7 +282,7 @@ struct CreaseVertex {
   std::array<Plane, 2> planes;
   bool fitted = false;                           // linear two-plane fit succeeded
   bool near_junction = false;                    // inside a junction's neighborhood: the junction decides
-  double hood_radius = 0;                        // farthest point of hood from smooth
+  double hood_radius = 0;                        // farthest point of hood from smooth (with the mixture)
   double sigma = 0;                              // noise deviation of its mixture fits, length units
   bool own = true;                               // fitted by itself (an anchor, or between anchors that disagree)
   std::size_t prev_anchor = 0, next_anchor = 0;  // the anchors about it (itself for an anchor)
@@ -493,7 +493,8 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
         CreaseVertex& cv = w.v[i];
         rings.collect(graph, strip.vertices[i], opt.rings, cv.hood);
-        for (std::int32_t q : cv.hood) cv.hood_radius = std::max(cv.hood_radius, (row(points, q) - cv.smooth).norm());
+        if (mixture)
+          for (std::int32_t q : cv.hood) cv.hood_radius = std::max(cv.hood_radius, (row(points, q) - cv.smooth).norm());
       }
     }
   }
@@ -806,8 +807,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     if (check && (ra - rb).norm() > opt.fit_agreement * mu) return false;
     const double t = b > a ? static_cast<double>(i - a) / static_cast<double>(b - a) : 0.0;
     const CreaseVertex& near = t <= 0.5 ? w.v[a] : w.v[b];
-    cv.planes = near.planes;
-    cv.sigma = near.sigma;
+    cv.planes = near.planes;  // for the final sides' votes
     cv.fitted = true;
     w.recovered[i] = (1.0 - t) * ra + t * rb;
     return true;

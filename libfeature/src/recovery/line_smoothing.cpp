@@ -58,14 +58,12 @@ Points smooth_polyline(const Points& positions, const std::vector<double>& param
         if (std::abs(offset(i, j)) >= h) break;
         window.push_back(j);
       }
-      const std::size_t back = window.size();
-      for (std::size_t step = 1; step < m && window.size() < m; ++step) {
+      // Forward, on a loop, up to the backward walk's last vertex.
+      const std::size_t ahead = m - window.size();
+      for (std::size_t step = 1; step <= ahead; ++step) {
         if (!closed && i + step >= m) break;
         const std::size_t j = (i + step) % m;
         if (std::abs(offset(i, j)) >= h) break;
-        if (closed && std::find(window.begin() + 1, window.begin() + static_cast<std::ptrdiff_t>(back), j) !=
-                          window.begin() + static_cast<std::ptrdiff_t>(back))
-          break;  // met the backward walk
         window.push_back(j);
       }
       Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
