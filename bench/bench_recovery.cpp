@@ -38,7 +38,7 @@ constexpr const char* kUsage =
     "                      [--threads T] [--reps R] [--tol F] [--rings R] [--tau T] [--alpha A]\n"
     "                      [--recovery-rings R] [--junction-rings R] [--grow-rings R] [--grow-tolerance X]\n"
     "                      [--mixture N] [--fit-stride K] [--fit-agreement X] [--loss huber|cauchy]\n"
-    "                      [--line-window X] [--loss-scale S] [--tsv]\n"
+    "                      [--line-window X] [--split 0|1] [--loss-scale S] [--tsv]\n"
     "  --shape   cube: cube surface of edge 2; fandisk: data/fandisk.off, edges over 30 degrees;\n"
     "            random-cube: the paper's cube (uniform in the solid between cubes of edge 2 and\n"
     "            1.6; truth: the middle cube of edge 1.8; --noise is ignored)\n"
@@ -51,6 +51,8 @@ constexpr const char* kUsage =
     "            between placed between the fits' lines where these agree within X mu (0.2)\n"
     "  --line-window  half-width, in mu, of the local regression along each recovered line\n"
     "            (default 8; 0: off)\n"
+    "  --split   recover a junction of 4 strips whose planes meet in two points as two corners\n"
+    "            (default 1)\n"
     "  --loss    robust loss of the Ceres refinement (default huber); --loss-scale: its scale in\n"
     "            mu (default: from the noise estimate)\n"
     "  --tsv     one line of tab-separated key=value fields\n";
@@ -129,6 +131,8 @@ Config parse(int argc, char** argv) {
       c.opt.recovery.fit_stride = static_cast<int>(number(a, value()));
     } else if (a == "--line-window") {
       c.opt.recovery.line_window = number(a, value());
+    } else if (a == "--split") {
+      c.opt.recovery.split_junctions = number(a, value()) != 0;
     } else if (a == "--fit-agreement") {
       c.opt.recovery.fit_agreement = number(a, value());
     } else if (a == "--grow-tolerance") {
@@ -239,6 +243,7 @@ int run(int argc, char** argv) {
   f.push_back({"corner_detected_mu", in_mu(linear.corner_detected)});
   f.push_back({"corner_linear_mu", in_mu(linear.corner_recovered)});
   f.push_back({"corner_ceres_mu", in_mu(refined.corner_recovered)});
+  f.push_back({"corners_split", std::to_string(stats.corners_split)});
   f.push_back({"refined", std::to_string(stats.refined)});
   f.push_back({"refine_changed", std::to_string(stats.refine_changed)});
   f.push_back({"wedges_curved", std::to_string(stats.wedges_curved)});

@@ -369,6 +369,64 @@ TEST(Recovery, LineSmoothingBringsTheNoisyLinesCloser) {
   EXPECT_THROW(bad.validate(), std::invalid_argument);
 }
 
+TEST(Recovery, JunctionOfTwoCornersIsSplit) {
+  // Fandisk at 60k points has pairs of corners about 5 mu apart, joined by a
+  // short crease (the bridge), that the detection merges into one junction
+  // of 4 strips. Split, each pair's corners are recovered apart and every
+  // strip ends at its own.
+  const TriangleMesh mesh = read_triangle_mesh(FEATLINE_DATA "/fandisk.off");
+  const Shape s = testing::sample_mesh(mesh, 60000, 2, 0.73);  // 0.5 mu
+  ExtractOptions split;
+  split.recovery.refine = RefineMethod::None;
+  ExtractOptions merged = split;
+  merged.recovery.split_junctions = false;
+  EXPECT_TRUE(split.recovery.split_junctions);
+  const TwoRuns r = two_runs(s, split, merged);
+  const RecoveryResult& ra = r.a.recovery;
+  const RecoveryResult& rb = r.b.recovery;
+  ASSERT_EQ(ra.junctions, rb.junctions);  // the same detection
+  ASSERT_EQ(ra.split_corners.size(), ra.junctions.size());
+  EXPECT_GE(ra.stats.corners_split, 1u);
+  EXPECT_EQ(rb.stats.corners_split, 0u);
+  const auto nearest = [&](const Eigen::Vector3d& p, std::size_t* which) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t c = 0; c < s.corners.size(); ++c)
+      if ((s.corners[c] - p).norm() < best) {
+        best = (s.corners[c] - p).norm();
+        *which = c;
+      }
+    return best;
+  };
+  std::size_t splits = 0;
+  for (std::size_t j = 0; j < ra.junctions.size(); ++j) {
+    if (ra.split_corners[j].empty()) {
+      EXPECT_EQ(ra.corners[j], rb.corners[j]) << j;
+      continue;
+    }
+    ++splits;
+    ASSERT_EQ(ra.split_corners[j].size(), 2u);
+    ASSERT_EQ(ra.corner_planes[j].size(), 4u);
+    std::size_t c0 = 0, c1 = 0, cm = 0;
+    const double e0 = nearest(ra.split_corners[j][0], &c0), e1 = nearest(ra.split_corners[j][1], &c1);
+    const double em = nearest(rb.corners[j], &cm);
+    std::cout << std::fixed << std::setprecision(2) << "junction " << j << ": split corners " << e0 / r.mu << " and "
+              << e1 / r.mu << " mu from true corners " << (s.corners[c0] - s.corners[c1]).norm() / r.mu
+              << " mu apart; one corner " << em / r.mu << " mu off\n";
+    EXPECT_NE(c0, c1);  // two true corners
+    EXPECT_LT(std::max(e0, e1), 1.5 * r.mu);
+    EXPECT_GT(em, 2.0 * std::max(e0, e1));
+    // The junction sits mid-bridge, on the true crease between the two.
+    EXPECT_EQ(ra.corners[j], 0.5 * (ra.split_corners[j][0] + ra.split_corners[j][1]));
+    EXPECT_LT(distance_to(s.creases, ra.corners[j]), r.mu);
+  }
+  EXPECT_EQ(splits, ra.stats.corners_split);
+  std::cout << std::setprecision(4) << "fandisk 60k, noise 0.5 mu: " << splits << " junctions split; line RMS in mu "
+            << r.qb.rms_recovered / r.mu << " -> " << r.qa.rms_recovered / r.mu << ", corners "
+            << r.qb.corner_recovered / r.mu << " -> " << r.qa.corner_recovered / r.mu << '\n';
+  EXPECT_LT(r.qa.rms_recovered, r.qb.rms_recovered);
+  EXPECT_LT(r.qa.corner_recovered, 0.8 * r.qb.corner_recovered);
+}
+
 TEST(Recovery, FitStrideWithoutAgreementFitsEveryVertexAlike) {
   // Lines of noisy fits never coincide: with fit_agreement 0 every vertex
   // gets its own fit, and the result is that of fitting every vertex.

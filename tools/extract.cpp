@@ -82,6 +82,7 @@ nlohmann::ordered_json options_json(const ExtractArgs& a) {
           {"fit_stride", o.recovery.fit_stride},
           {"fit_agreement", o.recovery.fit_agreement},
           {"line_window", o.recovery.line_window},
+          {"split_junctions", o.recovery.split_junctions},
           {"knot_spacing", o.recovery.spline.knot_spacing},
           {"threads", o.threads}};
 }
@@ -175,6 +176,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
                             {"wedges_borrowed", st.wedges_borrowed},
                             {"corners", st.corners},
                             {"corners_failed", st.corners_failed},
+                            {"corners_split", st.corners_split},
                             {"junction_rounds_max", st.junction_rounds_max},
                             {"refined", st.refined},
                             {"refine_changed", st.refine_changed},
@@ -273,6 +275,9 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
       ->check(CLI::PositiveNumber);
   app.add_flag("!--no-border", o.border, "skip the border pattern");
   app.add_flag("!--no-recover", o.recover, "skip feature recovery (Sec. 4): lines at the detected points");
+  app.add_flag("!--no-split-junctions", o.recovery.split_junctions,
+               "keep every junction one corner (by default a junction of 4 strips whose planes meet in two "
+               "points is recovered as two corners joined by a short crease)");
   app.add_option("--splines", args->splines, "SPLINES.json: the smoothing spline of every strip (Sec. 4.1)");
   app.add_option("--spline-lines", args->spline_lines, "LINES.ply or .obj: the splines sampled every mu/2");
   app.add_flag("!--no-curved", o.recovery.curved,

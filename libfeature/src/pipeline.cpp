@@ -378,6 +378,7 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
       out.sector_base.push_back(new_base[j]);
       out.corners.push_back(rec.corners[j]);
       out.corner_planes.push_back(std::move(rec.corner_planes[j]));
+      out.split_corners.push_back(std::move(rec.split_corners[j]));
     }
     out.stats = rec.stats;
     out.timings = rec.timings;

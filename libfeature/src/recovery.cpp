@@ -50,6 +50,14 @@ constexpr double kMinMixtureKurtosis = 2.4;
 // A junction of 4 or more strips is refined as one corner when the quadric
 // corner lies within this many noise deviations of its planes (RMS).
 constexpr double kMergedCornerRms = 1.0;
+// At a junction of 4 or more strips a sector may hold two faces, and the
+// least-squares plane of its points lies between them: the fit is restarted
+// from each sector's consensus plane (points within this many noise
+// deviations; at least 0.1 mu) and the restart kept where it explains the
+// neighborhood better (fandisk at 0.5 mu, seeds 1-8: 0.180 -> 0.177 with the
+// split below, none worse; band 2-3.5 alike).
+constexpr double kConsensusBand = 2.0;
+constexpr int kConsensusTrials = 96;
 // A crease vertex without a fit of its own takes a neighbor's line only
 // where that moves it at most this, in mu (fandisk at 0.5 mu, seeds 1-8:
 // 0.189 -> 0.186, none worse; with no bound, 0.206 -> 0.228 on one seed,
@@ -76,6 +84,68 @@ double plane_rms(const Points& points, const std::vector<std::int32_t>& ids, con
     sum += d * d;
   }
   return std::sqrt(sum / static_cast<double>(ids.size()));
+}
+
+// The plane through the most points of `ids` within `band` (random sample
+// consensus, Fischler & Bolles 1981): planes through kConsensusTrials point
+// triples drawn by a generator seeded with `seed`, the best refitted twice
+// to its points within the band. False for fewer than 3 points or no plane.
+bool consensus_plane(const Points& points, const std::vector<std::int32_t>& ids, double band, std::uint64_t seed,
+                     Plane& plane) {
+  const std::size_t m = ids.size();
+  if (m < 3) return false;
+  std::uint64_t state = seed;
+  const auto next = [&state]() {  // splitmix64
+    state += 0x9E3779B97F4A7C15ull;
+    std::uint64_t z = state;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  };
+  std::size_t best = 0;
+  Plane best_plane;
+  for (int trial = 0; trial < kConsensusTrials; ++trial) {
+    const std::size_t a = next() % m, b = next() % m, c = next() % m;
+    if (a == b || b == c || a == c) continue;
+    const Eigen::Vector3d pa = row(points, ids[a]);
+    const Eigen::Vector3d normal = (row(points, ids[b]) - pa).cross(row(points, ids[c]) - pa);
+    if (!(normal.norm() > 0)) continue;
+    Plane pl;
+    pl.normal = normal.normalized();
+    pl.offset = pl.normal.dot(pa);
+    std::size_t support = 0;
+    for (std::int32_t q : ids) support += std::abs(pl.signed_distance(row(points, q))) < band ? 1 : 0;
+    if (support > best) {
+      best = support;
+      best_plane = pl;
+    }
+  }
+  if (best < 3) return false;
+  std::vector<std::int32_t> inliers;
+  for (int round = 0; round < 2; ++round) {
+    inliers.clear();
+    for (std::int32_t q : ids)
+      if (std::abs(best_plane.signed_distance(row(points, q))) < band) inliers.push_back(q);
+    if (!fit_plane(points, inliers.data(), inliers.size(), best_plane)) break;
+  }
+  plane = best_plane;
+  return true;
+}
+
+// Sum over `hood` of the squared distance to the nearest plane, each term
+// capped at cap^2: how well a set of planes explains a neighborhood.
+double truncated_cost(const Points& points, const std::vector<std::int32_t>& hood, const std::vector<Plane>& planes,
+                      double cap) {
+  double sum = 0;
+  for (std::int32_t q : hood) {
+    double best = cap * cap;
+    for (const Plane& pl : planes) {
+      const double d = pl.signed_distance(row(points, q));
+      best = std::min(best, d * d);
+    }
+    sum += best;
+  }
+  return sum;
 }
 
 // Assigns each point of `hood` to the nearest of `k` planes (k-plane
@@ -297,6 +367,10 @@ struct StripWork {
   // Final groups of the neighbors: (point, group 0/1, |vote|), sorted by point.
   std::vector<std::tuple<std::int32_t, std::uint8_t, double>> groups;
   std::vector<Eigen::Vector3d> recovered;
+  std::vector<char> bridge;  // empty, or per vertex: placed on a split junction's bridge
+  // Front and back end at a split junction: the corner the strip ends at.
+  bool split_end[2] = {false, false};
+  Eigen::Vector3d split_corner[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   std::size_t grown = 0;  // wedge fits on the wider neighborhood
   std::size_t refined = 0, changed = 0, wedges = 0, failed = 0, curved = 0, interpolated = 0, borrowed = 0;
   double cost0 = 0, cost1 = 0;
@@ -332,8 +406,14 @@ struct JunctionWork {
   std::vector<int> sector;  // per hood point
   // Incident strips, sorted counterclockwise: (strip, the junction is its front end).
   std::vector<std::pair<std::int32_t, bool>> incident;
-  // Strip vertices recovered from the junction's planes: (strip, vertex index, position).
-  std::vector<std::tuple<std::int32_t, std::size_t, Eigen::Vector3d>> vertices;
+  // Strip vertices recovered from the junction's planes: (strip, vertex index,
+  // position, on the bridge between the two corners of a split junction).
+  std::vector<std::tuple<std::int32_t, std::size_t, Eigen::Vector3d, bool>> vertices;
+  // Two corners merged into this junction: their positions, and per incident
+  // strip which of them it ends at (corner = their midpoint, on the bridge).
+  bool split = false;
+  Eigen::Vector3d ends[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::vector<int> end_of;
   int rounds = 0;
   bool refined = false, changed = false;
   double cost0 = 0, cost1 = 0;
@@ -653,25 +733,50 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       for (std::size_t t = 0; t < k && ok; ++t)
         ok = fit_plane(points, groups[t].data(), groups[t].size(), jn.planes[t]);
       if (!ok) continue;
-      for (int pass = 0; pass < opt.regroup_passes; ++pass) {
-        std::vector<std::vector<std::int32_t>> regrouped(k);
-        regroup(points, jn.hood, jn.planes.data(), k, 0.1 * mu, regrouped.data());
-        std::vector<Plane> planes = jn.planes;
-        bool refit = true;
-        for (std::size_t t = 0; t < k && refit; ++t)
-          refit = fit_plane(points, regrouped[t].data(), regrouped[t].size(), planes[t]);
-        if (!refit) break;
-        jn.planes = planes;
-        groups = std::move(regrouped);
+      // Regrouping passes, then the mixture: planes, groups, the noise
+      // deviation and whether the residuals are Gaussian-like.
+      const auto settle = [&](std::vector<Plane>& pls, std::vector<std::vector<std::int32_t>>& grs, double& sigma,
+                              bool& gauss) {
+        for (int pass = 0; pass < opt.regroup_passes; ++pass) {
+          std::vector<std::vector<std::int32_t>> regrouped(k);
+          regroup(points, jn.hood, pls.data(), k, 0.1 * mu, regrouped.data());
+          std::vector<Plane> refit = pls;
+          bool fine = true;
+          for (std::size_t t = 0; t < k && fine; ++t)
+            fine = fit_plane(points, regrouped[t].data(), regrouped[t].size(), refit[t]);
+          if (!fine) break;
+          pls = refit;
+          grs = std::move(regrouped);
+        }
+        sigma = std::max(groups_rms(points, grs.data(), pls.data(), k), kMinMixtureSigma * mu);
+        // As for the wedges, the hard fit's residual is the noise deviation;
+        // no mixture where the residuals are not Gaussian-like.
+        gauss =
+            mixture && k <= kMaxMixture && groups_kurtosis(points, grs.data(), pls.data(), k) >= kMinMixtureKurtosis;
+        if (gauss && fit_mixture(points, jn.hood, pls.data(), k, sigma, opt.mixture_outlier, opt.mixture_iterations))
+          regroup(points, jn.hood, pls.data(), k, 0.1 * mu, grs.data());
+      };
+      const std::vector<std::vector<std::int32_t>> sectors = groups;
+      double jsigma = 0;
+      bool gaussian = false;
+      settle(jn.planes, groups, jsigma, gaussian);
+      if (k >= 4) {
+        const double band = kConsensusBand * std::max(opt.noise, 0.1) * mu;
+        std::vector<Plane> alt = jn.planes;
+        bool restart = false;
+        for (std::size_t t = 0; t < k; ++t)
+          restart |= consensus_plane(points, sectors[t], band, static_cast<std::uint64_t>(c) * kMaxMixture + t, alt[t]);
+        std::vector<std::vector<std::int32_t>> alt_groups = sectors;
+        double alt_sigma = 0;
+        bool alt_gaussian = false;
+        if (restart) settle(alt, alt_groups, alt_sigma, alt_gaussian);
+        if (restart && truncated_cost(points, jn.hood, alt, band) < truncated_cost(points, jn.hood, jn.planes, band)) {
+          jn.planes = std::move(alt);
+          groups = std::move(alt_groups);
+          jsigma = alt_sigma;
+          gaussian = alt_gaussian;
+        }
       }
-      const double jsigma = std::max(groups_rms(points, groups.data(), jn.planes.data(), k), kMinMixtureSigma * mu);
-      // As for the wedges, the hard fit's residual is the noise deviation;
-      // no mixture where the residuals are not Gaussian-like.
-      const bool gaussian = mixture && k <= kMaxMixture &&
-                            groups_kurtosis(points, groups.data(), jn.planes.data(), k) >= kMinMixtureKurtosis;
-      if (gaussian &&
-          fit_mixture(points, jn.hood, jn.planes.data(), k, jsigma, opt.mixture_outlier, opt.mixture_iterations))
-        regroup(points, jn.hood, jn.planes.data(), k, 0.1 * mu, groups.data());
       for (std::size_t t = 0; t < k && ok; ++t) ok = plane_rms(points, groups[t], jn.planes[t]) <= max_rms * mu;
       if (!ok) continue;  // a sector that is no plane: keep the junction point
       // Each incident strip must be a crease between its two sectors.
@@ -688,6 +793,36 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       if (!cf.position.allFinite() || (cf.position - pc).norm() > corner_move) continue;
       jn.corner = cf.position;
       jn.fitted = true;
+      // Two corners merged into one junction (patterns.h): where the 4
+      // planes miss one point, sectors a and b may share a short crease, the
+      // bridge, with sectors a..b meeting in one corner at its one end and
+      // b..a in another at its other. The split whose two quadric corners
+      // fit their planes best is taken if they meet them as one corner would.
+      if (opt.split_junctions && k == 4 && cf.rms > kMergedCornerRms * jsigma) {
+        double best = kMergedCornerRms * jsigma;
+        for (std::size_t a = 0; a + 2 < k; ++a)
+          for (std::size_t b = a + 2; b < k && k - (b - a) >= 2; ++b) {
+            std::vector<Plane> first(jn.planes.begin() + static_cast<std::ptrdiff_t>(a),
+                                     jn.planes.begin() + static_cast<std::ptrdiff_t>(b) + 1);
+            std::vector<Plane> second;
+            for (std::size_t t = b; t != a; t = (t + 1) % k) second.push_back(jn.planes[t]);
+            second.push_back(jn.planes[a]);
+            const CornerFit c1 = quadric_corner(first, pc), c2 = quadric_corner(second, pc);
+            if (c1.rank < 3 || c2.rank < 3 || !c1.position.allFinite() || !c2.position.allFinite()) continue;
+            if ((c1.position - pc).norm() > corner_move || (c2.position - pc).norm() > corner_move) continue;
+            const double n1 = static_cast<double>(first.size()), n2 = static_cast<double>(second.size());
+            const double rms = std::sqrt((n1 * c1.rms * c1.rms + n2 * c2.rms * c2.rms) / (n1 + n2));
+            if (rms >= best) continue;
+            best = rms;
+            jn.split = true;
+            jn.ends[0] = c1.position;
+            jn.ends[1] = c2.position;
+            // Strip i lies between sectors i - 1 and i.
+            jn.end_of.assign(k, 1);
+            for (std::size_t i = a + 1; i <= b; ++i) jn.end_of[i] = 0;
+          }
+        if (jn.split) jn.corner = 0.5 * (jn.ends[0] + jn.ends[1]);
+      }
       // With 4 or more strips the refinement forces the planes through one
       // point: only where the linear planes nearly meet in one (not two
       // corners merged into one junction, patterns.h).
@@ -728,8 +863,21 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
           Eigen::Vector3d point, dir;
           if (!intersect_planes(a, b, cv.smooth, point, dir, min_angle)) continue;
           const Eigen::Vector3d x = row(points, strip.vertices[vi]);
-          const Eigen::Vector3d r = project_onto_line(x, point, dir);
-          if ((r - x).norm() <= opt.max_move * mu) jn.vertices.emplace_back(s, vi, r);
+          Eigen::Vector3d r = project_onto_line(x, point, dir);
+          bool bridge = false;
+          if (jn.split) {
+            // The nearest point of the strip's ray from its corner and of the bridge.
+            const Eigen::Vector3d& e = jn.ends[jn.end_of[i]];
+            const Eigen::Vector3d out_dir = dir.dot(dirs[i]) >= 0 ? dir : Eigen::Vector3d(-dir);
+            const Eigen::Vector3d on_ray = e + out_dir * std::max(0.0, out_dir.dot(x - e));
+            const Eigen::Vector3d pq = jn.ends[1] - jn.ends[0];
+            const double along =
+                pq.squaredNorm() > 0 ? std::clamp(pq.dot(x - jn.ends[0]) / pq.squaredNorm(), 0.0, 1.0) : 0.0;
+            const Eigen::Vector3d on_bridge = jn.ends[0] + along * pq;
+            bridge = (on_bridge - x).norm() < (on_ray - x).norm();
+            r = bridge ? on_bridge : on_ray;
+          }
+          if ((r - x).norm() <= opt.max_move * mu) jn.vertices.emplace_back(s, vi, r, bridge);
         }
       }
     }
@@ -1145,6 +1293,8 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     out.junctions.push_back(jn.point);
     out.corners.push_back(jn.fitted ? jn.corner : row(points, jn.point));
     out.corner_planes.push_back(jn.fitted ? jn.planes : std::vector<Plane>{});
+    out.split_corners.push_back(jn.fitted && jn.split ? std::vector<Eigen::Vector3d>{jn.ends[0], jn.ends[1]}
+                                                      : std::vector<Eigen::Vector3d>{});
     if (jn.fitted) {
       const Eigen::Vector3d pc = row(points, jn.point);
       for (std::size_t q = 0; q < jn.hood.size(); ++q) {
@@ -1158,17 +1308,29 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     }
     base += static_cast<std::int32_t>(jn.incident.size());
   }
+  for (const JunctionWork& jn : jw) {
+    if (!jn.fitted || !jn.split) continue;
+    for (std::size_t i = 0; i < jn.incident.size(); ++i) {
+      const auto [s, front] = jn.incident[i];
+      StripWork& w = work[static_cast<std::size_t>(s)];
+      w.split_end[front ? 0 : 1] = true;
+      w.split_corner[front ? 0 : 1] = jn.ends[jn.end_of[i]];
+    }
+  }
   // Strip vertices near a junction: the nearest junction's planes win.
   std::vector<double> vertex_dist(n, std::numeric_limits<double>::infinity());
   for (const JunctionWork& jn : jw) {
     if (!jn.fitted) continue;
     const Eigen::Vector3d pc = row(points, jn.point);
-    for (const auto& [s, vi, r] : jn.vertices) {
+    for (const auto& [s, vi, r, bridge] : jn.vertices) {
       const std::int32_t p = strips[static_cast<std::size_t>(s)].vertices[vi];
       const double d = (row(points, p) - pc).norm();
       if (d < vertex_dist[static_cast<std::size_t>(p)]) {
         vertex_dist[static_cast<std::size_t>(p)] = d;
-        work[static_cast<std::size_t>(s)].recovered[vi] = r;
+        StripWork& w = work[static_cast<std::size_t>(s)];
+        w.recovered[vi] = r;
+        if (w.bridge.empty()) w.bridge.assign(w.recovered.size(), 0);
+        w.bridge[vi] = bridge ? 1 : 0;
       }
     }
   }
@@ -1195,32 +1357,55 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     {
       Points line;
       std::vector<char> fixed;
+      std::vector<std::size_t> idx;
+      std::vector<double> tt;
 #pragma omp for schedule(dynamic, 1)
       for (std::int64_t s = 0; s < S; ++s) {
         StripWork& w = work[static_cast<std::size_t>(s)];
         const Strip& strip = strips[static_cast<std::size_t>(s)];
         const std::size_t m = strip.vertices.size();
         if (!w.crease || m < 3) continue;
-        line.resize(static_cast<Eigen::Index>(m), 3);
-        fixed.assign(m, 0);
+        // The data: every vertex but those on a split junction's bridge.
+        idx.clear();
+        for (std::size_t i = 0; i < m; ++i)
+          if (w.bridge.empty() || !w.bridge[i]) idx.push_back(i);
+        const std::size_t mm = idx.size();
+        if (mm < 3) continue;
+        const std::vector<double>& t_all = w.fit.params;
+        line.resize(static_cast<Eigen::Index>(mm), 3);
+        fixed.assign(mm, 0);
+        tt.resize(mm);
         double mu = 0;
-        for (std::size_t i = 0; i < m; ++i) {
-          line.row(static_cast<Eigen::Index>(i)) = final_position(w, strip, i).transpose();
-          fixed[i] = (labels[strip.vertices[i]] & kLabelJunction) ? 1 : 0;
+        for (std::size_t j = 0; j < mm; ++j) {
+          const std::size_t i = idx[j];
+          line.row(static_cast<Eigen::Index>(j)) = final_position(w, strip, i).transpose();
+          fixed[j] = (labels[strip.vertices[i]] & kLabelJunction) ? 1 : 0;
+          tt[j] = t_all[i];
           mu += density[strip.vertices[i]];
         }
-        mu /= static_cast<double>(m);
+        // An end at a split junction counts at its own corner, where its
+        // bridge vertices end.
+        for (int end = 0; end < 2; ++end) {
+          if (!w.split_end[end]) continue;
+          std::size_t i = end == 0 ? 0 : m - 1;
+          for (std::size_t next = end == 0 ? 1 : m - 2; next < m && !w.bridge.empty() && w.bridge[next];
+               next = end == 0 ? next + 1 : next - 1)
+            i = next;
+          const std::size_t j = end == 0 ? 0 : mm - 1;
+          line.row(static_cast<Eigen::Index>(j)) = w.split_corner[end].transpose();
+          tt[j] = t_all[i];
+        }
+        mu /= static_cast<double>(mm);
         if (!(mu > 0)) continue;
-        const std::vector<double>& t = w.fit.params;
         const double period =
-            t.back() + (points.row(strip.vertices.back()) - points.row(strip.vertices.front())).norm();
-        if (strip.closed && !(period > t.back() - t.front())) continue;
+            t_all.back() + (points.row(strip.vertices.back()) - points.row(strip.vertices.front())).norm();
+        if (strip.closed && !(period > t_all.back() - t_all.front())) continue;
         LineSmoothingOptions lo;
         lo.half_width = opt.line_window * mu;
         lo.robust_iterations = opt.line_robust;
-        const Points smoothed = smooth_polyline(line, t, strip.closed, period, fixed, lo);
-        for (std::size_t i = 0; i < m; ++i)
-          if (!fixed[i]) w.recovered[i] = smoothed.row(static_cast<Eigen::Index>(i)).transpose();
+        const Points smoothed = smooth_polyline(line, tt, strip.closed, period, fixed, lo);
+        for (std::size_t j = 0; j < mm; ++j)
+          if (!fixed[j]) w.recovered[idx[j]] = smoothed.row(static_cast<Eigen::Index>(j)).transpose();
       }
     }
     out.timings.push_back({"line smoothing", ms_since(t0)});
@@ -1259,6 +1444,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
   out.stats.spline_rms = rms_count > 0 ? std::sqrt(rms_sum / static_cast<double>(rms_count)) : 0.0;
   for (const JunctionWork& jn : jw) {
     ++(jn.fitted ? out.stats.corners : out.stats.corners_failed);
+    out.stats.corners_split += jn.fitted && jn.split ? 1 : 0;
     out.stats.refined += jn.refined ? 1 : 0;
     out.stats.refine_changed += jn.changed ? 1 : 0;
     out.stats.refine_initial_cost += jn.cost0;

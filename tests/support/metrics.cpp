@@ -1,7 +1,4 @@
 #include "metrics.h"
-#include "segment_grid.h"
-
-#include "featline/kdtree.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,12 +6,14 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "featline/kdtree.h"
+#include "segment_grid.h"
+
 namespace featline::testing {
 
 namespace {
 
 using Vec3 = Eigen::Vector3d;
-
 
 using grid::cell_key;
 using grid::cell_of;
@@ -158,19 +157,37 @@ RecoveryQuality recovery_quality(const Shape& shape, const FeatureResult& result
     q.rms_recovered = std::sqrt(sr / m);
   }
   double cd = 0, cr = 0;
-  for (std::size_t j = 0; j < result.recovery.junctions.size(); ++j) {
-    const Vec3 p = shape.cloud.points.row(result.recovery.junctions[j]).transpose();
-    double best = std::numeric_limits<double>::infinity();
+  const auto nearest_corner = [&](const Vec3& p, double& nearest) {
+    nearest = std::numeric_limits<double>::infinity();
     Vec3 truth = Vec3::Zero();
     for (const Vec3& c : shape.corners)
-      if ((c - p).norm() < best) {
-        best = (c - p).norm();
+      if ((c - p).norm() < nearest) {
+        nearest = (c - p).norm();
         truth = c;
       }
+    return truth;
+  };
+  for (std::size_t j = 0; j < result.recovery.junctions.size(); ++j) {
+    const Vec3 p = shape.cloud.points.row(result.recovery.junctions[j]).transpose();
+    double best = 0;
+    const Vec3 truth = nearest_corner(p, best);
     if (best > 3.0 * tol) continue;
-    ++q.corners;
-    cd += best * best;
-    cr += (result.recovery.corners[j] - truth).squaredNorm();
+    const std::vector<Vec3>* split =
+        j < result.recovery.split_corners.size() ? &result.recovery.split_corners[j] : nullptr;
+    if (split == nullptr || split->empty()) {
+      ++q.corners;
+      cd += best * best;
+      cr += (result.recovery.corners[j] - truth).squaredNorm();
+      continue;
+    }
+    // Two corners: each against its nearest true corner, the junction's point against both.
+    for (const Vec3& c : *split) {
+      double d = 0;
+      const Vec3 t = nearest_corner(c, d);
+      ++q.corners;
+      cd += (p - t).squaredNorm();
+      cr += d * d;
+    }
   }
   if (q.corners > 0) {
     q.corner_detected = std::sqrt(cd / static_cast<double>(q.corners));

@@ -79,12 +79,14 @@ CornerQuality corner_quality(const Points& points, const std::vector<std::uint8_
 /// vertices of the crease strips whose detected point lies within `tol` of a
 /// true crease (the same set for every variant, so the variants compare).
 struct RecoveryQuality {
-  std::size_t vertices = 0;       ///< crease strip vertices that are not junctions
-  std::size_t measured = 0;       ///< ... of which measured (detected point within tol)
-  double rms_detected = 0.0;      ///< RMS distance of the detected points, length units
-  double rms_smoothed = 0.0;      ///< ... of the spline positions s(t_p)
-  double rms_recovered = 0.0;     ///< ... of the recovered positions
-  std::size_t corners = 0;        ///< junctions within 3 tol of a true corner
+  std::size_t vertices = 0;    ///< crease strip vertices that are not junctions
+  std::size_t measured = 0;    ///< ... of which measured (detected point within tol)
+  double rms_detected = 0.0;   ///< RMS distance of the detected points, length units
+  double rms_smoothed = 0.0;   ///< ... of the spline positions s(t_p)
+  double rms_recovered = 0.0;  ///< ... of the recovered positions
+  /// junctions within 3 tol of a true corner (a split junction counts
+  /// twice, each of its corners against its nearest true corner)
+  std::size_t corners = 0;
   double corner_detected = 0.0;   ///< RMS distance of those junctions' points to the true corner
   double corner_recovered = 0.0;  ///< ... of their recovered corners
 };

@@ -62,6 +62,11 @@ struct RecoveryOptions {
   int line_robust = 2;
   int junction_rounds = 3;  ///< cap on the voting rounds at a junction (Sec. 4.2: 2-3 suffice)
   int junction_rings = 4;   ///< neighborhood of a junction, in graph edges
+  /// Two corners a few mu apart merge into one junction (patterns.h). A
+  /// junction of 4 strips whose planes meet in two points, not in one, is
+  /// recovered as two corners joined by a short crease, the bridge
+  /// (RecoveryResult::split_corners; project choice).
+  bool split_junctions = true;
   /// A crease point is not moved farther than this, in units of mu (a fit
   /// that would is left out and the point keeps its spline position).
   double max_move = 3.0;

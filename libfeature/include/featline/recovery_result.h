@@ -25,6 +25,7 @@ struct RecoveryStats {
   std::size_t wedges_curved = 0;   ///< crease points moved onto curved side patches (recovery/patches.h)
   std::size_t corners = 0;         ///< junctions with a corner fit
   std::size_t corners_failed = 0;  ///< junctions left at their detected position
+  std::size_t corners_split = 0;   ///< ... of `corners`: junctions holding two corners (RecoveryResult::split_corners)
   std::size_t refined = 0;         ///< Ceres refinements that were usable
   std::size_t refine_changed = 0;  ///< ... of which moved the feature by more than the change tolerance
   double refine_initial_cost = 0;  ///< sum of the robust costs at the linear fits
@@ -56,6 +57,11 @@ struct RecoveryResult {
   std::vector<std::int32_t> junctions;            ///< point id of each junction (degree >= 3)
   std::vector<Eigen::Vector3d> corners;           ///< recovered corner of each junction
   std::vector<std::vector<Plane>> corner_planes;  ///< the planes of each junction's sectors
+  /// Per junction: empty, or the two corners of a junction found to hold two
+  /// (a junction of 4 strips whose planes meet in two points joined by a
+  /// short crease, the bridge); its entry in `corners` is then the bridge's
+  /// midpoint, and each strip ends at its own corner, then along the bridge.
+  std::vector<std::vector<Eigen::Vector3d>> split_corners;
   RecoveryStats stats;
   /// Wall time of each recovery stage, ms, in the order they ran.
   std::vector<std::pair<std::string, double>> timings;
