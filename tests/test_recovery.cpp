@@ -427,6 +427,33 @@ TEST(Recovery, JunctionOfTwoCornersIsSplit) {
   EXPECT_LT(r.qa.corner_recovered, 0.8 * r.qb.corner_recovered);
 }
 
+TEST(Recovery, FourFacedApexStaysOneCorner) {
+  // A square pyramid's apex is one corner of 4 faces: its junction of 4
+  // strips is not split, and its corner is the apex.
+  TriangleMesh pyramid;
+  pyramid.vertices.resize(5, 3);
+  pyramid.vertices << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0.5, 0.5, 0.7;
+  pyramid.faces.resize(6, 3);
+  pyramid.faces << 0, 2, 1, 0, 3, 2, 0, 1, 4, 1, 2, 4, 2, 3, 4, 3, 0, 4;
+  const Shape s = testing::sample_mesh(pyramid, 60000, 1, 0.73);  // 0.5 mu
+  ASSERT_EQ(s.corners.size(), 5u);
+  const FeatureResult r = extract_features(s.cloud);
+  const Eigen::Vector3d apex(0.5, 0.5, 0.7);
+  const double mu = r.mean_density;
+  std::size_t found = 0;
+  for (std::size_t j = 0; j < r.recovery.junctions.size(); ++j) {
+    if ((s.cloud.points.row(r.recovery.junctions[j]).transpose() - apex).norm() > 3 * mu) continue;
+    ++found;
+    std::cout << std::fixed << std::setprecision(2) << "pyramid apex: " << r.recovery.corner_planes[j].size()
+              << " planes, corner " << (r.recovery.corners[j] - apex).norm() / mu << " mu off\n";
+    EXPECT_EQ(r.recovery.corner_planes[j].size(), 4u);
+    EXPECT_TRUE(r.recovery.split_corners[j].empty());
+    EXPECT_LT((r.recovery.corners[j] - apex).norm(), mu);
+  }
+  EXPECT_EQ(found, 1u);
+  EXPECT_EQ(r.recovery.stats.corners_split, 0u);
+}
+
 TEST(Recovery, FitStrideWithoutAgreementFitsEveryVertexAlike) {
   // Lines of noisy fits never coincide: with fit_agreement 0 every vertex
   // gets its own fit, and the result is that of fitting every vertex.

@@ -57,6 +57,11 @@ constexpr double kMergedCornerRms = 1.0;
 // neighborhood better (fandisk at 0.5 mu, seeds 1-8: 0.180 -> 0.177 with the
 // split below, none worse; band 2-3.5 alike).
 constexpr double kConsensusBand = 2.0;
+// A junction is split into two corners where that model leaves the strips'
+// spline points inside its neighborhood at most this share of the squared
+// distance that one corner leaves them (fandisk: 0.03-0.13 at its pairs of
+// corners 5-8 mu apart; 1.4 at a corner beside a thin rib, at 1 mu of noise).
+constexpr double kSplitGain = 0.5;
 constexpr int kConsensusTrials = 96;
 // A crease vertex without a fit of its own takes a neighbor's line only
 // where that moves it at most this, in mu (fandisk at 0.5 mu, seeds 1-8:
@@ -794,12 +799,40 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       jn.corner = cf.position;
       jn.fitted = true;
       // Two corners merged into one junction (patterns.h): where the 4
-      // planes miss one point, sectors a and b may share a short crease, the
-      // bridge, with sectors a..b meeting in one corner at its one end and
-      // b..a in another at its other. The split whose two quadric corners
-      // fit their planes best is taken if they meet them as one corner would.
+      // planes miss one point, opposite sectors a and b may share a short
+      // crease, the bridge, with sectors a..b meeting in one corner at its
+      // one end and b..a in another at its other. Of the two such splits,
+      // the one whose lines pass nearest the strips is taken, if much
+      // nearer than one corner's lines (kSplitGain).
       if (opt.split_junctions && k == 4 && cf.rms > kMergedCornerRms * jsigma) {
-        double best = kMergedCornerRms * jsigma;
+        // How far the strips' spline points inside the neighborhood lie
+        // from the lines of a corner model: per strip the ray from its
+        // corner along its two sectors' planes, or the bridge if nearer.
+        const auto model_cost = [&](const Eigen::Vector3d* ends, const std::vector<int>* end_of) {
+          double sum = 0;
+          for (std::size_t i = 0; i < k; ++i) {
+            Eigen::Vector3d point, dir;
+            if (!intersect_planes(jn.planes[(i + k - 1) % k], jn.planes[i], pc, point, dir, min_angle))
+              return std::numeric_limits<double>::infinity();
+            const Eigen::Vector3d e = end_of != nullptr ? ends[(*end_of)[i]] : jn.corner;
+            const Eigen::Vector3d outward = dir.dot(dirs[i]) >= 0 ? dir : Eigen::Vector3d(-dir);
+            const StripWork& w = work[static_cast<std::size_t>(jn.incident[i].first)];
+            for (const std::size_t vi : near_vertices(i)) {
+              const Eigen::Vector3d& y = w.v[vi].smooth;
+              double d = (y - (e + outward * std::max(0.0, outward.dot(y - e)))).norm();
+              if (end_of != nullptr) {
+                const Eigen::Vector3d pq = ends[1] - ends[0];
+                const double along =
+                    pq.squaredNorm() > 0 ? std::clamp(pq.dot(y - ends[0]) / pq.squaredNorm(), 0.0, 1.0) : 0.0;
+                d = std::min(d, (y - ends[0] - along * pq).norm());
+              }
+              sum += d * d;
+            }
+          }
+          return sum;
+        };
+        const double one = model_cost(nullptr, nullptr);
+        double best = kSplitGain * one;
         for (std::size_t a = 0; a + 2 < k; ++a)
           for (std::size_t b = a + 2; b < k && k - (b - a) >= 2; ++b) {
             std::vector<Plane> first(jn.planes.begin() + static_cast<std::ptrdiff_t>(a),
@@ -810,16 +843,17 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
             const CornerFit c1 = quadric_corner(first, pc), c2 = quadric_corner(second, pc);
             if (c1.rank < 3 || c2.rank < 3 || !c1.position.allFinite() || !c2.position.allFinite()) continue;
             if ((c1.position - pc).norm() > corner_move || (c2.position - pc).norm() > corner_move) continue;
-            const double n1 = static_cast<double>(first.size()), n2 = static_cast<double>(second.size());
-            const double rms = std::sqrt((n1 * c1.rms * c1.rms + n2 * c2.rms * c2.rms) / (n1 + n2));
-            if (rms >= best) continue;
-            best = rms;
-            jn.split = true;
-            jn.ends[0] = c1.position;
-            jn.ends[1] = c2.position;
+            const Eigen::Vector3d ends[2] = {c1.position, c2.position};
             // Strip i lies between sectors i - 1 and i.
-            jn.end_of.assign(k, 1);
-            for (std::size_t i = a + 1; i <= b; ++i) jn.end_of[i] = 0;
+            std::vector<int> end_of(k, 1);
+            for (std::size_t i = a + 1; i <= b; ++i) end_of[i] = 0;
+            const double cost = model_cost(ends, &end_of);
+            if (cost >= best) continue;
+            best = cost;
+            jn.split = true;
+            jn.ends[0] = ends[0];
+            jn.ends[1] = ends[1];
+            jn.end_of = end_of;
           }
         if (jn.split) jn.corner = 0.5 * (jn.ends[0] + jn.ends[1]);
       }
