@@ -54,8 +54,10 @@ struct RecoveryResult {
   std::vector<Points> lines;
   /// Per strip: the spline positions s(t_p) of its vertices (before the wedge fits).
   std::vector<Points> smoothed;
-  std::vector<std::int32_t> junctions;            ///< point id of each junction (degree >= 3)
-  std::vector<Eigen::Vector3d> corners;           ///< recovered corner of each junction
+  std::vector<std::int32_t> junctions;  ///< point id of each junction (degree >= 3)
+  /// recovered corner of each junction (of a split one: the midpoint of
+  /// its bridge, see split_corners)
+  std::vector<Eigen::Vector3d> corners;
   std::vector<std::vector<Plane>> corner_planes;  ///< the planes of each junction's sectors
   /// Per junction: empty, or the two corners of a junction found to hold two
   /// (a junction of 4 strips whose planes meet in two points joined by a
