@@ -53,16 +53,16 @@ constexpr double kMergedCornerRms = 1.0;
 // At a junction of 4 or more strips a sector may hold two faces, and the
 // least-squares plane of its points lies between them: the fit is restarted
 // from each sector's consensus plane (points within this many noise
-// deviations; at least 0.1 mu) and the restart kept where it explains the
-// neighborhood better (fandisk at 0.5 mu, seeds 1-8: 0.180 -> 0.177 with the
-// split below, none worse; band 2-3.5 alike).
+// deviations, the deviation taken as at least 0.1 mu; kConsensusTrials
+// samples) and the restart kept where it explains the neighborhood better
+// (fandisk at 0.5 mu, seeds 1-8: 0.180 -> 0.177, none worse; band 2-3.5 alike).
 constexpr double kConsensusBand = 2.0;
+constexpr int kConsensusTrials = 96;
 // A junction is split into two corners where that model leaves the strips'
 // spline points inside its neighborhood at most this share of the squared
-// distance that one corner leaves them (fandisk: 0.03-0.13 at its pairs of
+// distance that one corner leaves them (fandisk: 0.03-0.14 at its pairs of
 // corners 5-8 mu apart; 1.4 at a corner beside a thin rib, at 1 mu of noise).
 constexpr double kSplitGain = 0.5;
-constexpr int kConsensusTrials = 96;
 // A crease vertex without a fit of its own takes a neighbor's line only
 // where that moves it at most this, in mu (fandisk at 0.5 mu, seeds 1-8:
 // 0.189 -> 0.186, none worse; with no bound, 0.206 -> 0.228 on one seed,
@@ -761,7 +761,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
         if (gauss && fit_mixture(points, jn.hood, pls.data(), k, sigma, opt.mixture_outlier, opt.mixture_iterations))
           regroup(points, jn.hood, pls.data(), k, 0.1 * mu, grs.data());
       };
-      const std::vector<std::vector<std::int32_t>> sectors = groups;
+      const std::vector<std::vector<std::int32_t>> sectors = k >= 4 ? groups : std::vector<std::vector<std::int32_t>>{};
       double jsigma = 0;
       bool gaussian = false;
       settle(jn.planes, groups, jsigma, gaussian);
