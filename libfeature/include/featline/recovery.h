@@ -87,7 +87,7 @@ struct RecoveryOptions {
   /// A side takes its patch only when the patch's three quadratic terms
   /// lower the residual significantly: F statistic above `curved_f`.
   bool curved = true;
-  double curved_max_move = 1.0;
+  double curved_max_move = 2.0;
   double curved_f = 5.0;
   RefineMethod refine = RefineMethod::Ceres;
   RefineOptions refine_options;  ///< loss and scale of the Ceres refinement
