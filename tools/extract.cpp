@@ -78,6 +78,7 @@ nlohmann::ordered_json options_json(const ExtractArgs& a) {
           {"recovery_rings", o.recovery.rings},
           {"junction_rings", o.recovery.junction_rings},
           {"grow_rings", o.recovery.grow_rings},
+          {"grow_tolerance", o.recovery.grow_tolerance},
           {"mixture", o.recovery.mixture_iterations},
           {"fit_stride", o.recovery.fit_stride},
           {"fit_agreement", o.recovery.fit_agreement},
@@ -160,6 +161,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
                             {"recovery_rings", used.recovery_rings},
                             {"junction_rings", used.junction_rings},
                             {"grow_rings", used.grow_rings},
+                            {"grow_tolerance", used.grow_tolerance},
                             {"mixture", used.mixture_iterations},
                             {"loss_scale", used.loss_scale}};
     report["rho"] = result.rho;
@@ -301,6 +303,10 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
                  "wider neighborhood a wedge fit moves to where both faces stay planar, in graph edges "
                  "(0: never) [auto: 0, 8 or 12]")
       ->check(CLI::Range(0, 16));
+  app.add_option("--grow-tolerance", o.recovery.grow_tolerance,
+                 "a wedge fit moves to the wider neighborhood where both sides' RMS residuals grow by at most "
+                 "this share [auto: 0.3, 1 or 0.3]")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--mixture", o.recovery.mixture_iterations,
                  "rounds of the mixture fit of every wedge and corner: soft sides from the noise, "
                  "unbiased where noise carries points across a crease (0: hard sides) [auto: 0, 3 or 3]")

@@ -68,6 +68,7 @@ AutoParameters choose_parameters(const NoiseEstimate& noise, GraphKind graph) {
     p.recovery_rings = 4;
     p.junction_rings = 6;
     p.grow_rings = 8;
+    p.grow_tolerance = 1.0;
     p.mixture_iterations = 3;
   } else {
     p.regime = "very noisy";

@@ -34,7 +34,7 @@ struct RecoveryOptions {
   /// `rings`; 0: never) if both sides' RMS residuals there stay within
   /// (1 + grow_tolerance) of the narrow fit's (project choice: on noisy
   /// data the line's error falls with the fit's size, where the faces
-  /// stay planar).
+  /// stay planar; extract_features takes both from the noise, noise.h).
   int grow_rings = 0;
   double grow_tolerance = 0.3;
   /// Rounds of the mixture fit that follows the hard regrouping of every
