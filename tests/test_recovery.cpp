@@ -338,7 +338,7 @@ TEST(Recovery, FitStrideKeepsTheLinesOfFittingEveryVertex) {
   EXPECT_LT(st.wedges_borrowed, st.wedges / 10);
   ASSERT_GT(r.qa.measured, r.qa.vertices / 2);
   EXPECT_LT(r.qa.rms_recovered, 1.05 * r.qb.rms_recovered);
-  EXPECT_LT(r.qa.rms_recovered / r.mu, 0.35);  // 60k points: 0.26
+  EXPECT_LT(r.qa.rms_recovered / r.mu, 0.35);  // 60k points: 0.22
 }
 
 TEST(Recovery, LineSmoothingBringsTheNoisyLinesCloser) {
