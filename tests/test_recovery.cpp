@@ -40,6 +40,12 @@ double distance_to(const std::vector<Segment>& segs, const Eigen::Vector3d& p) {
   return best;
 }
 
+/// `data/fandisk.off` sampled with n points and `noise` spacings of noise
+/// along the normal (1 mu = 1.47 spacings), truth: its edges over 30 degrees.
+Shape sampled_fandisk(std::size_t n, std::uint64_t seed, double noise) {
+  return testing::sample_mesh(read_triangle_mesh(FEATLINE_DATA "/fandisk.off"), n, seed, noise);
+}
+
 /// RMS distance to `truth` of the crease line vertices (junction ends
 /// included), at the detected points and at the recovered positions.
 struct LineRms {
@@ -261,8 +267,7 @@ TEST(Recovery, MixtureOptionsAreChecked) {
 // ---------------------------------------------------------------- fandisk
 
 TEST(Recovery, FandiskWithNoiseRecoveredLinesAreCloser) {
-  const TriangleMesh mesh = read_triangle_mesh(FEATLINE_DATA "/fandisk.off");
-  const Shape s = testing::sample_mesh(mesh, 50000, 2, 0.29);  // 0.2 mu (1 mu = 1.47 spacings)
+  const Shape s = sampled_fandisk(50000, 2, 0.29);  // 0.2 mu (1 mu = 1.47 spacings)
   const FeatureResult r = extract_features(s.cloud);
   const double mu = r.mean_density;
   const testing::RecoveryQuality q = testing::recovery_quality(s, r, 1.5 * mu);
@@ -279,8 +284,7 @@ TEST(Recovery, FandiskWithNoiseRecoveredLinesAreCloser) {
 /// The noise of 0.5 mu on fandisk: the mixture fits against hard
 /// groups (linear fits, without the Ceres refinement, to keep the test short).
 TEST(Recovery, FandiskAtHalfAMuOfNoiseMixtureFitsAreCloser) {
-  const TriangleMesh mesh = read_triangle_mesh(FEATLINE_DATA "/fandisk.off");
-  const Shape s = testing::sample_mesh(mesh, 100000, 2, 0.73);  // 0.5 mu
+  const Shape s = sampled_fandisk(100000, 2, 0.73);  // 0.5 mu
   ExtractOptions o;
   o.recovery.refine = RefineMethod::None;
   const FeatureResult soft = extract_features(s.cloud, o);
@@ -317,8 +321,7 @@ TwoRuns two_runs(const Shape& s, const ExtractOptions& a, const ExtractOptions& 
 TEST(Recovery, FitStrideKeepsTheLinesOfFittingEveryVertex) {
   // Fandisk at 0.5 mu (curved creases and sides, junctions): fits at every
   // 4th strip vertex, the vertices between placed between the fits' lines.
-  const TriangleMesh mesh = read_triangle_mesh(FEATLINE_DATA "/fandisk.off");
-  const Shape s = testing::sample_mesh(mesh, 60000, 3, 0.73);
+  const Shape s = sampled_fandisk(60000, 3, 0.73);
   ExtractOptions strided;
   strided.recovery.refine = RefineMethod::None;
   ExtractOptions every = strided;
@@ -344,8 +347,7 @@ TEST(Recovery, FitStrideKeepsTheLinesOfFittingEveryVertex) {
 TEST(Recovery, LineSmoothingBringsTheNoisyLinesCloser) {
   // Fandisk at 0.5 mu: the crease points of neighboring fits scatter about
   // the line; local regression along the strips averages that out.
-  const TriangleMesh mesh = read_triangle_mesh(FEATLINE_DATA "/fandisk.off");
-  const Shape s = testing::sample_mesh(mesh, 60000, 4, 0.73);
+  const Shape s = sampled_fandisk(60000, 4, 0.73);
   ExtractOptions smooth;
   smooth.recovery.refine = RefineMethod::None;
   ExtractOptions raw = smooth;
@@ -374,8 +376,7 @@ TEST(Recovery, JunctionOfTwoCornersIsSplit) {
   // short crease (the bridge), that the detection merges into one junction
   // of 4 strips. Split, each pair's corners are recovered apart and every
   // strip ends at its own.
-  const TriangleMesh mesh = read_triangle_mesh(FEATLINE_DATA "/fandisk.off");
-  const Shape s = testing::sample_mesh(mesh, 60000, 2, 0.73);  // 0.5 mu
+  const Shape s = sampled_fandisk(60000, 2, 0.73);  // 0.5 mu
   ExtractOptions split;
   split.recovery.refine = RefineMethod::None;
   ExtractOptions merged = split;

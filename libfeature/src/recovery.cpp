@@ -80,6 +80,25 @@ Eigen::Vector3d project_onto_line(const Eigen::Vector3d& x, const Eigen::Vector3
   return point + dir * dir.dot(x - point);
 }
 
+// The nearest point to x of a strip's line at a corner: the ray from the
+// corner `from` along +-dir (the sign pointing along `away`, into the
+// strip), or, given a split junction's two corners `bridge`, of the bridge
+// between them where that is nearer (*on_bridge says which).
+Eigen::Vector3d nearest_on_corner_lines(const Eigen::Vector3d& x, const Eigen::Vector3d& from,
+                                        const Eigen::Vector3d& dir, const Eigen::Vector3d& away,
+                                        const Eigen::Vector3d* bridge, bool* on_bridge) {
+  const Eigen::Vector3d out = dir.dot(away) >= 0 ? dir : Eigen::Vector3d(-dir);
+  const Eigen::Vector3d on_ray = from + out * std::max(0.0, out.dot(x - from));
+  if (on_bridge != nullptr) *on_bridge = false;
+  if (bridge == nullptr) return on_ray;
+  const Eigen::Vector3d pq = bridge[1] - bridge[0];
+  const double along = pq.squaredNorm() > 0 ? std::clamp(pq.dot(x - bridge[0]) / pq.squaredNorm(), 0.0, 1.0) : 0.0;
+  const Eigen::Vector3d on_segment = bridge[0] + along * pq;
+  if (!((on_segment - x).norm() < (on_ray - x).norm())) return on_ray;
+  if (on_bridge != nullptr) *on_bridge = true;
+  return on_segment;
+}
+
 // RMS distance of the points `ids` to `plane` (infinity for none).
 double plane_rms(const Points& points, const std::vector<std::int32_t>& ids, const Plane& plane) {
   if (ids.empty()) return std::numeric_limits<double>::infinity();
@@ -815,18 +834,11 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
             if (!intersect_planes(jn.planes[(i + k - 1) % k], jn.planes[i], pc, point, dir, min_angle))
               return std::numeric_limits<double>::infinity();
             const Eigen::Vector3d e = end_of != nullptr ? ends[(*end_of)[i]] : jn.corner;
-            const Eigen::Vector3d outward = dir.dot(dirs[i]) >= 0 ? dir : Eigen::Vector3d(-dir);
             const StripWork& w = work[static_cast<std::size_t>(jn.incident[i].first)];
             for (const std::size_t vi : near_vertices(i)) {
               const Eigen::Vector3d& y = w.v[vi].smooth;
-              double d = (y - (e + outward * std::max(0.0, outward.dot(y - e)))).norm();
-              if (end_of != nullptr) {
-                const Eigen::Vector3d pq = ends[1] - ends[0];
-                const double along =
-                    pq.squaredNorm() > 0 ? std::clamp(pq.dot(y - ends[0]) / pq.squaredNorm(), 0.0, 1.0) : 0.0;
-                d = std::min(d, (y - ends[0] - along * pq).norm());
-              }
-              sum += d * d;
+              sum += (y - nearest_on_corner_lines(y, e, dir, dirs[i], end_of != nullptr ? ends : nullptr, nullptr))
+                         .squaredNorm();
             }
           }
           return sum;
@@ -899,18 +911,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
           const Eigen::Vector3d x = row(points, strip.vertices[vi]);
           Eigen::Vector3d r = project_onto_line(x, point, dir);
           bool bridge = false;
-          if (jn.split) {
-            // The nearest point of the strip's ray from its corner and of the bridge.
-            const Eigen::Vector3d& e = jn.ends[jn.end_of[i]];
-            const Eigen::Vector3d out_dir = dir.dot(dirs[i]) >= 0 ? dir : Eigen::Vector3d(-dir);
-            const Eigen::Vector3d on_ray = e + out_dir * std::max(0.0, out_dir.dot(x - e));
-            const Eigen::Vector3d pq = jn.ends[1] - jn.ends[0];
-            const double along =
-                pq.squaredNorm() > 0 ? std::clamp(pq.dot(x - jn.ends[0]) / pq.squaredNorm(), 0.0, 1.0) : 0.0;
-            const Eigen::Vector3d on_bridge = jn.ends[0] + along * pq;
-            bridge = (on_bridge - x).norm() < (on_ray - x).norm();
-            r = bridge ? on_bridge : on_ray;
-          }
+          if (jn.split) r = nearest_on_corner_lines(x, jn.ends[jn.end_of[i]], dir, dirs[i], jn.ends, &bridge);
           if ((r - x).norm() <= opt.max_move * mu) jn.vertices.emplace_back(s, vi, r, bridge);
         }
       }

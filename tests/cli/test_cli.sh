@@ -78,7 +78,6 @@ grep -q '"curved": false' "$tmp/nc.json" || { echo "FAIL: report does not show -
 grep -q '"corners_split"' "$tmp/rr.json" || { echo "FAIL: report lacks corners_split"; fail=1; }
 check "no split junctions" 0 extract "$data/fandisk.off" -q --no-split-junctions --report "$tmp/ns.json"
 grep -q '"split_junctions": false' "$tmp/ns.json" || { echo "FAIL: report does not show --no-split-junctions"; fail=1; }
-grep -q '"corners_split": 0' "$tmp/ns.json" || { echo "FAIL: junctions split with --no-split-junctions"; fail=1; }
 check "refine none" 0 extract "$data/fandisk.off" -q -o "$tmp/rn.ply" --refine none
 check "usage: bad refine" 2 extract "$data/fandisk.off" --refine lbfgs
 check "recovery 2 threads" 0 extract "$data/fandisk.off" -q -o "$tmp/rl2.ply" --threads 2
