@@ -244,6 +244,8 @@ int run(int argc, char** argv) {
   f.push_back({"corner_linear_mu", in_mu(linear.corner_recovered)});
   f.push_back({"corner_ceres_mu", in_mu(refined.corner_recovered)});
   f.push_back({"corners_split", std::to_string(stats.corners_split)});
+  f.push_back({"corners_passing", std::to_string(stats.corners_passing)});
+  f.push_back({"corners_grown", std::to_string(stats.corners_grown)});
   f.push_back({"refined", std::to_string(stats.refined)});
   f.push_back({"refine_changed", std::to_string(stats.refine_changed)});
   f.push_back({"wedges_curved", std::to_string(stats.wedges_curved)});

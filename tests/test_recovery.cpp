@@ -40,6 +40,12 @@ double distance_to(const std::vector<Segment>& segs, const Eigen::Vector3d& p) {
   return best;
 }
 
+double distance_to_nearest(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& q : points) best = std::min(best, (q - p).norm());
+  return best;
+}
+
 /// `data/fandisk.off` sampled with n points and `noise` spacings of noise
 /// along the normal (1 mu = 1.47 spacings), truth: its edges over 30 degrees.
 Shape sampled_fandisk(std::size_t n, std::uint64_t seed, double noise) {
@@ -399,11 +405,13 @@ TEST(Recovery, JunctionOfTwoCornersIsSplit) {
     return best;
   };
   std::size_t splits = 0;
+  ASSERT_EQ(ra.passing_points.size(), ra.junctions.size());
   for (std::size_t j = 0; j < ra.junctions.size(); ++j) {
     if (ra.split_corners[j].empty()) {
-      EXPECT_EQ(ra.corners[j], rb.corners[j]) << j;
+      if (ra.passing_points[j].empty()) EXPECT_EQ(ra.corners[j], rb.corners[j]) << j;
       continue;
     }
+    EXPECT_TRUE(ra.passing_points[j].empty()) << j;
     ++splits;
     ASSERT_EQ(ra.split_corners[j].size(), 2u);
     ASSERT_EQ(ra.corner_planes[j].size(), 4u);
@@ -426,6 +434,70 @@ TEST(Recovery, JunctionOfTwoCornersIsSplit) {
             << r.qb.corner_recovered / r.mu << " -> " << r.qa.corner_recovered / r.mu << '\n';
   EXPECT_LT(r.qa.rms_recovered, r.qb.rms_recovered);
   EXPECT_LT(r.qa.corner_recovered, 0.8 * r.qb.corner_recovered);
+}
+
+TEST(Recovery, WiderJunctionFitsPlaceTheCornersCloser) {
+  // The noisy cube (0.5 mu): each corner's three sectors are fitted on the
+  // grow_rings neighborhood (8 rings), where they stay planar, instead of
+  // the junction's own 6 rings; the corner's error falls with the points.
+  const Shape s = testing::sample_cube_surface(60000, 1, 0.73);
+  ExtractOptions wide;
+  wide.recovery.refine = RefineMethod::None;
+  ExtractOptions narrow = wide;
+  narrow.recovery.grow_rings = 6;  // the junctions' rings: no junction grows (the wedges still do)
+  const TwoRuns r = two_runs(s, wide, narrow);
+  const RecoveryStats& sa = r.a.recovery.stats;
+  const RecoveryStats& sb = r.b.recovery.stats;
+  EXPECT_EQ(r.a.parameters.junction_rings, 6);
+  EXPECT_EQ(r.a.parameters.grow_rings, 8);
+  EXPECT_EQ(sa.corners, 8u);
+  EXPECT_GE(sa.corners_grown, 6u);
+  EXPECT_EQ(sb.corners_grown, 0u);
+  std::cout << std::fixed << std::setprecision(3) << "cube 60k, noise 0.5 mu: " << sa.corners_grown
+            << " of 8 corners fitted wider; corner RMS " << r.qb.corner_recovered / r.mu << " -> "
+            << r.qa.corner_recovered / r.mu << " mu\n";
+  EXPECT_LT(r.qa.corner_recovered, 0.85 * r.qb.corner_recovered);
+  EXPECT_LT(r.qa.corner_recovered, 0.25 * r.mu);
+}
+
+TEST(Recovery, CreasePassingByACornerIsSeparated) {
+  // Fandisk's rib: a crease passes 3-4 mu from a corner, and the detection
+  // merges the two into one junction of 5 strips, two of them that crease.
+  // One corner through all 5 sector planes lies between the rib's two
+  // parallel sides; the corner of the other planes is the true one.
+  const Shape s = sampled_fandisk(60000, 2, 0.73);  // 0.5 mu
+  ExtractOptions separate;
+  separate.recovery.refine = RefineMethod::None;
+  ExtractOptions merged = separate;
+  merged.recovery.split_junctions = false;
+  const TwoRuns r = two_runs(s, separate, merged);
+  const RecoveryResult& ra = r.a.recovery;
+  const RecoveryResult& rb = r.b.recovery;
+  ASSERT_EQ(ra.junctions, rb.junctions);
+  ASSERT_EQ(ra.passing_points.size(), ra.junctions.size());
+  EXPECT_GE(ra.stats.corners_passing, 1u);
+  EXPECT_EQ(rb.stats.corners_passing, 0u);
+  std::size_t passing = 0;
+  for (std::size_t j = 0; j < ra.junctions.size(); ++j) {
+    EXPECT_TRUE(rb.passing_points[j].empty());
+    if (ra.passing_points[j].empty()) continue;
+    ++passing;
+    ASSERT_EQ(ra.passing_points[j].size(), 1u);
+    EXPECT_GE(ra.corner_planes[j].size(), 5u);
+    EXPECT_TRUE(ra.split_corners[j].empty());
+    const double ea = distance_to_nearest(s.corners, ra.corners[j]);
+    const double eb = distance_to_nearest(s.corners, rb.corners[j]);
+    const Eigen::Vector3d& foot = ra.passing_points[j][0];
+    std::cout << std::fixed << std::setprecision(2) << "junction " << j << " of " << ra.corner_planes[j].size()
+              << " strips: corner " << ea / r.mu << " mu off (all planes: " << eb / r.mu
+              << "); the passing crease's point " << (foot - ra.corners[j]).norm() / r.mu << " mu from it, "
+              << distance_to(s.creases, foot) / r.mu << " mu off a true crease\n";
+    EXPECT_LT(ea, r.mu);
+    EXPECT_GT(eb, 2.0 * ea);
+    EXPECT_LT(distance_to(s.creases, foot), r.mu);
+    EXPECT_GT((foot - ra.corners[j]).norm(), 2.0 * r.mu);  // a crease apart, not through the corner
+  }
+  EXPECT_EQ(passing, ra.stats.corners_passing);
 }
 
 TEST(Recovery, FourFacedApexStaysOneCorner) {

@@ -179,6 +179,8 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
                             {"corners", st.corners},
                             {"corners_failed", st.corners_failed},
                             {"corners_split", st.corners_split},
+                            {"corners_passing", st.corners_passing},
+                            {"corners_grown", st.corners_grown},
                             {"junction_rounds_max", st.junction_rounds_max},
                             {"refined", st.refined},
                             {"refine_changed", st.refine_changed},

@@ -384,6 +384,7 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
       out.corners.push_back(rec.corners[j]);
       out.corner_planes.push_back(std::move(rec.corner_planes[j]));
       out.split_corners.push_back(std::move(rec.split_corners[j]));
+      out.passing_points.push_back(std::move(rec.passing_points[j]));
     }
     out.stats = rec.stats;
     out.timings = rec.timings;

@@ -63,6 +63,14 @@ constexpr int kConsensusTrials = 96;
 // distance that one corner leaves them (fandisk: 0.03-0.14 at its pairs of
 // corners 5-8 mu apart; 1.4 at a corner beside a thin rib, at 1 mu of noise).
 constexpr double kSplitGain = 0.5;
+// A junction of 3 strips is fitted on the grow_rings neighborhood where no
+// sector's RMS residual there exceeds (1 + this) times the narrow fit's.
+// Line RMS, fandisk at 0.5 mu: 0.167 -> 0.160 at 100k points (seeds 1-8),
+// 0.146 -> 0.133 at 200k (seeds 1-4), 0.241 -> 0.242 at 60k (seeds 1-6,
+// where its features are 3 mu apart); the cube at 100k 0.078 -> 0.072.
+// With the wedges' 1.0 of the noisy regime: 0.160, 0.140 and 0.260.
+constexpr double kJunctionGrowTolerance = 0.3;
+
 // A crease vertex without a fit of its own takes a neighbor's line only
 // where that moves it at most this, in mu (fandisk at 0.5 mu, seeds 1-8:
 // 0.189 -> 0.186, none worse; with no bound, 0.206 -> 0.228 on one seed,
@@ -438,6 +446,11 @@ struct JunctionWork {
   bool split = false;
   Eigen::Vector3d ends[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   std::vector<int> end_of;
+  // A crease passing by a corner: incident strips `pass` and pass + 1 are
+  // one crease (line = the planes of sectors pass - 1 and pass), which
+  // misses the corner; they end at ends[1], the nearest point of that line.
+  int pass = -1;
+  bool grown = false;  // fitted on the grow_rings neighborhood
   int rounds = 0;
   bool refined = false, changed = false;
   double cost0 = 0, cost1 = 0;
@@ -613,6 +626,9 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     std::vector<Eigen::Vector2d> flat;
     std::vector<std::size_t> members;
     std::vector<std::vector<std::int32_t>> groups;
+    const bool grow = opt.grow_rings > opt.junction_rings;
+    RingCollector rings(grow ? n : 0);
+    std::vector<std::int32_t> wide;
 #pragma omp for schedule(dynamic, 1)
     for (std::int64_t j = 0; j < J; ++j) {
       JunctionWork& jn = jw[static_cast<std::size_t>(j)];
@@ -759,11 +775,11 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       if (!ok) continue;
       // Regrouping passes, then the mixture: planes, groups, the noise
       // deviation and whether the residuals are Gaussian-like.
-      const auto settle = [&](std::vector<Plane>& pls, std::vector<std::vector<std::int32_t>>& grs, double& sigma,
-                              bool& gauss) {
+      const auto settle = [&](const std::vector<std::int32_t>& hood, std::vector<Plane>& pls,
+                              std::vector<std::vector<std::int32_t>>& grs, double& sigma, bool& gauss) {
         for (int pass = 0; pass < opt.regroup_passes; ++pass) {
           std::vector<std::vector<std::int32_t>> regrouped(k);
-          regroup(points, jn.hood, pls.data(), k, 0.1 * mu, regrouped.data());
+          regroup(points, hood, pls.data(), k, 0.1 * mu, regrouped.data());
           std::vector<Plane> refit = pls;
           bool fine = true;
           for (std::size_t t = 0; t < k && fine; ++t)
@@ -777,13 +793,13 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
         // no mixture where the residuals are not Gaussian-like.
         gauss =
             mixture && k <= kMaxMixture && groups_kurtosis(points, grs.data(), pls.data(), k) >= kMinMixtureKurtosis;
-        if (gauss && fit_mixture(points, jn.hood, pls.data(), k, sigma, opt.mixture_outlier, opt.mixture_iterations))
-          regroup(points, jn.hood, pls.data(), k, 0.1 * mu, grs.data());
+        if (gauss && fit_mixture(points, hood, pls.data(), k, sigma, opt.mixture_outlier, opt.mixture_iterations))
+          regroup(points, hood, pls.data(), k, 0.1 * mu, grs.data());
       };
       const std::vector<std::vector<std::int32_t>> sectors = k >= 4 ? groups : std::vector<std::vector<std::int32_t>>{};
       double jsigma = 0;
       bool gaussian = false;
-      settle(jn.planes, groups, jsigma, gaussian);
+      settle(jn.hood, jn.planes, groups, jsigma, gaussian);
       if (k >= 4) {
         const double band = kConsensusBand * std::max(opt.noise, 0.1) * mu;
         std::vector<Plane> alt = jn.planes;
@@ -793,7 +809,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
         std::vector<std::vector<std::int32_t>> alt_groups = sectors;
         double alt_sigma = 0;
         bool alt_gaussian = false;
-        if (restart) settle(alt, alt_groups, alt_sigma, alt_gaussian);
+        if (restart) settle(jn.hood, alt, alt_groups, alt_sigma, alt_gaussian);
         if (restart && truncated_cost(points, jn.hood, alt, band) < truncated_cost(points, jn.hood, jn.planes, band)) {
           jn.planes = std::move(alt);
           groups = std::move(alt_groups);
@@ -810,6 +826,38 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
         ok = std::atan2(a.cross(b).norm(), std::abs(a.dot(b))) >= min_angle;
       }
       if (!ok) continue;
+      // A junction of 3 strips moves to the grow_rings neighborhood where
+      // every sector stays planar (kJunctionGrowTolerance), as the wedges
+      // do (this project's addition): the corner's error falls with the
+      // number of points. The strip vertices it places and its sectors
+      // stay those of the narrow neighborhood.
+      const std::vector<std::int32_t>* fit_hood = &jn.hood;
+      if (grow && k <= 3) {
+        rings.collect(graph, c, opt.grow_rings, wide);
+        std::vector<Plane> wp = jn.planes;
+        std::vector<std::vector<std::int32_t>> wg(k);
+        regroup(points, wide, wp.data(), k, 0.1 * mu, wg.data());
+        bool fine = true;
+        for (std::size_t t = 0; t < k && fine; ++t) fine = fit_plane(points, wg[t].data(), wg[t].size(), wp[t]);
+        double wsigma = 0;
+        bool wgauss = false;
+        if (fine) settle(wide, wp, wg, wsigma, wgauss);
+        for (std::size_t t = 0; t < k && fine; ++t) {
+          const Eigen::Vector3d& a = wp[t].normal;
+          const Eigen::Vector3d& b = wp[(t + 1) % k].normal;
+          fine = plane_rms(points, wg[t], wp[t]) <=
+                     (1.0 + kJunctionGrowTolerance) * plane_rms(points, groups[t], jn.planes[t]) &&
+                 std::atan2(a.cross(b).norm(), std::abs(a.dot(b))) >= min_angle;
+        }
+        if (fine) {
+          jn.planes = std::move(wp);
+          groups = std::move(wg);
+          jsigma = wsigma;
+          gaussian = wgauss;
+          fit_hood = &wide;
+          jn.grown = true;
+        }
+      }
       const CornerFit cf = quadric_corner(jn.planes, pc);
       if (cf.rank < 3) continue;  // the planes meet in a line, not a point
       // A merged junction (patterns.h) may sit a few mu off the corner.
@@ -869,17 +917,78 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
           }
         if (jn.split) jn.corner = 0.5 * (jn.ends[0] + jn.ends[1]);
       }
+      // A crease passing by a corner, merged with it into one junction
+      // (patterns.h): sector t, between strips t and t + 1, is a face whose
+      // neighbors t - 1 and t + 1 are one face (parallel planes within the
+      // consensus band), so strips t and t + 1 are one crease, running both
+      // ways from the junction, and all k planes cannot meet in one point.
+      // The corner is then that of the other planes; the two strips are
+      // recovered on their common line and end at its point nearest the
+      // corner. Taken where the strips' spline points lie nearer to these
+      // lines than to one corner's rays (fandisk's rib at 100k points:
+      // corner 1.97 -> 0.43 mu, a cost ratio of 0.63).
+      if (opt.split_junctions && k >= 5 && !jn.split && cf.rms > kMergedCornerRms * jsigma) {
+        const double band = std::max(kConsensusBand * jsigma, 0.5 * mu);
+        // Squared distance of the strips' spline points to their lines: a
+        // ray from `corner`, or for the strips `t`, t + 1 their whole line.
+        const auto lines_cost = [&](std::size_t t, const Eigen::Vector3d& corner) {
+          double sum = 0;
+          for (std::size_t i = 0; i < k; ++i) {
+            Eigen::Vector3d point, dir;
+            if (!intersect_planes(jn.planes[(i + k - 1) % k], jn.planes[i], pc, point, dir, min_angle))
+              return std::numeric_limits<double>::infinity();
+            const bool passing = t < k && (i == t || i == (t + 1) % k);
+            const StripWork& w = work[static_cast<std::size_t>(jn.incident[i].first)];
+            for (const std::size_t vi : near_vertices(i)) {
+              const Eigen::Vector3d& y = w.v[vi].smooth;
+              const Eigen::Vector3d r = passing ? project_onto_line(y, point, dir)
+                                                : nearest_on_corner_lines(y, corner, dir, dirs[i], nullptr, nullptr);
+              sum += (y - r).squaredNorm();
+            }
+          }
+          return sum;
+        };
+        double best = lines_cost(k, jn.corner);
+        for (std::size_t t = 0; t < k; ++t) {
+          const Plane& before = jn.planes[(t + k - 1) % k];
+          const Plane& after = jn.planes[(t + 1) % k];
+          const Eigen::Vector3d& na = before.normal;
+          const Eigen::Vector3d& nb = after.normal;
+          if (std::atan2(na.cross(nb).norm(), std::abs(na.dot(nb))) >= min_angle) continue;
+          if (std::abs(after.signed_distance(pc - na * before.signed_distance(pc))) > band) continue;
+          Eigen::Vector3d point, dir;
+          if (!intersect_planes(before, jn.planes[t], pc, point, dir, min_angle)) continue;
+          if (dirs[t].dot(dir) * dirs[(t + 1) % k].dot(dir) >= 0) continue;  // both one way: two creases
+          std::vector<Plane> rest;
+          for (std::size_t i = 0; i < k; ++i)
+            if (i != t) rest.push_back(jn.planes[i]);
+          const CornerFit c1 = quadric_corner(rest, pc);
+          if (c1.rank < 3 || !c1.position.allFinite() || (c1.position - pc).norm() > corner_move) continue;
+          const double cost = lines_cost(t, c1.position);
+          if (!(cost < best)) continue;
+          best = cost;
+          jn.pass = static_cast<int>(t);
+          jn.ends[0] = c1.position;
+          jn.ends[1] = project_onto_line(c1.position, point, dir);
+        }
+        if (jn.pass >= 0) {
+          jn.corner = jn.ends[0];
+          jn.end_of.assign(k, 0);
+          jn.end_of[static_cast<std::size_t>(jn.pass)] = 1;
+          jn.end_of[(static_cast<std::size_t>(jn.pass) + 1) % k] = 1;
+        }
+      }
       // With 4 or more strips the refinement forces the planes through one
       // point: only where the linear planes nearly meet in one (not two
       // corners merged into one junction, patterns.h).
-      if (refine && (k <= 3 || cf.rms <= kMergedCornerRms * jsigma)) {
+      if (refine && jn.pass < 0 && (k <= 3 || cf.rms <= kMergedCornerRms * jsigma)) {
         std::vector<Plane> planes = jn.planes;
         Eigen::Vector3d corner = jn.corner;
         RefineSummary sum;
         std::vector<std::vector<double>> mix, mix_weights;
         std::vector<std::vector<std::int32_t>> mix_groups;
-        if (gaussian && mixture_weights(points, jn.hood, planes.data(), k, jsigma, opt.mixture_outlier, mix)) {
-          weighted_groups(jn.hood, mix, mix_groups, mix_weights);
+        if (gaussian && mixture_weights(points, *fit_hood, planes.data(), k, jsigma, opt.mixture_outlier, mix)) {
+          weighted_groups(*fit_hood, mix, mix_groups, mix_weights);
           sum = refine_corner(points, mix_groups, planes, corner, mu, opt.refine_options, &mix_weights);
         } else {
           sum = refine_corner(points, groups, planes, corner, mu, opt.refine_options);
@@ -1330,6 +1439,8 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     out.corner_planes.push_back(jn.fitted ? jn.planes : std::vector<Plane>{});
     out.split_corners.push_back(jn.fitted && jn.split ? std::vector<Eigen::Vector3d>{jn.ends[0], jn.ends[1]}
                                                       : std::vector<Eigen::Vector3d>{});
+    out.passing_points.push_back(jn.fitted && jn.pass >= 0 ? std::vector<Eigen::Vector3d>{jn.ends[1]}
+                                                           : std::vector<Eigen::Vector3d>{});
     if (jn.fitted) {
       const Eigen::Vector3d pc = row(points, jn.point);
       for (std::size_t q = 0; q < jn.hood.size(); ++q) {
@@ -1344,7 +1455,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     base += static_cast<std::int32_t>(jn.incident.size());
   }
   for (const JunctionWork& jn : jw) {
-    if (!jn.fitted || !jn.split) continue;
+    if (!jn.fitted || (!jn.split && jn.pass < 0)) continue;
     for (std::size_t i = 0; i < jn.incident.size(); ++i) {
       const auto [s, front] = jn.incident[i];
       StripWork& w = work[static_cast<std::size_t>(s)];
@@ -1480,6 +1591,8 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
   for (const JunctionWork& jn : jw) {
     ++(jn.fitted ? out.stats.corners : out.stats.corners_failed);
     out.stats.corners_split += jn.fitted && jn.split ? 1 : 0;
+    out.stats.corners_passing += jn.fitted && jn.pass >= 0 ? 1 : 0;
+    out.stats.corners_grown += jn.fitted && jn.grown ? 1 : 0;
     out.stats.refined += jn.refined ? 1 : 0;
     out.stats.refine_changed += jn.changed ? 1 : 0;
     out.stats.refine_initial_cost += jn.cost0;

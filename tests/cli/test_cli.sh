@@ -75,7 +75,9 @@ grep -q '"regime": "fixed (--no-auto)"' "$tmp/na.json" || { echo "FAIL: --no-aut
 grep -A2 '"parameters"' "$tmp/na.json" | grep -q '"rings": 3' || { echo "FAIL: --rings 3 not used"; fail=1; }
 check "no curved" 0 extract "$data/fandisk.off" -q --no-curved --report "$tmp/nc.json"
 grep -q '"curved": false' "$tmp/nc.json" || { echo "FAIL: report does not show --no-curved"; fail=1; }
-grep -q '"corners_split"' "$tmp/rr.json" || { echo "FAIL: report lacks corners_split"; fail=1; }
+for key in corners_split corners_passing corners_grown; do
+  grep -q "\"$key\"" "$tmp/rr.json" || { echo "FAIL: report lacks $key"; fail=1; }
+done
 check "no split junctions" 0 extract "$data/fandisk.off" -q --no-split-junctions --report "$tmp/ns.json"
 grep -q '"split_junctions": false' "$tmp/ns.json" || { echo "FAIL: report does not show --no-split-junctions"; fail=1; }
 check "refine none" 0 extract "$data/fandisk.off" -q -o "$tmp/rn.ply" --refine none

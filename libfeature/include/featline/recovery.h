@@ -35,6 +35,8 @@ struct RecoveryOptions {
   /// (1 + grow_tolerance) of the narrow fit's (project choice: on noisy
   /// data the line's error falls with the fit's size, where the faces
   /// stay planar; extract_features takes both from the noise, noise.h).
+  /// So does the fit of a junction of 3 strips, when grow_rings is above
+  /// `junction_rings`, with every sector's residual.
   int grow_rings = 0;
   double grow_tolerance = 0.3;
   /// Rounds of the mixture fit that follows the hard regrouping of every
@@ -65,7 +67,10 @@ struct RecoveryOptions {
   /// Two corners a few mu apart merge into one junction (patterns.h). A
   /// junction of 4 strips whose planes meet in two points, not in one, is
   /// recovered as two corners joined by a short crease, the bridge
-  /// (RecoveryResult::split_corners; project choice).
+  /// (RecoveryResult::split_corners; project choice). Likewise a junction
+  /// of 5 or more strips, two of which are one crease passing the corner
+  /// by a few mu, is recovered as the corner of the other strips and that
+  /// crease's line.
   bool split_junctions = true;
   /// A crease point is not moved farther than this, in units of mu (a fit
   /// that would is left out and the point keeps its spline position).

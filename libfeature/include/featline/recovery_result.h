@@ -22,10 +22,12 @@ struct RecoveryStats {
   /// crease points of `wedges` placed on the line of a neighbor's fit,
   /// their own having failed (within 4 strip vertices, moving at most 1.2 mu)
   std::size_t wedges_borrowed = 0;
-  std::size_t wedges_curved = 0;   ///< crease points moved onto curved side patches (recovery/patches.h)
-  std::size_t corners = 0;         ///< junctions with a corner fit
-  std::size_t corners_failed = 0;  ///< junctions left at their detected position
-  std::size_t corners_split = 0;   ///< ... of `corners`: junctions holding two corners (RecoveryResult::split_corners)
+  std::size_t wedges_curved = 0;    ///< crease points moved onto curved side patches (recovery/patches.h)
+  std::size_t corners = 0;          ///< junctions with a corner fit
+  std::size_t corners_failed = 0;   ///< junctions left at their detected position
+  std::size_t corners_split = 0;    ///< ... of `corners`: junctions holding two corners (RecoveryResult::split_corners)
+  std::size_t corners_passing = 0;  ///< ... of `corners`: junctions of a corner and a crease passing by it
+  std::size_t corners_grown = 0;   ///< ... of `corners`: fitted on the wider neighborhood (RecoveryOptions::grow_rings)
   std::size_t refined = 0;         ///< Ceres refinements that were usable
   std::size_t refine_changed = 0;  ///< ... of which moved the feature by more than the change tolerance
   double refine_initial_cost = 0;  ///< sum of the robust costs at the linear fits
@@ -64,6 +66,11 @@ struct RecoveryResult {
   /// short crease, the bridge); its entry in `corners` is then the bridge's
   /// midpoint, and each strip ends at its own corner, then along the bridge.
   std::vector<std::vector<Eigen::Vector3d>> split_corners;
+  /// Per junction: empty, or one point where a crease passes by the corner
+  /// a few mu off, merged with it into the junction (two of its strips are
+  /// that crease, running both ways): the crease's point nearest the
+  /// corner, where those two strips end.
+  std::vector<std::vector<Eigen::Vector3d>> passing_points;
   RecoveryStats stats;
   /// Wall time of each recovery stage, ms, in the order they ran.
   std::vector<std::pair<std::string, double>> timings;
