@@ -408,7 +408,9 @@ TEST(Recovery, JunctionOfTwoCornersIsSplit) {
   ASSERT_EQ(ra.passing_points.size(), ra.junctions.size());
   for (std::size_t j = 0; j < ra.junctions.size(); ++j) {
     if (ra.split_corners[j].empty()) {
-      if (ra.passing_points[j].empty()) EXPECT_EQ(ra.corners[j], rb.corners[j]) << j;
+      if (ra.passing_points[j].empty()) {
+        EXPECT_EQ(ra.corners[j], rb.corners[j]) << j;
+      }
       continue;
     }
     EXPECT_TRUE(ra.passing_points[j].empty()) << j;

@@ -63,12 +63,12 @@ constexpr int kConsensusTrials = 96;
 // distance that one corner leaves them (fandisk: 0.03-0.14 at its pairs of
 // corners 5-8 mu apart; 1.4 at a corner beside a thin rib, at 1 mu of noise).
 constexpr double kSplitGain = 0.5;
-// A junction of 3 strips is fitted on the grow_rings neighborhood where no
-// sector's RMS residual there exceeds (1 + this) times the narrow fit's.
-// Line RMS, fandisk at 0.5 mu: 0.167 -> 0.160 at 100k points (seeds 1-8),
-// 0.146 -> 0.133 at 200k (seeds 1-4), 0.241 -> 0.242 at 60k (seeds 1-6,
-// where its features are 3 mu apart); the cube at 100k 0.078 -> 0.072.
-// With the wedges' 1.0 of the noisy regime: 0.160, 0.140 and 0.260.
+// A junction is fitted on the grow_rings neighborhood where no sector's
+// RMS residual there exceeds (1 + this) times the narrow fit's. Line RMS,
+// fandisk at 0.5 mu: 0.166 -> 0.158 at 100k points (seeds 1-8), 0.146 ->
+// 0.133 at 200k (seeds 1-4), 0.241 -> 0.230 at 60k (seeds 1-6, where its
+// features are 3 mu apart); the cube at 100k 0.078 -> 0.072. With the
+// wedges' 1.0 of the noisy regime: 0.159, 0.140 and 0.247.
 constexpr double kJunctionGrowTolerance = 0.3;
 
 // A crease vertex without a fit of its own takes a neighbor's line only
@@ -826,13 +826,13 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
         ok = std::atan2(a.cross(b).norm(), std::abs(a.dot(b))) >= min_angle;
       }
       if (!ok) continue;
-      // A junction of 3 strips moves to the grow_rings neighborhood where
+      // The junction's fit moves to the grow_rings neighborhood where
       // every sector stays planar (kJunctionGrowTolerance), as the wedges
       // do (this project's addition): the corner's error falls with the
       // number of points. The strip vertices it places and its sectors
       // stay those of the narrow neighborhood.
       const std::vector<std::int32_t>* fit_hood = &jn.hood;
-      if (grow && k <= 3) {
+      if (grow) {
         rings.collect(graph, c, opt.grow_rings, wide);
         std::vector<Plane> wp = jn.planes;
         std::vector<std::vector<std::int32_t>> wg(k);

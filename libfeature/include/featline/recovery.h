@@ -35,8 +35,8 @@ struct RecoveryOptions {
   /// (1 + grow_tolerance) of the narrow fit's (project choice: on noisy
   /// data the line's error falls with the fit's size, where the faces
   /// stay planar; extract_features takes both from the noise, noise.h).
-  /// So does the fit of a junction of 3 strips, when grow_rings is above
-  /// `junction_rings`, with every sector's residual.
+  /// So does a junction's fit, when grow_rings is above `junction_rings`,
+  /// where every sector's residual stays within 1.3 times its narrow fit's.
   int grow_rings = 0;
   double grow_tolerance = 0.3;
   /// Rounds of the mixture fit that follows the hard regrouping of every
