@@ -105,6 +105,31 @@ for shape in fandisk cube; do
   done
 done
 echo
+echo "## Line accuracy over samplings (noise 0.5 mu)"
+echo
+echo "Ceres line RMS, in mu, of each of the samplings 1-8 (the tables above use sampling 1), and the"
+echo "RMS and largest over them: how much the figures above owe to one sampling."
+echo
+echo "| shape | N | 1 | 2 | 3 | 4 | 5 | 6 | 7 | 8 | RMS | largest |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
+SEEDS=(1 2 3 4 5 6 7 8)
+SAMPLED=(100000 200000)
+[[ $QUICK == 1 ]] && SEEDS=(1 2) && SAMPLED=(100000)
+for shape in fandisk cube; do
+  for n in "${SAMPLED[@]}"; do
+    row="| $shape | $n |"
+    values=()
+    for seed in "${SEEDS[@]}"; do
+      line=$("$BENCH" --shape "$shape" --n "$n" --noise-mu 0.5 --seed "$seed" --threads "$THREADS" --tsv)
+      values+=("$(field "$line" rms_ceres_mu)")
+      row="$row ${values[-1]} |"
+    done
+    for ((i = ${#SEEDS[@]}; i < 8; ++i)); do row="$row |"; done
+    summary=$(printf '%s\n' "${values[@]}" | awk '{s += $1 * $1; if ($1 > m) m = $1} END {printf "%.3f | %.3f", sqrt(s / NR), m}')
+    echo "$row $summary |"
+  done
+done
+echo
 time_row() {  # label shape n reps [options]
   local label=$1 shape=$2 n=$3 reps=$4
   shift 4
