@@ -377,18 +377,34 @@ TEST(Recovery, LineSmoothingBringsTheNoisyLinesCloser) {
   EXPECT_THROW(bad.validate(), std::invalid_argument);
 }
 
+/// Fandisk at 60k points and 0.5 mu, linear fits, with the merged junctions
+/// recovered apart (a) and kept whole (b): run once, shared by two tests.
+struct SplitRuns {
+  Shape s;
+  TwoRuns r;
+};
+const SplitRuns& fandisk_split_runs() {
+  static const SplitRuns runs = [] {
+    SplitRuns out;
+    out.s = sampled_fandisk(60000, 2, 0.73);
+    ExtractOptions split;
+    split.recovery.refine = RefineMethod::None;
+    ExtractOptions merged = split;
+    merged.recovery.split_junctions = false;
+    out.r = two_runs(out.s, split, merged);
+    return out;
+  }();
+  return runs;
+}
+
 TEST(Recovery, JunctionOfTwoCornersIsSplit) {
   // Fandisk at 60k points has pairs of corners about 5 mu apart, joined by a
   // short crease (the bridge), that the detection merges into one junction
   // of 4 strips. Split, each pair's corners are recovered apart and every
   // strip ends at its own.
-  const Shape s = sampled_fandisk(60000, 2, 0.73);  // 0.5 mu
-  ExtractOptions split;
-  split.recovery.refine = RefineMethod::None;
-  ExtractOptions merged = split;
-  merged.recovery.split_junctions = false;
-  EXPECT_TRUE(split.recovery.split_junctions);
-  const TwoRuns r = two_runs(s, split, merged);
+  EXPECT_TRUE(RecoveryOptions().split_junctions);
+  const Shape& s = fandisk_split_runs().s;
+  const TwoRuns& r = fandisk_split_runs().r;
   const RecoveryResult& ra = r.a.recovery;
   const RecoveryResult& rb = r.b.recovery;
   ASSERT_EQ(ra.junctions, rb.junctions);  // the same detection
@@ -467,12 +483,8 @@ TEST(Recovery, CreasePassingByACornerIsSeparated) {
   // merges the two into one junction of 5 strips, two of them that crease.
   // One corner through all 5 sector planes lies between the rib's two
   // parallel sides; the corner of the other planes is the true one.
-  const Shape s = sampled_fandisk(60000, 2, 0.73);  // 0.5 mu
-  ExtractOptions separate;
-  separate.recovery.refine = RefineMethod::None;
-  ExtractOptions merged = separate;
-  merged.recovery.split_junctions = false;
-  const TwoRuns r = two_runs(s, separate, merged);
+  const Shape& s = fandisk_split_runs().s;
+  const TwoRuns& r = fandisk_split_runs().r;
   const RecoveryResult& ra = r.a.recovery;
   const RecoveryResult& rb = r.b.recovery;
   ASSERT_EQ(ra.junctions, rb.junctions);
