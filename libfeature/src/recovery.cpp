@@ -820,12 +820,12 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       for (std::size_t t = 0; t < k && ok; ++t) ok = plane_rms(points, groups[t], jn.planes[t]) <= max_rms * mu;
       if (!ok) continue;  // a sector that is no plane: keep the junction point
       // Each incident strip must be a crease between its two sectors.
-      for (std::size_t t = 0; t < k && ok; ++t) {
-        const Eigen::Vector3d& a = jn.planes[t].normal;
-        const Eigen::Vector3d& b = jn.planes[(t + 1) % k].normal;
-        ok = std::atan2(a.cross(b).norm(), std::abs(a.dot(b))) >= min_angle;
-      }
-      if (!ok) continue;
+      const auto sectors_meet = [&](const std::vector<Plane>& pls) {
+        for (std::size_t t = 0; t < k; ++t)
+          if (line_angle(pls[t].normal, pls[(t + 1) % k].normal) < min_angle) return false;
+        return true;
+      };
+      if (!sectors_meet(jn.planes)) continue;
       // The junction's fit moves to the grow_rings neighborhood where
       // every sector stays planar (kJunctionGrowTolerance), as the wedges
       // do (this project's addition): the corner's error falls with the
@@ -842,14 +842,10 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
         double wsigma = 0;
         bool wgauss = false;
         if (fine) settle(wide, wp, wg, wsigma, wgauss);
-        for (std::size_t t = 0; t < k && fine; ++t) {
-          const Eigen::Vector3d& a = wp[t].normal;
-          const Eigen::Vector3d& b = wp[(t + 1) % k].normal;
+        for (std::size_t t = 0; t < k && fine; ++t)
           fine = plane_rms(points, wg[t], wp[t]) <=
-                     (1.0 + kJunctionGrowTolerance) * plane_rms(points, groups[t], jn.planes[t]) &&
-                 std::atan2(a.cross(b).norm(), std::abs(a.dot(b))) >= min_angle;
-        }
-        if (fine) {
+                 (1.0 + kJunctionGrowTolerance) * plane_rms(points, groups[t], jn.planes[t]);
+        if (fine && sectors_meet(wp)) {
           jn.planes = std::move(wp);
           groups = std::move(wg);
           jsigma = wsigma;
@@ -865,6 +861,24 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       if (!cf.position.allFinite() || (cf.position - pc).norm() > corner_move) continue;
       jn.corner = cf.position;
       jn.fitted = true;
+      // How far the strips' spline points inside the neighborhood lie from
+      // the lines of a model of the junction: nearest(i, y, point, dir) is
+      // strip i's nearest line point to y, given the line (point, dir) of
+      // its two sectors' planes.
+      const auto strips_cost = [&](const auto& nearest) {
+        double sum = 0;
+        for (std::size_t i = 0; i < k; ++i) {
+          Eigen::Vector3d point, dir;
+          if (!intersect_planes(jn.planes[(i + k - 1) % k], jn.planes[i], pc, point, dir, min_angle))
+            return std::numeric_limits<double>::infinity();
+          const StripWork& w = work[static_cast<std::size_t>(jn.incident[i].first)];
+          for (const std::size_t vi : near_vertices(i)) {
+            const Eigen::Vector3d& y = w.v[vi].smooth;
+            sum += (y - nearest(i, y, point, dir)).squaredNorm();
+          }
+        }
+        return sum;
+      };
       // Two corners merged into one junction (patterns.h): where the 4
       // planes miss one point, opposite sectors a and b may share a short
       // crease, the bridge, with sectors a..b meeting in one corner at its
@@ -872,24 +886,14 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       // the one whose lines pass nearest the strips is taken, if much
       // nearer than one corner's lines (kSplitGain).
       if (opt.split_junctions && k == 4 && cf.rms > kMergedCornerRms * jsigma) {
-        // How far the strips' spline points inside the neighborhood lie
-        // from the lines of a corner model: per strip the ray from its
-        // corner along its two sectors' planes, or the bridge if nearer.
+        // Per strip the ray from its corner along its two sectors' planes,
+        // or the bridge if nearer.
         const auto model_cost = [&](const Eigen::Vector3d* ends, const std::vector<int>* end_of) {
-          double sum = 0;
-          for (std::size_t i = 0; i < k; ++i) {
-            Eigen::Vector3d point, dir;
-            if (!intersect_planes(jn.planes[(i + k - 1) % k], jn.planes[i], pc, point, dir, min_angle))
-              return std::numeric_limits<double>::infinity();
-            const Eigen::Vector3d e = end_of != nullptr ? ends[(*end_of)[i]] : jn.corner;
-            const StripWork& w = work[static_cast<std::size_t>(jn.incident[i].first)];
-            for (const std::size_t vi : near_vertices(i)) {
-              const Eigen::Vector3d& y = w.v[vi].smooth;
-              sum += (y - nearest_on_corner_lines(y, e, dir, dirs[i], end_of != nullptr ? ends : nullptr, nullptr))
-                         .squaredNorm();
-            }
-          }
-          return sum;
+          return strips_cost(
+              [&](std::size_t i, const Eigen::Vector3d& y, const Eigen::Vector3d&, const Eigen::Vector3d& dir) {
+                const Eigen::Vector3d e = end_of != nullptr ? ends[(*end_of)[i]] : jn.corner;
+                return nearest_on_corner_lines(y, e, dir, dirs[i], end_of != nullptr ? ends : nullptr, nullptr);
+              });
         };
         const double one = model_cost(nullptr, nullptr);
         double best = kSplitGain * one;
@@ -929,33 +933,21 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       // corner 1.97 -> 0.43 mu, a cost ratio of 0.63).
       if (opt.split_junctions && k >= 5 && !jn.split && cf.rms > kMergedCornerRms * jsigma) {
         const double band = std::max(kConsensusBand * jsigma, 0.5 * mu);
-        // Squared distance of the strips' spline points to their lines: a
-        // ray from `corner`, or for the strips `t`, t + 1 their whole line.
+        // A ray from `corner` per strip, or for the strips `t`, t + 1 their whole line.
         const auto lines_cost = [&](std::size_t t, const Eigen::Vector3d& corner) {
-          double sum = 0;
-          for (std::size_t i = 0; i < k; ++i) {
-            Eigen::Vector3d point, dir;
-            if (!intersect_planes(jn.planes[(i + k - 1) % k], jn.planes[i], pc, point, dir, min_angle))
-              return std::numeric_limits<double>::infinity();
-            const bool passing = t < k && (i == t || i == (t + 1) % k);
-            const StripWork& w = work[static_cast<std::size_t>(jn.incident[i].first)];
-            for (const std::size_t vi : near_vertices(i)) {
-              const Eigen::Vector3d& y = w.v[vi].smooth;
-              const Eigen::Vector3d r = passing ? project_onto_line(y, point, dir)
-                                                : nearest_on_corner_lines(y, corner, dir, dirs[i], nullptr, nullptr);
-              sum += (y - r).squaredNorm();
-            }
-          }
-          return sum;
+          return strips_cost(
+              [&](std::size_t i, const Eigen::Vector3d& y, const Eigen::Vector3d& point, const Eigen::Vector3d& dir) {
+                const bool passing = t < k && (i == t || i == (t + 1) % k);
+                return passing ? project_onto_line(y, point, dir)
+                               : nearest_on_corner_lines(y, corner, dir, dirs[i], nullptr, nullptr);
+              });
         };
         double best = lines_cost(k, jn.corner);
         for (std::size_t t = 0; t < k; ++t) {
           const Plane& before = jn.planes[(t + k - 1) % k];
           const Plane& after = jn.planes[(t + 1) % k];
-          const Eigen::Vector3d& na = before.normal;
-          const Eigen::Vector3d& nb = after.normal;
-          if (std::atan2(na.cross(nb).norm(), std::abs(na.dot(nb))) >= min_angle) continue;
-          if (std::abs(after.signed_distance(pc - na * before.signed_distance(pc))) > band) continue;
+          if (line_angle(before.normal, after.normal) >= min_angle) continue;
+          if (std::abs(after.signed_distance(pc - before.normal * before.signed_distance(pc))) > band) continue;
           Eigen::Vector3d point, dir;
           if (!intersect_planes(before, jn.planes[t], pc, point, dir, min_angle)) continue;
           if (dirs[t].dot(dir) * dirs[(t + 1) % k].dot(dir) >= 0) continue;  // both one way: two creases

@@ -131,7 +131,7 @@ bool intersect_patches(const QuadraticPatch& a, const QuadraticPatch& b, const E
   }
   if (std::abs(a.value(x)) > 1e-6 * max_move || std::abs(b.value(x)) > 1e-6 * max_move) return false;
   const Eigen::Vector3d na = a.gradient(x).normalized(), nb = b.gradient(x).normalized();
-  if (std::atan2(na.cross(nb).norm(), std::abs(na.dot(nb))) < min_angle) return false;
+  if (line_angle(na, nb) < min_angle) return false;
   point = x;
   return true;
 }

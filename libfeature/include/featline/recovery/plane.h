@@ -2,6 +2,7 @@
 // An oriented plane, the building block of the wedge and corner fits (Sec. 4).
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -16,6 +17,12 @@ struct Plane {
   /// Signed distance of x (positive on the side the normal points to).
   double signed_distance(const Eigen::Vector3d& x) const { return normal.dot(x) - offset; }
 };
+
+/// Angle between the lines of two directions (e.g. two planes' normals),
+/// in [0, pi / 2] radians.
+inline double line_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), std::abs(a.dot(b)));
+}
 
 /// Index of the plane nearest to x among planes[0 .. k), or -1 when the two
 /// nearest are within `margin` of each other.
