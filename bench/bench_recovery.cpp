@@ -36,9 +36,9 @@ namespace {
 constexpr const char* kUsage =
     "usage: bench_recovery [--shape cube|fandisk|random-cube] [--n N] [--noise X | --noise-mu X] [--seed S]\n"
     "                      [--threads T] [--reps R] [--tol F] [--rings R] [--tau T] [--alpha A]\n"
-    "                      [--recovery-rings R] [--junction-rings R] [--grow-rings R] [--grow-tolerance X]\n"
-    "                      [--mixture N] [--fit-stride K] [--fit-agreement X] [--loss huber|cauchy]\n"
-    "                      [--line-window X] [--split 0|1] [--loss-scale S] [--tsv]\n"
+    "                      [--recovery-rings R] [--junction-rings R] [--grow-rings R] [--widest-rings R]\n"
+    "                      [--grow-tolerance X] [--mixture N] [--fit-stride K] [--fit-agreement X]\n"
+    "                      [--loss huber|cauchy] [--line-window X] [--split 0|1] [--loss-scale S] [--tsv]\n"
     "  --shape   cube: cube surface of edge 2; fandisk: data/fandisk.off, edges over 30 degrees;\n"
     "            random-cube: the paper's cube (uniform in the solid between cubes of edge 2 and\n"
     "            1.6; truth: the middle cube of edge 1.8; --noise is ignored)\n"
@@ -127,6 +127,8 @@ Config parse(int argc, char** argv) {
       c.opt.recovery.mixture_iterations = static_cast<int>(number(a, value()));
     } else if (a == "--grow-rings") {
       c.opt.recovery.grow_rings = static_cast<int>(number(a, value()));
+    } else if (a == "--widest-rings") {
+      c.opt.recovery.widest_rings = static_cast<int>(number(a, value()));
     } else if (a == "--fit-stride") {
       c.opt.recovery.fit_stride = static_cast<int>(number(a, value()));
     } else if (a == "--line-window") {
@@ -246,10 +248,12 @@ int run(int argc, char** argv) {
   f.push_back({"corners_split", std::to_string(stats.corners_split)});
   f.push_back({"corners_passing", std::to_string(stats.corners_passing)});
   f.push_back({"corners_grown", std::to_string(stats.corners_grown)});
+  f.push_back({"corners_widest", std::to_string(stats.corners_widest)});
   f.push_back({"refined", std::to_string(stats.refined)});
   f.push_back({"refine_changed", std::to_string(stats.refine_changed)});
   f.push_back({"wedges_curved", std::to_string(stats.wedges_curved)});
   f.push_back({"wedges_grown", std::to_string(stats.wedges_grown)});
+  f.push_back({"wedges_widest", std::to_string(stats.wedges_widest)});
   f.push_back({"wedges_interpolated", std::to_string(stats.wedges_interpolated)});
   f.push_back({"wedges_borrowed", std::to_string(stats.wedges_borrowed)});
   f.push_back({"refine_cost_before", fixed(stats.refine_initial_cost, 1)});

@@ -175,9 +175,9 @@ TEST(Recovery, VeryNoisyCubeLinesStayOnTheEdges) {
 }
 
 /// Noise of half a mu (0.73 spacings; mu of the clean sample is 1.47
-/// spacings): the wedge fits grow to 8 rings where both faces stay planar,
-/// which keeps the lines within the 0.15 mu (0.09 mu; 0.15 with the
-/// 4-ring fits alone).
+/// spacings): the wedge fits grow to 8 rings, and on to 12, where both
+/// faces stay planar, which keeps the lines within the 0.15 mu
+/// (0.051 mu; 0.142 with the 4-ring fits alone).
 TEST(Recovery, NoisyCubeWideFitsKeepTheLinesWithinTheTarget) {
   const Shape s = testing::sample_cube_surface(60000, 7, 0.73);
   const FeatureResult grown = extract_features(s.cloud);
@@ -476,6 +476,35 @@ TEST(Recovery, WiderJunctionFitsPlaceTheCornersCloser) {
             << r.qa.corner_recovered / r.mu << " mu\n";
   EXPECT_LT(r.qa.corner_recovered, 0.85 * r.qb.corner_recovered);
   EXPECT_LT(r.qa.corner_recovered, 0.25 * r.mu);
+}
+
+TEST(Recovery, WidestFitsOnLargeFacesPlaceLinesAndCornersCloser) {
+  // The noisy cube (0.5 mu): its faces stay planar far beyond the grown
+  // fits' 8 rings, and the fits grown there grow on to 12 (widest_rings),
+  // wedges and corners alike.
+  const Shape s = testing::sample_cube_surface(60000, 1, 0.73);
+  ExtractOptions widest;
+  widest.recovery.refine = RefineMethod::None;
+  ExtractOptions grown = widest;
+  grown.recovery.widest_rings = 0;
+  const TwoRuns r = two_runs(s, widest, grown);
+  const RecoveryStats& sa = r.a.recovery.stats;
+  const RecoveryStats& sb = r.b.recovery.stats;
+  EXPECT_EQ(r.a.parameters.widest_rings, 12);
+  EXPECT_EQ(r.b.parameters.widest_rings, 0);
+  EXPECT_GT(sa.wedges_widest, sa.wedges_grown / 2);
+  EXPECT_LE(sa.wedges_widest, sa.wedges_grown);
+  EXPECT_GE(sa.corners_widest, 4u);
+  EXPECT_EQ(sb.wedges_widest, 0u);
+  EXPECT_EQ(sb.corners_widest, 0u);
+  std::cout << std::fixed << std::setprecision(3) << "cube 60k, noise 0.5 mu: " << sa.wedges_widest << " of "
+            << sa.wedges_grown << " grown wedge fits and " << sa.corners_widest
+            << " of 8 corners grown on to 12 rings; line RMS " << r.qb.rms_recovered / r.mu << " -> "
+            << r.qa.rms_recovered / r.mu << " mu, corner RMS " << r.qb.corner_recovered / r.mu << " -> "
+            << r.qa.corner_recovered / r.mu << " mu\n";
+  ASSERT_GT(r.qa.measured, r.qa.vertices / 2);
+  EXPECT_LT(r.qa.rms_recovered, 0.9 * r.qb.rms_recovered);
+  EXPECT_LT(r.qa.corner_recovered, r.qb.corner_recovered);
 }
 
 TEST(Recovery, CreasePassingByACornerIsSeparated) {

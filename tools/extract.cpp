@@ -78,6 +78,7 @@ nlohmann::ordered_json options_json(const ExtractArgs& a) {
           {"recovery_rings", o.recovery.rings},
           {"junction_rings", o.recovery.junction_rings},
           {"grow_rings", o.recovery.grow_rings},
+          {"widest_rings", o.recovery.widest_rings},
           {"grow_tolerance", o.recovery.grow_tolerance},
           {"mixture", o.recovery.mixture_iterations},
           {"fit_stride", o.recovery.fit_stride},
@@ -161,6 +162,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
                             {"recovery_rings", used.recovery_rings},
                             {"junction_rings", used.junction_rings},
                             {"grow_rings", used.grow_rings},
+                            {"widest_rings", used.widest_rings},
                             {"grow_tolerance", used.grow_tolerance},
                             {"mixture", used.mixture_iterations},
                             {"loss_scale", used.loss_scale}};
@@ -174,6 +176,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
                             {"wedges_failed", st.wedges_failed},
                             {"wedges_curved", st.wedges_curved},
                             {"wedges_grown", st.wedges_grown},
+                            {"wedges_widest", st.wedges_widest},
                             {"wedges_interpolated", st.wedges_interpolated},
                             {"wedges_borrowed", st.wedges_borrowed},
                             {"corners", st.corners},
@@ -181,6 +184,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
                             {"corners_split", st.corners_split},
                             {"corners_passing", st.corners_passing},
                             {"corners_grown", st.corners_grown},
+                            {"corners_widest", st.corners_widest},
                             {"junction_rounds_max", st.junction_rounds_max},
                             {"refined", st.refined},
                             {"refine_changed", st.refine_changed},
@@ -305,6 +309,10 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
                  "wider neighborhood a wedge fit moves to where both faces stay planar, in graph edges "
                  "(0: never) [auto: 0, 8 or 12]")
       ->check(CLI::Range(0, 16));
+  app.add_option("--widest-rings", o.recovery.widest_rings,
+                 "widest neighborhood a grown wedge or corner fit moves on to where its faces stay planar, in "
+                 "graph edges (0: never) [auto: 0, 12 or 18]")
+      ->check(CLI::Range(0, 24));
   app.add_option("--grow-tolerance", o.recovery.grow_tolerance,
                  "a wedge fit moves to the wider neighborhood where both sides' RMS residuals grow by at most "
                  "this share [auto: 0.3, 1 or 0.3]")

@@ -68,6 +68,7 @@ AutoParameters choose_parameters(const NoiseEstimate& noise, GraphKind graph) {
     p.recovery_rings = 4;
     p.junction_rings = 6;
     p.grow_rings = 8;
+    p.widest_rings = 12;
     p.grow_tolerance = 1.0;
     p.mixture_iterations = 3;
   } else {
@@ -78,6 +79,7 @@ AutoParameters choose_parameters(const NoiseEstimate& noise, GraphKind graph) {
     p.recovery_rings = 6;
     p.junction_rings = 9;
     p.grow_rings = 12;
+    p.widest_rings = 18;
     p.mixture_iterations = 3;
   }
   if (sparse) {
@@ -85,6 +87,7 @@ AutoParameters choose_parameters(const NoiseEstimate& noise, GraphKind graph) {
     ++p.recovery_rings;
     ++p.junction_rings;
     if (p.grow_rings > 0) ++p.grow_rings;
+    if (p.widest_rings > 0) ++p.widest_rings;
   }
   p.loss_scale = std::max(0.5, 3.0 * noise.sigma);
   return p;

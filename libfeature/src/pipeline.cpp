@@ -73,6 +73,7 @@ ExtractOptions with_parameters(const ExtractOptions& opt, const AutoParameters& 
   if (r.recovery.rings <= 0) r.recovery.rings = p.recovery_rings;
   if (r.recovery.junction_rings <= 0) r.recovery.junction_rings = p.junction_rings;
   if (r.recovery.grow_rings < 0) r.recovery.grow_rings = p.grow_rings;
+  if (r.recovery.widest_rings < 0) r.recovery.widest_rings = p.widest_rings;
   if (r.recovery.grow_tolerance < 0) r.recovery.grow_tolerance = p.grow_tolerance;
   if (r.recovery.mixture_iterations < 0) r.recovery.mixture_iterations = p.mixture_iterations;
   if (r.recovery.refine_options.scale <= 0) r.recovery.refine_options.scale = p.loss_scale;
@@ -82,6 +83,7 @@ ExtractOptions with_parameters(const ExtractOptions& opt, const AutoParameters& 
 void ExtractOptions::validate() const {
   const ExtractOptions r = with_parameters(*this, AutoParameters{});
   FEATLINE_CHECK(recovery.grow_rings >= -1, "the recovery's grow_rings must be >= -1 (-1: auto, 0: off)");
+  FEATLINE_CHECK(recovery.widest_rings >= -1, "the recovery's widest_rings must be >= -1 (-1: auto, 0: off)");
   FEATLINE_CHECK(recovery.grow_tolerance == -1 || recovery.grow_tolerance >= 0,
                  "the recovery's grow_tolerance must be >= 0 or -1 (auto)");
   FEATLINE_CHECK(recovery.mixture_iterations >= -1,
@@ -168,7 +170,7 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
       (opt.rings == chosen.rings && opt.alpha == chosen.alpha && opt.tau == chosen.tau &&
        opt.bridge_hops == chosen.bridge_hops && opt.recovery.rings == chosen.recovery_rings &&
        opt.recovery.junction_rings == chosen.junction_rings && opt.recovery.grow_rings == chosen.grow_rings &&
-       opt.recovery.grow_tolerance == chosen.grow_tolerance &&
+       opt.recovery.widest_rings == chosen.widest_rings && opt.recovery.grow_tolerance == chosen.grow_tolerance &&
        opt.recovery.mixture_iterations == chosen.mixture_iterations &&
        opt.recovery.refine_options.scale == chosen.loss_scale)
           ? chosen.regime
@@ -180,6 +182,7 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
   result.parameters.recovery_rings = opt.recovery.rings;
   result.parameters.junction_rings = opt.recovery.junction_rings;
   result.parameters.grow_rings = opt.recovery.grow_rings;
+  result.parameters.widest_rings = opt.recovery.widest_rings;
   result.parameters.grow_tolerance = opt.recovery.grow_tolerance;
   result.parameters.mixture_iterations = opt.recovery.mixture_iterations;
   result.parameters.loss_scale = opt.recovery.refine_options.scale;

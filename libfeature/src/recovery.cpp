@@ -70,6 +70,14 @@ constexpr double kSplitGain = 0.5;
 // features are 3 mu apart); the cube at 100k 0.078 -> 0.072. With the
 // wedges' 1.0 of the noisy regime: 0.159, 0.140 and 0.247.
 constexpr double kJunctionGrowTolerance = 0.3;
+// A grown fit grows on to the widest_rings neighborhood where every side's
+// RMS residual there stays within (1 + this) times the grown fit's: wedges
+// and junctions (noisy regime, 8 -> 12 rings). Line RMS at 0.5 mu, seeds
+// 1-8: the cube at 100k 0.072 -> 0.056, fandisk 0.158 -> 0.157; fandisk at
+// 200k (seeds 1-4) 0.133 -> 0.127, at 60k (seeds 1-6) 0.230 -> 0.232.
+// Junctions with the wedges' 0.2: the cube 0.053, fandisk 0.160.
+constexpr double kWidestTolerance = 0.2;
+constexpr double kJunctionWidestTolerance = 0.1;
 
 // A crease vertex without a fit of its own takes a neighbor's line only
 // where that moves it at most this, in mu (fandisk at 0.5 mu, seeds 1-8:
@@ -403,7 +411,7 @@ struct StripWork {
   // Front and back end at a split junction: the corner the strip ends at.
   bool split_end[2] = {false, false};
   Eigen::Vector3d split_corner[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
-  std::size_t grown = 0;  // wedge fits on the wider neighborhood
+  std::size_t grown = 0, widest = 0;  // wedge fits on the wider neighborhoods
   std::size_t refined = 0, changed = 0, wedges = 0, failed = 0, curved = 0, interpolated = 0, borrowed = 0;
   double cost0 = 0, cost1 = 0;
 };
@@ -450,7 +458,8 @@ struct JunctionWork {
   // one crease (line = the planes of sectors pass - 1 and pass), which
   // misses the corner; they end at ends[1], the nearest point of that line.
   int pass = -1;
-  bool grown = false;  // fitted on the grow_rings neighborhood
+  bool grown = false;   // fitted on the grow_rings neighborhood
+  bool widest = false;  // ... and on to the widest_rings one
   int rounds = 0;
   bool refined = false, changed = false;
   double cost0 = 0, cost1 = 0;
@@ -468,6 +477,7 @@ void RecoveryOptions::validate() const {
   FEATLINE_CHECK(mixture_iterations >= 0 && mixture_iterations <= 100, "mixture_iterations must lie in [0, 100]");
   FEATLINE_CHECK(mixture_outlier > 0 && std::isfinite(mixture_outlier), "mixture_outlier must be positive and finite");
   FEATLINE_CHECK(grow_rings >= 0 && grow_rings <= 16, "grow_rings must lie in [0, 16]");
+  FEATLINE_CHECK(widest_rings >= 0 && widest_rings <= 24, "widest_rings must lie in [0, 24]");
   FEATLINE_CHECK(grow_tolerance >= 0 && std::isfinite(grow_tolerance), "grow_tolerance must be finite and >= 0");
   FEATLINE_CHECK(line_window >= 0 && std::isfinite(line_window), "line_window must be finite and >= 0");
   FEATLINE_CHECK(line_robust >= 0 && line_robust <= 100, "line_robust must lie in [0, 100]");
@@ -628,7 +638,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     std::vector<std::vector<std::int32_t>> groups;
     const bool grow = opt.grow_rings > opt.junction_rings;
     RingCollector rings(grow ? n : 0);
-    std::vector<std::int32_t> wide;
+    std::vector<std::int32_t> wide, widest;
 #pragma omp for schedule(dynamic, 1)
     for (std::int64_t j = 0; j < J; ++j) {
       JunctionWork& jn = jw[static_cast<std::size_t>(j)];
@@ -829,30 +839,33 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       // The junction's fit moves to the grow_rings neighborhood where
       // every sector stays planar (kJunctionGrowTolerance), as the wedges
       // do (this project's addition): the corner's error falls with the
-      // number of points. The strip vertices it places and its sectors
-      // stay those of the narrow neighborhood.
+      // number of points. A grown fit tries the widest_rings neighborhood
+      // the same way. The strip vertices it places and its sectors stay
+      // those of the narrow neighborhood.
       const std::vector<std::int32_t>* fit_hood = &jn.hood;
-      if (grow) {
-        rings.collect(graph, c, opt.grow_rings, wide);
+      for (int stage = 0; stage < 2 && grow; ++stage) {
+        const bool first = stage == 0;
+        if (!first && (!jn.grown || opt.widest_rings <= opt.grow_rings)) break;
+        std::vector<std::int32_t>& into = first ? wide : widest;
+        rings.collect(graph, c, first ? opt.grow_rings : opt.widest_rings, into);
         std::vector<Plane> wp = jn.planes;
         std::vector<std::vector<std::int32_t>> wg(k);
-        regroup(points, wide, wp.data(), k, 0.1 * mu, wg.data());
+        regroup(points, into, wp.data(), k, 0.1 * mu, wg.data());
         bool fine = true;
         for (std::size_t t = 0; t < k && fine; ++t) fine = fit_plane(points, wg[t].data(), wg[t].size(), wp[t]);
         double wsigma = 0;
         bool wgauss = false;
-        if (fine) settle(wide, wp, wg, wsigma, wgauss);
+        if (fine) settle(into, wp, wg, wsigma, wgauss);
+        const double tol = 1.0 + (first ? kJunctionGrowTolerance : kJunctionWidestTolerance);
         for (std::size_t t = 0; t < k && fine; ++t)
-          fine = plane_rms(points, wg[t], wp[t]) <=
-                 (1.0 + kJunctionGrowTolerance) * plane_rms(points, groups[t], jn.planes[t]);
-        if (fine && sectors_meet(wp)) {
-          jn.planes = std::move(wp);
-          groups = std::move(wg);
-          jsigma = wsigma;
-          gaussian = wgauss;
-          fit_hood = &wide;
-          jn.grown = true;
-        }
+          fine = plane_rms(points, wg[t], wp[t]) <= tol * plane_rms(points, groups[t], jn.planes[t]);
+        if (!fine || !sectors_meet(wp)) break;
+        jn.planes = std::move(wp);
+        groups = std::move(wg);
+        jsigma = wsigma;
+        gaussian = wgauss;
+        fit_hood = &into;
+        (first ? jn.grown : jn.widest) = true;
       }
       const CornerFit cf = quadric_corner(jn.planes, pc);
       if (cf.rank < 3) continue;  // the planes meet in a line, not a point
@@ -1145,9 +1158,15 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
           if (cv.fitted && opt.regroup_passes > 0) cv.fitted = rms0 <= max_rms * mu && rms1 <= max_rms * mu;
           // A wider neighborhood where both sides stay planar: the fits'
           // variance falls with their size, but a curved side or a third
-          // face raises the residual, and then the narrow fit stays.
-          if (cv.fitted && !cv.near_junction && opt.grow_rings > opt.rings) {
-            rings.collect(graph, p, opt.grow_rings, wide);
+          // face raises the residual, and then the narrow fit stays. A
+          // grown fit tries the widest neighborhood the same way.
+          double ref0 = rms0, ref1 = rms1;
+          for (int stage = 0; stage < 2; ++stage) {
+            const bool first = stage == 0;
+            const int stage_rings = first ? opt.grow_rings : opt.widest_rings;
+            if (!cv.fitted || cv.near_junction || stage_rings <= opt.rings) break;
+            if (!first && (cv.wide.empty() || stage_rings <= opt.grow_rings)) break;
+            rings.collect(graph, p, stage_rings, wide);
             std::array<Plane, 2> planes = cv.planes;
             bool ok = true;
             for (int pass = 0; pass < std::max(1, opt.regroup_passes) && ok; ++pass) {
@@ -1157,16 +1176,17 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
             }
             if (ok && mixture)
               ok = fit_mixture(points, wide, planes.data(), 2, cv.sigma, opt.mixture_outlier, opt.mixture_iterations);
-            if (ok) {
-              regroup_wedge(points, wide, planes.data(), wide_side.data());
-              const double tol = 1.0 + opt.grow_tolerance;
-              if (plane_rms(points, wide_side[0], planes[0]) <= tol * rms0 &&
-                  plane_rms(points, wide_side[1], planes[1]) <= tol * rms1) {
-                cv.planes = planes;
-                cv.wide.swap(wide);
-                ++w.grown;
-              }
-            }
+            if (!ok) break;
+            regroup_wedge(points, wide, planes.data(), wide_side.data());
+            const double tol = 1.0 + (first ? opt.grow_tolerance : kWidestTolerance);
+            const double r0 = plane_rms(points, wide_side[0], planes[0]);
+            const double r1 = plane_rms(points, wide_side[1], planes[1]);
+            if (r0 > tol * ref0 || r1 > tol * ref1) break;
+            cv.planes = planes;
+            cv.wide.swap(wide);
+            ++(first ? w.grown : w.widest);
+            ref0 = r0;
+            ref1 = r1;
           }
         } else if (cv.fitted) {
           RefineSummary sum;
@@ -1571,6 +1591,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     out.stats.wedges += w.wedges;
     out.stats.wedges_failed += w.failed;
     out.stats.wedges_grown += w.grown;
+    out.stats.wedges_widest += w.widest;
     out.stats.wedges_interpolated += w.interpolated;
     out.stats.wedges_borrowed += w.borrowed;
     out.stats.wedges_curved += w.curved;
@@ -1585,6 +1606,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     out.stats.corners_split += jn.fitted && jn.split ? 1 : 0;
     out.stats.corners_passing += jn.fitted && jn.pass >= 0 ? 1 : 0;
     out.stats.corners_grown += jn.fitted && jn.grown ? 1 : 0;
+    out.stats.corners_widest += jn.fitted && jn.widest ? 1 : 0;
     out.stats.refined += jn.refined ? 1 : 0;
     out.stats.refine_changed += jn.changed ? 1 : 0;
     out.stats.refine_initial_cost += jn.cost0;

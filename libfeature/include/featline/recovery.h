@@ -39,6 +39,12 @@ struct RecoveryOptions {
   /// where every sector's residual stays within 1.3 times its narrow fit's.
   int grow_rings = 0;
   double grow_tolerance = 0.3;
+  /// A wedge or junction fit grown to grow_rings grows once more, to
+  /// `widest_rings` (when above grow_rings; 0: never), where every side's
+  /// RMS residual stays within 1.2 (a wedge) or 1.1 (a junction's sectors)
+  /// times the grown fit's (project choice: large planar faces give their
+  /// lines and corners more points; extract_features takes it from the noise).
+  int widest_rings = 0;
   /// Rounds of the mixture fit that follows the hard regrouping of every
   /// wedge and junction fit (recovery.cpp mixture_weights; this project's
   /// addition): soft weights from the estimated noise, so that the noise

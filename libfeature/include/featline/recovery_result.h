@@ -17,6 +17,7 @@ struct RecoveryStats {
   std::size_t wedges = 0;         ///< crease points with a two-plane fit
   std::size_t wedges_failed = 0;  ///< crease points left at their spline position
   std::size_t wedges_grown = 0;   ///< crease points fitted on the wider neighborhood (RecoveryOptions::grow_rings)
+  std::size_t wedges_widest = 0;  ///< ... of wedges_grown: grown on to RecoveryOptions::widest_rings
   /// crease points of `wedges` placed between the fits about them (RecoveryOptions::fit_stride)
   std::size_t wedges_interpolated = 0;
   /// crease points of `wedges` placed on the line of a neighbor's fit,
@@ -28,6 +29,7 @@ struct RecoveryStats {
   std::size_t corners_split = 0;    ///< ... of `corners`: junctions holding two corners (RecoveryResult::split_corners)
   std::size_t corners_passing = 0;  ///< ... of `corners`: junctions of a corner and a crease passing by it
   std::size_t corners_grown = 0;   ///< ... of `corners`: fitted on the wider neighborhood (RecoveryOptions::grow_rings)
+  std::size_t corners_widest = 0;  ///< ... of corners_grown: grown on to RecoveryOptions::widest_rings
   std::size_t refined = 0;         ///< Ceres refinements that were usable
   std::size_t refine_changed = 0;  ///< ... of which moved the feature by more than the change tolerance
   double refine_initial_cost = 0;  ///< sum of the robust costs at the linear fits
