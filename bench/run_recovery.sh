@@ -51,8 +51,8 @@ echo "lies within 1.5 mu of a true crease (the same vertices in every column); c
 echo "the junctions within 4.5 mu of a true corner. Noise: std. dev. along the normal, in units of the"
 echo "clean sample's mu (1 mu = 1.47 spacings sqrt(area / N) here; the column in brackets)."
 echo
-echo "| shape | noise | regime | vertices | detected | splines | linear | Ceres | Ceres, hard sides | Ceres, every vertex fitted | Ceres, lines not smoothed | Ceres, junctions not split | corners | corner detected | corner linear | corner Ceres | split | passing | corners grown | refined | changed | curved | grown | between fits |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| shape | noise | regime | vertices | detected | splines | linear | Ceres | Ceres, hard sides | Ceres, every vertex fitted | Ceres, lines not smoothed | Ceres, junctions not split | corners | corner detected | corner linear | corner Ceres | split | passing | corners grown | corners widest | refined | changed | curved | grown | widest | between fits |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 NOISES=(0 0.2 0.5 1)
 [[ $QUICK == 1 ]] && NOISES=(0 0.5)
 for shape in cube fandisk; do
@@ -62,14 +62,14 @@ for shape in cube fandisk; do
     every=$("$BENCH" --shape "$shape" --n 100000 --noise-mu "$noise" --threads "$THREADS" --fit-stride 1 --tsv)
     raw=$("$BENCH" --shape "$shape" --n 100000 --noise-mu "$noise" --threads "$THREADS" --line-window 0 --tsv)
     whole=$("$BENCH" --shape "$shape" --n 100000 --noise-mu "$noise" --threads "$THREADS" --split 0 --tsv)
-    printf '| %s | %s (%s) | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$shape" "$noise" "$(field "$line" noise)" \
+    printf '| %s | %s (%s) | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$shape" "$noise" "$(field "$line" noise)" \
       "$(field "$line" regime)" "$(field "$line" measured)" "$(field "$line" rms_detected_mu)" \
       "$(field "$line" rms_spline_mu)" "$(field "$line" rms_linear_mu)" "$(field "$line" rms_ceres_mu)" \
       "$(field "$hard" rms_ceres_mu)" "$(field "$every" rms_ceres_mu)" "$(field "$raw" rms_ceres_mu)" \
       "$(field "$whole" rms_ceres_mu)" \
       "$(field "$line" corners)" "$(field "$line" corner_detected_mu)" "$(field "$line" corner_linear_mu)" \
-      "$(field "$line" corner_ceres_mu)" "$(field "$line" corners_split)" "$(field "$line" corners_passing)" "$(field "$line" corners_grown)" "$(field "$line" refined)" "$(field "$line" refine_changed)" \
-      "$(field "$line" wedges_curved)" "$(field "$line" wedges_grown)" "$(field "$line" wedges_interpolated)"
+      "$(field "$line" corner_ceres_mu)" "$(field "$line" corners_split)" "$(field "$line" corners_passing)" "$(field "$line" corners_grown)" "$(field "$line" corners_widest)" "$(field "$line" refined)" "$(field "$line" refine_changed)" \
+      "$(field "$line" wedges_curved)" "$(field "$line" wedges_grown)" "$(field "$line" wedges_widest)" "$(field "$line" wedges_interpolated)"
   done
 done
 line=$("$BENCH" --shape random-cube --n 10000 --threads "$THREADS" --tsv)
@@ -77,31 +77,31 @@ hard=$("$BENCH" --shape random-cube --n 10000 --threads "$THREADS" --mixture 0 -
 every=$("$BENCH" --shape random-cube --n 10000 --threads "$THREADS" --fit-stride 1 --tsv)
 raw=$("$BENCH" --shape random-cube --n 10000 --threads "$THREADS" --line-window 0 --tsv)
 whole=$("$BENCH" --shape random-cube --n 10000 --threads "$THREADS" --split 0 --tsv)
-printf '| random cube (10k, paper) | 20%% | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' \
+printf '| random cube (10k, paper) | 20%% | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' \
   "$(field "$line" regime)" "$(field "$line" measured)" "$(field "$line" rms_detected_mu)" \
   "$(field "$line" rms_spline_mu)" "$(field "$line" rms_linear_mu)" "$(field "$line" rms_ceres_mu)" \
   "$(field "$hard" rms_ceres_mu)" "$(field "$every" rms_ceres_mu)" "$(field "$raw" rms_ceres_mu)" \
   "$(field "$whole" rms_ceres_mu)" \
   "$(field "$line" corners)" "$(field "$line" corner_detected_mu)" "$(field "$line" corner_linear_mu)" \
-  "$(field "$line" corner_ceres_mu)" "$(field "$line" corners_split)" "$(field "$line" corners_passing)" "$(field "$line" corners_grown)" "$(field "$line" refined)" "$(field "$line" refine_changed)" \
-  "$(field "$line" wedges_curved)" "$(field "$line" wedges_grown)" "$(field "$line" wedges_interpolated)"
+  "$(field "$line" corner_ceres_mu)" "$(field "$line" corners_split)" "$(field "$line" corners_passing)" "$(field "$line" corners_grown)" "$(field "$line" corners_widest)" "$(field "$line" refined)" "$(field "$line" refine_changed)" \
+  "$(field "$line" wedges_curved)" "$(field "$line" wedges_grown)" "$(field "$line" wedges_widest)" "$(field "$line" wedges_interpolated)"
 echo
 echo "## Line accuracy against the number of points (noise 0.5 mu)"
 echo
 echo "The same measures with Ceres, as the number of points grows: the noise stays 0.5 mu, while every"
 echo "feature of the model becomes wider in units of mu."
 echo
-echo "| shape | N | vertices | detected | Ceres | corners | corner Ceres | split | passing | corners grown |"
-echo "|---|---|---|---|---|---|---|---|---|---|"
+echo "| shape | N | vertices | detected | Ceres | corners | corner Ceres | split | passing | corners grown | corners widest |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|"
 DENSITIES=(100000 200000 300000 500000 1000000)
 [[ $QUICK == 1 ]] && DENSITIES=(100000 200000)
 for shape in fandisk cube; do
   for n in "${DENSITIES[@]}"; do
     line=$("$BENCH" --shape "$shape" --n "$n" --noise-mu 0.5 --threads "$THREADS" --tsv)
-    printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$shape" "$n" "$(field "$line" measured)" \
+    printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$shape" "$n" "$(field "$line" measured)" \
       "$(field "$line" rms_detected_mu)" "$(field "$line" rms_ceres_mu)" "$(field "$line" corners)" \
       "$(field "$line" corner_ceres_mu)" "$(field "$line" corners_split)" "$(field "$line" corners_passing)" \
-      "$(field "$line" corners_grown)"
+      "$(field "$line" corners_grown)" "$(field "$line" corners_widest)"
   done
 done
 echo
