@@ -47,7 +47,7 @@ constexpr const char* kUsage =
     "  --reps    timed runs; times are medians (default 1)\n"
     "  --tol     detected points within tol mu of a true crease are measured (default 1.5)\n"
     "  --mixture rounds of the wedge and corner mixture fits (default: auto; 0: hard sides)\n"
-    "  --fit-stride  wedge fits at every K-th strip vertex (default 4; 1: all), the vertices\n"
+    "  --fit-stride  wedge fits at every K-th strip vertex (default: auto, 4 or 8; 1: all), the vertices\n"
     "            between placed between the fits' lines where these agree within X mu (0.2)\n"
     "  --line-window  half-width, in mu, of the local regression along each recovered line\n"
     "            (default 8; 0: off)\n"

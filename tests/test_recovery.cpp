@@ -177,7 +177,7 @@ TEST(Recovery, VeryNoisyCubeLinesStayOnTheEdges) {
 /// Noise of half a mu (0.73 spacings; mu of the clean sample is 1.47
 /// spacings): the wedge fits grow to 8 rings, and on to 12, where both
 /// faces stay planar, which keeps the lines within the 0.15 mu
-/// (0.051 mu; 0.142 with the 4-ring fits alone).
+/// (0.053 mu; 0.144 with the 4-ring fits alone).
 TEST(Recovery, NoisyCubeWideFitsKeepTheLinesWithinTheTarget) {
   const Shape s = testing::sample_cube_surface(60000, 7, 0.73);
   const FeatureResult grown = extract_features(s.cloud);
@@ -193,9 +193,9 @@ TEST(Recovery, NoisyCubeWideFitsKeepTheLinesWithinTheTarget) {
             << '\n';
   EXPECT_EQ(grown.parameters.regime, "noisy");
   EXPECT_EQ(grown.parameters.grow_rings, 8);
-  // More than half of the fits (the vertices not placed between fits) grew.
+  // A third or more of the fits (the vertices not placed between fits) grew.
   const std::size_t fits = grown.recovery.stats.wedges - grown.recovery.stats.wedges_interpolated;
-  EXPECT_GT(grown.recovery.stats.wedges_grown, fits / 2);
+  EXPECT_GT(grown.recovery.stats.wedges_grown, fits / 3);
   EXPECT_EQ(narrow.recovery.stats.wedges_grown, 0u);
   ASSERT_GT(q.measured, q.vertices / 2);
   EXPECT_LT(q.rms_recovered / mu, 0.15);
@@ -326,7 +326,7 @@ TwoRuns two_runs(const Shape& s, const ExtractOptions& a, const ExtractOptions& 
 
 TEST(Recovery, FitStrideKeepsTheLinesOfFittingEveryVertex) {
   // Fandisk at 0.5 mu (curved creases and sides, junctions): fits at every
-  // 4th strip vertex, the vertices between placed between the fits' lines.
+  // 8th strip vertex, the vertices between placed between the fits' lines.
   const Shape s = sampled_fandisk(60000, 3, 0.73);
   ExtractOptions strided;
   strided.recovery.refine = RefineMethod::None;
@@ -336,13 +336,13 @@ TEST(Recovery, FitStrideKeepsTheLinesOfFittingEveryVertex) {
   const RecoveryStats& st = r.a.recovery.stats;
   std::cout << std::fixed << std::setprecision(4) << "fandisk 60k, noise 0.5 mu: " << st.wedges_interpolated << " of "
             << st.wedges << " crease points placed between fits; line RMS in mu: every vertex fitted "
-            << r.qb.rms_recovered / r.mu << ", every 4th " << r.qa.rms_recovered / r.mu << "; " << st.wedges_borrowed
+            << r.qb.rms_recovered / r.mu << ", every 8th " << r.qa.rms_recovered / r.mu << "; " << st.wedges_borrowed
             << " on a neighbor's line, their own fit having failed\n";
-  EXPECT_EQ(strided.recovery.fit_stride, 4);
+  EXPECT_EQ(r.a.parameters.fit_stride, 8);  // the noisy regime's
   EXPECT_EQ(r.b.recovery.stats.wedges_interpolated, 0u);
-  // At most 3 of 4 can be placed; most are, where the fits agree.
+  // At most 7 of 8 can be placed; many are, where the fits agree.
   EXPECT_GT(st.wedges_interpolated, st.wedges / 3);
-  EXPECT_LT(st.wedges_interpolated, 3 * st.wedges / 4 + 1);
+  EXPECT_LT(st.wedges_interpolated, 7 * st.wedges / 8 + 1);
   EXPECT_GT(st.wedges_borrowed, 0u);
   EXPECT_LT(st.wedges_borrowed, st.wedges / 10);
   ASSERT_GT(r.qa.measured, r.qa.vertices / 2);

@@ -163,6 +163,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
                             {"junction_rings", used.junction_rings},
                             {"grow_rings", used.grow_rings},
                             {"widest_rings", used.widest_rings},
+                            {"fit_stride", used.fit_stride},
                             {"grow_tolerance", used.grow_tolerance},
                             {"mixture", used.mixture_iterations},
                             {"loss_scale", used.loss_scale}};
@@ -323,8 +324,7 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
       ->check(CLI::Range(0, 100));
   app.add_option("--fit-stride", o.recovery.fit_stride,
                  "wedge fits at every K-th vertex of a crease strip (and its last); the vertices between "
-                 "go between the fits' lines where these agree (1: fit every vertex)")
-      ->capture_default_str()
+                 "go between the fits' lines where these agree (1: fit every vertex) [auto: 4, 8 or 8]")
       ->check(CLI::Range(1, 64));
   app.add_option("--fit-agreement", o.recovery.fit_agreement,
                  "largest distance, in mu, between two fits' lines at a vertex placed between them")

@@ -69,6 +69,7 @@ AutoParameters choose_parameters(const NoiseEstimate& noise, GraphKind graph) {
     p.junction_rings = 6;
     p.grow_rings = 8;
     p.widest_rings = 12;
+    p.fit_stride = 8;
     p.grow_tolerance = 1.0;
     p.mixture_iterations = 3;
   } else {
@@ -80,6 +81,7 @@ AutoParameters choose_parameters(const NoiseEstimate& noise, GraphKind graph) {
     p.junction_rings = 9;
     p.grow_rings = 12;
     p.widest_rings = 18;
+    p.fit_stride = 8;
     p.mixture_iterations = 3;
   }
   if (sparse) {

@@ -74,6 +74,7 @@ ExtractOptions with_parameters(const ExtractOptions& opt, const AutoParameters& 
   if (r.recovery.junction_rings <= 0) r.recovery.junction_rings = p.junction_rings;
   if (r.recovery.grow_rings < 0) r.recovery.grow_rings = p.grow_rings;
   if (r.recovery.widest_rings < 0) r.recovery.widest_rings = p.widest_rings;
+  if (r.recovery.fit_stride <= 0) r.recovery.fit_stride = p.fit_stride;
   if (r.recovery.grow_tolerance < 0) r.recovery.grow_tolerance = p.grow_tolerance;
   if (r.recovery.mixture_iterations < 0) r.recovery.mixture_iterations = p.mixture_iterations;
   if (r.recovery.refine_options.scale <= 0) r.recovery.refine_options.scale = p.loss_scale;
@@ -89,8 +90,8 @@ void ExtractOptions::validate() const {
   FEATLINE_CHECK(recovery.mixture_iterations >= -1,
                  "the recovery's mixture_iterations must be >= -1 (-1: auto, 0: hard groups)");
   FEATLINE_CHECK(rings >= 0 && tau >= 0 && recovery.rings >= 0 && recovery.junction_rings >= 0 &&
-                     recovery.refine_options.scale >= 0,
-                 "rings, tau, the recovery rings and the loss scale must be >= 0 (0: auto)");
+                     recovery.fit_stride >= 0 && recovery.refine_options.scale >= 0,
+                 "rings, tau, the recovery rings, the fit stride and the loss scale must be >= 0 (0: auto)");
   KnnOptions{r.k, r.threads}.validate();
   FEATLINE_CHECK(long_edge_factor == 0 || (long_edge_factor >= 1 && std::isfinite(long_edge_factor)),
                  "long_edge_factor must be 0 (off) or at least 1");
@@ -171,7 +172,7 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
        opt.bridge_hops == chosen.bridge_hops && opt.recovery.rings == chosen.recovery_rings &&
        opt.recovery.junction_rings == chosen.junction_rings && opt.recovery.grow_rings == chosen.grow_rings &&
        opt.recovery.widest_rings == chosen.widest_rings && opt.recovery.grow_tolerance == chosen.grow_tolerance &&
-       opt.recovery.mixture_iterations == chosen.mixture_iterations &&
+       opt.recovery.mixture_iterations == chosen.mixture_iterations && opt.recovery.fit_stride == chosen.fit_stride &&
        opt.recovery.refine_options.scale == chosen.loss_scale)
           ? chosen.regime
           : chosen.regime + " (some values given)";
@@ -183,6 +184,7 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
   result.parameters.junction_rings = opt.recovery.junction_rings;
   result.parameters.grow_rings = opt.recovery.grow_rings;
   result.parameters.widest_rings = opt.recovery.widest_rings;
+  result.parameters.fit_stride = opt.recovery.fit_stride;
   result.parameters.grow_tolerance = opt.recovery.grow_tolerance;
   result.parameters.mixture_iterations = opt.recovery.mixture_iterations;
   result.parameters.loss_scale = opt.recovery.refine_options.scale;

@@ -43,6 +43,7 @@ struct AutoParameters {
   int junction_rings = 4;       ///< neighborhood of the corner fits (Sec. 4.2)
   int grow_rings = 0;           ///< wider wedge neighborhood where the faces stay planar (recovery.h; 0: none)
   int widest_rings = 0;         ///< ... and the widest, tried by the grown fits (recovery.h; 0: none)
+  int fit_stride = 4;           ///< wedge fits at every fit_stride-th crease vertex (recovery.h)
   double grow_tolerance = 0.3;  ///< ... taken where both sides' RMS residuals grow by at most this share
   int mixture_iterations = 0;   ///< rounds of the wedge and junction mixture fits (recovery.h; 0: hard groups)
   double loss_scale = 0.5;      ///< robust loss scale of the refinement, in mu (refine.h)
@@ -51,9 +52,9 @@ struct AutoParameters {
 /// The three regimes, calibrated on sampled cubes and fandisks (README):
 /// sigma < 0.15: rings 2, tau 1.1, bridging 2 hops, recovery rings 3 / 4;
 /// sigma < 0.35: rings 3, tau 0.9, no bridging, recovery rings 4 / 6, grown to 8
-///               (residuals up to twice the narrow fit's), then to 12;
+///               (residuals up to twice the narrow fit's), then to 12, fit stride 8;
 /// otherwise:    rings 4, tau 0.75, no bridging, recovery rings 6 / 9, grown to 12
-///               (residuals up to 1.3 times), then to 18
+///               (residuals up to 1.3 times), then to 18, fit stride 8
 /// (wedge / junction neighborhoods: the plane fits' variance falls with
 /// their size; a wedge fit grows where both faces stay planar). The loss scale is max(0.5, 3 sigma) mu.
 /// alpha stays 0.5: with the spacing-scaled curvature penalty, the paper's

@@ -19,8 +19,8 @@
 namespace featline {
 
 /// RecoveryOptions with rings, junction_rings, grow_rings, widest_rings,
-/// grow_tolerance, mixture_iterations and the loss scale left to the noise
-/// estimate (0; grow_rings, widest_rings, grow_tolerance and
+/// grow_tolerance, mixture_iterations, fit_stride and the loss scale left
+/// to the noise estimate (0; grow_rings, widest_rings, grow_tolerance and
 /// mixture_iterations -1).
 inline RecoveryOptions auto_recovery_options() {
   RecoveryOptions r;
@@ -28,6 +28,7 @@ inline RecoveryOptions auto_recovery_options() {
   r.junction_rings = 0;
   r.grow_rings = -1;
   r.widest_rings = -1;
+  r.fit_stride = 0;
   r.grow_tolerance = -1;
   r.mixture_iterations = -1;
   r.refine_options.scale = 0;
@@ -36,8 +37,8 @@ inline RecoveryOptions auto_recovery_options() {
 
 /// All options of extract_features; the defaults are the paper's, except
 /// that rings, alpha, tau, bridge_hops and the recovery's rings,
-/// junction_rings, grow_rings, widest_rings, grow_tolerance and mixture_iterations default to "auto": chosen from the
-/// cloud's estimated noise (noise.h). Give a value to fix one.
+/// junction_rings, grow_rings, widest_rings, grow_tolerance, mixture_iterations and fit_stride default to "auto":
+/// chosen from the cloud's estimated noise (noise.h). Give a value to fix one.
 struct ExtractOptions {
   int k = 13;  ///< kNN graph (Sec. 2.1)
   /// kNN graph: drop the edges longer than this times the k-th-neighbor
@@ -63,8 +64,8 @@ struct ExtractOptions {
   double merge_junctions = 2.5;
   bool border = true;   ///< also extract the border pattern
   bool recover = true;  ///< run feature recovery (Sec. 4) after detection
-  /// Its options (`threads` is taken from here; rings, junction_rings and
-  /// refine_options.scale 0: auto; grow_rings, widest_rings, grow_tolerance
+  /// Its options (`threads` is taken from here; rings, junction_rings,
+  /// fit_stride and refine_options.scale 0: auto; grow_rings, widest_rings, grow_tolerance
   /// and mixture_iterations -1: auto).
   RecoveryOptions recovery = auto_recovery_options();
   int threads = 0;  ///< 0: OpenMP's default; results do not depend on it
@@ -74,7 +75,8 @@ struct ExtractOptions {
 };
 
 /// `opt` with every "auto" field (rings, alpha, tau, bridge_hops, the
-/// recovery's rings, junction_rings, grow_rings, widest_rings, grow_tolerance, mixture_iterations and loss scale)
+/// recovery's rings, junction_rings, grow_rings, widest_rings, grow_tolerance, mixture_iterations, fit_stride and
+/// loss scale)
 /// set from `p`.
 ExtractOptions with_parameters(const ExtractOptions& opt, const AutoParameters& p);
 
