@@ -78,6 +78,11 @@ constexpr double kJunctionGrowTolerance = 0.3;
 // Junctions with the wedges' 0.2: the cube 0.053, fandisk 0.160.
 constexpr double kWidestTolerance = 0.2;
 constexpr double kJunctionWidestTolerance = 0.1;
+// A wedge's widest fit starts from its grown fit's planes: one regrouping
+// and this many rounds of the mixture (1M fandisk points at 0.5 mu: the
+// wedge fits 454 -> 325 ms; lines at 100k, seeds 1-8, 0.158 -> 0.157, the
+// cube 0.056 -> 0.057, against the grown fit's 2 passes and 3 rounds).
+constexpr int kWidestRounds = 1;
 
 // A crease vertex without a fit of its own takes a neighbor's line only
 // where that moves it at most this, in mu (fandisk at 0.5 mu, seeds 1-8:
@@ -1169,13 +1174,17 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
             rings.collect(graph, p, stage_rings, wide);
             std::array<Plane, 2> planes = cv.planes;
             bool ok = true;
-            for (int pass = 0; pass < std::max(1, opt.regroup_passes) && ok; ++pass) {
+            // From the grown fit's planes one regrouping and one round of
+            // the mixture do (kWidestRounds).
+            const int passes = first ? std::max(1, opt.regroup_passes) : 1;
+            for (int pass = 0; pass < passes && ok; ++pass) {
               regroup_wedge(points, wide, planes.data(), wide_side.data());
               ok = fit_plane(points, wide_side[0].data(), wide_side[0].size(), planes[0]) &&
                    fit_plane(points, wide_side[1].data(), wide_side[1].size(), planes[1]);
             }
             if (ok && mixture)
-              ok = fit_mixture(points, wide, planes.data(), 2, cv.sigma, opt.mixture_outlier, opt.mixture_iterations);
+              ok = fit_mixture(points, wide, planes.data(), 2, cv.sigma, opt.mixture_outlier,
+                               first ? opt.mixture_iterations : std::min(kWidestRounds, opt.mixture_iterations));
             if (!ok) break;
             regroup_wedge(points, wide, planes.data(), wide_side.data());
             const double tol = 1.0 + (first ? opt.grow_tolerance : kWidestTolerance);
