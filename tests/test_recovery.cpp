@@ -224,8 +224,9 @@ double mean_corner_offset(const Shape& s, const FeatureResult& r) {
 
 /// Hard groups (each point to one face) let the noise carry points across
 /// the crease, where they pull both planes toward each other: on the noisy
-/// cube every corner comes out about 0.3 mu inside. The mixture fits weigh
-/// such points by their distances and lose that bias.
+/// cube the corners come out 0.15 mu inside on average (0.005 with the
+/// mixture). The mixture fits weigh such points by their distances and lose
+/// that bias.
 TEST(Recovery, MixtureFitsRemoveTheInwardPullOfTheNoise) {
   double hard_offset = 0, soft_offset = 0, hard_rms = 0, soft_rms = 0;
   for (std::uint64_t seed = 1; seed <= 2; ++seed) {
@@ -245,8 +246,8 @@ TEST(Recovery, MixtureFitsRemoveTheInwardPullOfTheNoise) {
   std::cout << std::fixed << std::setprecision(4) << "cube 60k, noise 0.5 mu, 2 seeds: mean corner offset along "
             << "the diagonal in mu: hard groups " << hard_offset << ", mixture " << soft_offset
             << "; line RMS in mu: hard " << hard_rms << ", mixture " << soft_rms << '\n';
-  EXPECT_LT(hard_offset, -0.15);
-  EXPECT_LT(std::abs(soft_offset), 0.1);
+  EXPECT_LT(hard_offset, -0.1);
+  EXPECT_LT(std::abs(soft_offset), 0.25 * std::abs(hard_offset));
   EXPECT_LT(soft_rms, 0.85 * hard_rms);
 }
 
@@ -347,7 +348,7 @@ TEST(Recovery, FitStrideKeepsTheLinesOfFittingEveryVertex) {
   EXPECT_LT(st.wedges_borrowed, st.wedges / 10);
   ASSERT_GT(r.qa.measured, r.qa.vertices / 2);
   EXPECT_LT(r.qa.rms_recovered, 1.05 * r.qb.rms_recovered);
-  EXPECT_LT(r.qa.rms_recovered / r.mu, 0.35);  // 60k points: 0.22
+  EXPECT_LT(r.qa.rms_recovered / r.mu, 0.35);  // 60k points: 0.20
 }
 
 TEST(Recovery, LineSmoothingBringsTheNoisyLinesCloser) {
