@@ -353,7 +353,9 @@ TEST(Recovery, FitStrideKeepsTheLinesOfFittingEveryVertex) {
 
 TEST(Recovery, LineSmoothingBringsTheNoisyLinesCloser) {
   // Fandisk at 0.5 mu: the crease points of neighboring fits scatter about
-  // the line; local regression along the strips averages that out.
+  // the line; local regression along the strips averages that out (0.231
+  // -> 0.223 mu; 0.248 -> 0.228 before the junction vertices' own fits of
+  // choice 27 took some of that scatter).
   const Shape s = sampled_fandisk(60000, 4, 0.73);
   ExtractOptions smooth;
   smooth.recovery.refine = RefineMethod::None;
@@ -365,7 +367,7 @@ TEST(Recovery, LineSmoothingBringsTheNoisyLinesCloser) {
             << " smoothed along the strips\n";
   EXPECT_DOUBLE_EQ(smooth.recovery.line_window, 8.0);
   ASSERT_GT(r.qa.measured, r.qa.vertices / 2);
-  EXPECT_LT(r.qa.rms_recovered, 0.95 * r.qb.rms_recovered);
+  EXPECT_LT(r.qa.rms_recovered, 0.97 * r.qb.rms_recovered);
   // Junctions keep their corners.
   ASSERT_EQ(r.a.recovery.corners.size(), r.b.recovery.corners.size());
   for (std::size_t j = 0; j < r.a.recovery.corners.size(); ++j)
@@ -506,6 +508,32 @@ TEST(Recovery, WidestFitsOnLargeFacesPlaceLinesAndCornersCloser) {
   ASSERT_GT(r.qa.measured, r.qa.vertices / 2);
   EXPECT_LT(r.qa.rms_recovered, 0.9 * r.qb.rms_recovered);
   EXPECT_LT(r.qa.corner_recovered, r.qb.corner_recovered);
+}
+
+TEST(Recovery, JunctionVerticesTakeTheirOwnFitsToo) {
+  // Fandisk at 0.5 mu: its faces at corners are small or curved, and a
+  // vertex near a corner goes between the junction's line and a wedge fit
+  // of its own (without the points of the junction's other faces); the
+  // noisy cube, whose corners' sectors hold many more points than such a
+  // fit, keeps nearly the junction's place.
+  const Shape f = sampled_fandisk(60000, 1, 0.73);
+  const Shape c = testing::sample_cube_surface(60000, 1, 0.73);
+  ExtractOptions both;
+  both.recovery.refine = RefineMethod::None;
+  ExtractOptions junction = both;
+  junction.recovery.junction_wedges = false;
+  const TwoRuns rf = two_runs(f, both, junction);
+  const TwoRuns rc = two_runs(c, both, junction);
+  EXPECT_GT(rf.a.recovery.stats.wedges_beside_junctions, 100u);
+  EXPECT_EQ(rf.b.recovery.stats.wedges_beside_junctions, 0u);
+  EXPECT_GT(rc.a.recovery.stats.wedges_beside_junctions, 0u);
+  std::cout << std::fixed << std::setprecision(3) << "60k points, noise 0.5 mu, line RMS in mu: fandisk "
+            << rf.qb.rms_recovered / rf.mu << " -> " << rf.qa.rms_recovered / rf.mu << " ("
+            << rf.a.recovery.stats.wedges_beside_junctions << " vertices), cube " << rc.qb.rms_recovered / rc.mu
+            << " -> " << rc.qa.rms_recovered / rc.mu << " (" << rc.a.recovery.stats.wedges_beside_junctions << ")\n";
+  ASSERT_GT(rf.qa.measured, rf.qa.vertices / 2);
+  EXPECT_LT(rf.qa.rms_recovered, 0.97 * rf.qb.rms_recovered);
+  EXPECT_LT(rc.qa.rms_recovered, 1.03 * rc.qb.rms_recovered);
 }
 
 TEST(Recovery, CreasePassingByACornerIsSeparated) {

@@ -85,6 +85,7 @@ nlohmann::ordered_json options_json(const ExtractArgs& a) {
           {"fit_agreement", o.recovery.fit_agreement},
           {"line_window", o.recovery.line_window},
           {"split_junctions", o.recovery.split_junctions},
+          {"junction_wedges", o.recovery.junction_wedges},
           {"knot_spacing", o.recovery.spline.knot_spacing},
           {"threads", o.threads}};
 }
@@ -180,6 +181,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
                             {"wedges_widest", st.wedges_widest},
                             {"wedges_interpolated", st.wedges_interpolated},
                             {"wedges_borrowed", st.wedges_borrowed},
+                            {"wedges_beside_junctions", st.wedges_beside_junctions},
                             {"corners", st.corners},
                             {"corners_failed", st.corners_failed},
                             {"corners_split", st.corners_split},
@@ -287,6 +289,9 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
   app.add_flag("!--no-split-junctions", o.recovery.split_junctions,
                "keep every junction one corner (by default a junction of 4 strips whose planes meet in two "
                "points is recovered as two corners joined by a short crease)");
+  app.add_flag("!--no-junction-wedges", o.recovery.junction_wedges,
+               "place the crease vertices near a junction on its planes' lines alone (by default each also "
+               "gets a wedge fit of its own, and goes between the two places, weighted by their points)");
   app.add_option("--splines", args->splines, "SPLINES.json: the smoothing spline of every strip (Sec. 4.1)");
   app.add_option("--spline-lines", args->spline_lines, "LINES.ply or .obj: the splines sampled every mu/2");
   app.add_flag("!--no-curved", o.recovery.curved,

@@ -83,6 +83,10 @@ constexpr double kJunctionWidestTolerance = 0.1;
 // wedge fits 454 -> 325 ms; lines at 100k, seeds 1-8, 0.158 -> 0.157, the
 // cube 0.056 -> 0.057, against the grown fit's 2 passes and 3 rounds).
 constexpr int kWidestRounds = 1;
+// A strip vertex near a junction gets a wedge fit of its own only where at
+// least this many points of its neighborhood lie nearest the planes of its
+// two sectors.
+constexpr std::size_t kJunctionWedgeMinPoints = 12;
 
 // A crease vertex without a fit of its own takes a neighbor's line only
 // where that moves it at most this, in mu (fandisk at 0.5 mu, seeds 1-8:
@@ -397,6 +401,7 @@ struct CreaseVertex {
   std::array<Plane, 2> planes;
   bool fitted = false;                           // linear two-plane fit succeeded
   bool near_junction = false;                    // inside a junction's neighborhood: the junction decides
+  bool beside_junction = false;                  // ... placed by it and by a wedge fit of its own (hood cut)
   double hood_radius = 0;                        // farthest point of hood from smooth (with the mixture)
   double sigma = 0;                              // noise deviation of its mixture fits, length units
   bool own = true;                               // fitted by itself (an anchor, or between anchors that disagree)
@@ -441,6 +446,16 @@ int group_of(const StripWork& w, std::int32_t q) {
   return it != w.groups.end() && std::get<0>(*it) == q ? std::get<1>(*it) : -1;
 }
 
+// A strip vertex placed by a junction on the line of its two sectors' planes.
+struct JunctionVertex {
+  std::int32_t strip = 0;
+  std::size_t index = 0;  // along the strip
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  bool bridge = false;     // on the bridge between the two corners of a split junction
+  std::size_t sector = 0;  // incident strip i lies between sectors i - 1 and i
+  double points = 0;       // points of those two sectors in the junction's fit
+};
+
 struct JunctionWork {
   std::int32_t point = -1;
   bool fitted = false;
@@ -451,9 +466,8 @@ struct JunctionWork {
   std::vector<int> sector;  // per hood point
   // Incident strips, sorted counterclockwise: (strip, the junction is its front end).
   std::vector<std::pair<std::int32_t, bool>> incident;
-  // Strip vertices recovered from the junction's planes: (strip, vertex index,
-  // position, on the bridge between the two corners of a split junction).
-  std::vector<std::tuple<std::int32_t, std::size_t, Eigen::Vector3d, bool>> vertices;
+  // Strip vertices recovered from the junction's planes.
+  std::vector<JunctionVertex> vertices;
   // Two corners merged into this junction: their positions, and per incident
   // strip which of them it ends at (corner = their midpoint, on the bridge).
   bool split = false;
@@ -1031,7 +1045,9 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
           Eigen::Vector3d r = project_onto_line(x, point, dir);
           bool bridge = false;
           if (jn.split) r = nearest_on_corner_lines(x, jn.ends[jn.end_of[i]], dir, dirs[i], jn.ends, &bridge);
-          if ((r - x).norm() <= opt.max_move * mu) jn.vertices.emplace_back(s, vi, r, bridge);
+          if ((r - x).norm() <= opt.max_move * mu)
+            jn.vertices.push_back(
+                {s, vi, r, bridge, i, static_cast<double>(groups[(i + k - 1) % k].size() + groups[i].size())});
         }
       }
     }
@@ -1041,6 +1057,34 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
   // any other crease vertex (they keep no junction planes).
   t0 = Clock::now();
   mark_near_junctions(true);
+  // A vertex a junction places also gets a wedge fit of its own (choice
+  // 27), on its neighborhood without the points nearest the planes of the
+  // junction's other sectors; the two places are averaged below. Not at
+  // junctions that hold two corners or a passing crease.
+  if (opt.junction_wedges) {
+    for (const JunctionWork& jn : jw) {
+      if (!jn.fitted || jn.split || jn.pass >= 0) continue;
+      const std::size_t k = jn.planes.size();
+      for (const JunctionVertex& jv : jn.vertices) {
+        CreaseVertex& cv = work[static_cast<std::size_t>(jv.strip)].v[jv.index];
+        if (cv.beside_junction) continue;  // taken by an earlier junction
+        const std::size_t a = (jv.sector + k - 1) % k, b = jv.sector;
+        std::vector<std::int32_t> own;
+        for (const std::int32_t q : cv.hood) {
+          const Eigen::Vector3d x = row(points, q);
+          std::size_t nearest = 0;
+          for (std::size_t t = 1; t < k; ++t)
+            if (std::abs(jn.planes[t].signed_distance(x)) < std::abs(jn.planes[nearest].signed_distance(x)))
+              nearest = t;
+          if (nearest == a || nearest == b) own.push_back(q);
+        }
+        if (own.size() < kJunctionWedgeMinPoints) continue;
+        cv.hood.swap(own);
+        cv.near_junction = false;
+        cv.beside_junction = true;
+      }
+    }
+  }
 
   // --- Wedge grouping by votes along each crease strip (Sec. 4.1) ------------
 #pragma omp parallel num_threads(threads)
@@ -1169,7 +1213,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
           for (int stage = 0; stage < 2; ++stage) {
             const bool first = stage == 0;
             const int stage_rings = first ? opt.grow_rings : opt.widest_rings;
-            if (!cv.fitted || cv.near_junction || stage_rings <= opt.rings) break;
+            if (!cv.fitted || cv.near_junction || cv.beside_junction || stage_rings <= opt.rings) break;
             if (!first && (cv.wide.empty() || stage_rings <= opt.grow_rings)) break;
             rings.collect(graph, p, stage_rings, wide);
             std::array<Plane, 2> planes = cv.planes;
@@ -1484,23 +1528,41 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       w.split_corner[front ? 0 : 1] = jn.ends[jn.end_of[i]];
     }
   }
-  // Strip vertices near a junction: the nearest junction's planes win.
+  // Strip vertices near a junction: the nearest junction's planes win. A
+  // vertex with a wedge fit of its own besides (choice 27) goes between the
+  // two places, weighted by their points: the fit's neighborhood against
+  // the junction's two sectors (their variances, with the same noise).
   std::vector<double> vertex_dist(n, std::numeric_limits<double>::infinity());
+  std::vector<const JunctionVertex*> placed(n, nullptr);
   for (const JunctionWork& jn : jw) {
     if (!jn.fitted) continue;
     const Eigen::Vector3d pc = row(points, jn.point);
-    for (const auto& [s, vi, r, bridge] : jn.vertices) {
-      const std::int32_t p = strips[static_cast<std::size_t>(s)].vertices[vi];
-      const double d = (row(points, p) - pc).norm();
-      if (d < vertex_dist[static_cast<std::size_t>(p)]) {
-        vertex_dist[static_cast<std::size_t>(p)] = d;
-        StripWork& w = work[static_cast<std::size_t>(s)];
-        w.recovered[vi] = r;
-        if (w.bridge.empty()) w.bridge.assign(w.recovered.size(), 0);
-        w.bridge[vi] = bridge ? 1 : 0;
+    for (const JunctionVertex& jv : jn.vertices) {
+      const auto p = static_cast<std::size_t>(strips[static_cast<std::size_t>(jv.strip)].vertices[jv.index]);
+      const double d = (row(points, static_cast<std::int32_t>(p)) - pc).norm();
+      if (d < vertex_dist[p]) {
+        vertex_dist[p] = d;
+        placed[p] = &jv;
       }
     }
   }
+  std::size_t beside = 0;
+  for (std::size_t p = 0; p < n; ++p) {
+    const JunctionVertex* jv = placed[p];
+    if (jv == nullptr) continue;
+    StripWork& w = work[static_cast<std::size_t>(jv->strip)];
+    const CreaseVertex& cv = w.v[jv->index];
+    Eigen::Vector3d r = jv->position;
+    if (cv.beside_junction && cv.fitted) {
+      const auto own = static_cast<double>(cv.fit_hood().size());
+      r = (own * w.recovered[jv->index] + jv->points * r) / (own + jv->points);
+      ++beside;
+    }
+    w.recovered[jv->index] = r;
+    if (w.bridge.empty()) w.bridge.assign(w.recovered.size(), 0);
+    w.bridge[jv->index] = jv->bridge ? 1 : 0;
+  }
+  out.stats.wedges_beside_junctions = beside;
   std::unordered_map<std::int32_t, std::size_t> junction_index;
   for (std::size_t j = 0; j < jw.size(); ++j) junction_index[jw[j].point] = j;
   // A strip vertex's final position: a junction's corner, else its recovered point.

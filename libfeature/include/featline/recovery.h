@@ -78,6 +78,12 @@ struct RecoveryOptions {
   /// by a few mu, is recovered as the corner of the other strips and that
   /// crease's line.
   bool split_junctions = true;
+  /// A strip vertex a junction places (on the line of its two sectors'
+  /// planes) also gets a wedge fit of its own, on its neighborhood without
+  /// the points nearest the junction's other planes, and goes between the
+  /// two places, weighted by their points (project choice; not at split or
+  /// passing junctions).
+  bool junction_wedges = true;
   /// A crease point is not moved farther than this, in units of mu (a fit
   /// that would is left out and the point keeps its spline position).
   double max_move = 3.0;

@@ -23,7 +23,10 @@ struct RecoveryStats {
   /// crease points of `wedges` placed on the line of a neighbor's fit,
   /// their own having failed (within 4 strip vertices, moving at most 1.2 mu)
   std::size_t wedges_borrowed = 0;
-  std::size_t wedges_curved = 0;    ///< crease points moved onto curved side patches (recovery/patches.h)
+  std::size_t wedges_curved = 0;  ///< crease points moved onto curved side patches (recovery/patches.h)
+  /// crease points a junction placed, moved between that place and a wedge
+  /// fit of their own (RecoveryOptions::junction_wedges)
+  std::size_t wedges_beside_junctions = 0;
   std::size_t corners = 0;          ///< junctions with a corner fit
   std::size_t corners_failed = 0;   ///< junctions left at their detected position
   std::size_t corners_split = 0;    ///< ... of `corners`: junctions holding two corners (RecoveryResult::split_corners)
