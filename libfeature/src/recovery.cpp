@@ -477,8 +477,9 @@ struct JunctionWork {
   // one crease (line = the planes of sectors pass - 1 and pass), which
   // misses the corner; they end at ends[1], the nearest point of that line.
   int pass = -1;
-  bool grown = false;   // fitted on the grow_rings neighborhood
-  bool widest = false;  // ... and on to the widest_rings one
+  bool gaussian = false;  // its residuals look Gaussian: fitted with the mixture
+  bool grown = false;     // fitted on the grow_rings neighborhood
+  bool widest = false;    // ... and on to the widest_rings one
   int rounds = 0;
   bool refined = false, changed = false;
   double cost0 = 0, cost1 = 0;
@@ -886,6 +887,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
         fit_hood = &into;
         (first ? jn.grown : jn.widest) = true;
       }
+      jn.gaussian = gaussian;
       const CornerFit cf = quadric_corner(jn.planes, pc);
       if (cf.rank < 3) continue;  // the planes meet in a line, not a point
       // A merged junction (patterns.h) may sit a few mu off the corner.
@@ -1063,7 +1065,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
   // junctions that hold two corners or a passing crease.
   if (opt.junction_wedges) {
     for (const JunctionWork& jn : jw) {
-      if (!jn.fitted || jn.split || jn.pass >= 0) continue;
+      if (!jn.fitted || jn.split || jn.pass >= 0 || !jn.gaussian) continue;
       const std::size_t k = jn.planes.size();
       for (const JunctionVertex& jv : jn.vertices) {
         CreaseVertex& cv = work[static_cast<std::size_t>(jv.strip)].v[jv.index];
