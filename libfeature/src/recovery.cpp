@@ -1062,7 +1062,8 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
   // A vertex a junction places also gets a wedge fit of its own (choice
   // 27), on its neighborhood without the points nearest the planes of the
   // junction's other sectors; the two places are averaged below. Not at
-  // junctions that hold two corners or a passing crease.
+  // junctions that hold two corners or a passing crease, nor at those
+  // fitted without the mixture (clean data, residuals not Gaussian-like).
   if (opt.junction_wedges) {
     for (const JunctionWork& jn : jw) {
       if (!jn.fitted || jn.split || jn.pass >= 0 || !jn.gaussian) continue;
