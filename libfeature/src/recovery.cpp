@@ -1074,11 +1074,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
         const std::size_t a = (jv.sector + k - 1) % k, b = jv.sector;
         std::vector<std::int32_t> own;
         for (const std::int32_t q : cv.hood) {
-          const Eigen::Vector3d x = row(points, q);
-          std::size_t nearest = 0;
-          for (std::size_t t = 1; t < k; ++t)
-            if (std::abs(jn.planes[t].signed_distance(x)) < std::abs(jn.planes[nearest].signed_distance(x)))
-              nearest = t;
+          const auto nearest = static_cast<std::size_t>(nearest_plane(row(points, q), jn.planes.data(), k, 0.0));
           if (nearest == a || nearest == b) own.push_back(q);
         }
         if (own.size() < kJunctionWedgeMinPoints) continue;
