@@ -738,6 +738,155 @@ TEST(Recovery, CeresRefinementChangesSomeFitsOnNoisyData) {
   EXPECT_LT(rb.recovered, ra.detected);
 }
 
+// ---------------------------------------------------------------- hand-made strips
+
+/// recover_features on strips laid by hand over a sampled shape, with the
+/// graph, density, noise and options that extract_features would use.
+struct HandMade {
+  Shape s;
+  NeighborGraph graph;
+  Eigen::VectorXd density;
+  double mu = 0;
+  RecoveryOptions options;
+  std::vector<Strip> strips;
+  std::vector<std::uint8_t> labels;
+
+  explicit HandMade(Shape shape) : s(std::move(shape)) {
+    graph = knn_graph(s.cloud.points, KnnOptions{});
+    density = sampling_density(s.cloud.points, graph, 0);
+    mu = density.mean();
+    const NoiseEstimate noise = estimate_noise(s.cloud.points, graph, density);
+    const AutoParameters a = choose_parameters(noise);
+    options.rings = a.recovery_rings;
+    options.junction_rings = a.junction_rings;
+    options.grow_rings = a.grow_rings;
+    options.widest_rings = a.widest_rings;
+    options.fit_stride = a.fit_stride;
+    options.grow_tolerance = a.grow_tolerance;
+    options.mixture_iterations = a.mixture_iterations;
+    options.refine_options.scale = a.loss_scale;
+    options.noise = noise.sigma;
+    labels.assign(static_cast<std::size_t>(s.cloud.points.rows()), 0);
+  }
+  /// The sample nearest to x.
+  std::int32_t nearest(const Eigen::Vector3d& x) const {
+    Eigen::Index best = 0;
+    (s.cloud.points.rowwise() - x.transpose()).rowwise().squaredNorm().minCoeff(&best);
+    return static_cast<std::int32_t>(best);
+  }
+  /// A crease strip from the point `from` along the segment a -> b, one
+  /// sample about every mu.
+  void add_strip(std::int32_t from, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    Strip st;
+    st.vertices.push_back(from);
+    const int steps = static_cast<int>((b - a).norm() / mu);
+    for (int i = 1; i <= steps; ++i) {
+      const std::int32_t q = nearest(a + (b - a) * (static_cast<double>(i) / steps));
+      if (std::find(st.vertices.begin(), st.vertices.end(), q) == st.vertices.end()) st.vertices.push_back(q);
+    }
+    for (const std::int32_t q : st.vertices) labels[static_cast<std::size_t>(q)] |= kLabelCrease;
+    strips.push_back(st);
+  }
+  RecoveryResult run() {
+    for (const Strip& st : strips)
+      for (const std::int32_t end : {st.vertices.front(), st.vertices.back()}) {
+        int ends = 0;
+        for (const Strip& o : strips) ends += (o.vertices.front() == end) + (o.vertices.back() == end);
+        if (ends >= 3) labels[static_cast<std::size_t>(end)] |= kLabelJunction;
+      }
+    return recover_features(s.cloud.points, graph, density, strips, labels, options);
+  }
+};
+
+TEST(Recovery, StripOffTheCreaseIsFittedFromConsensusPlanes) {
+  // A strip 1.6 mu off a shallow crease (faces 40 degrees apart), on one
+  // face: split about its own points, each side of the votes may hold both
+  // faces, and the planes fitted to them nearly coincide. Started again
+  // from the neighborhood's consensus planes, those fits find the faces.
+  HandMade h(testing::sample_wedge(40000, 9, 140.0, 0.73));  // 0.5 mu
+  ASSERT_GT(h.options.mixture_iterations, 0);
+  const double phi = 20.0 * 3.14159265358979323846 / 180.0;  // the faces run along (0, +-cos phi, sin phi)
+  const Eigen::Vector3d off = 1.6 * h.mu * Eigen::Vector3d(0, std::cos(phi), std::sin(phi));
+  const Eigen::Vector3d a = off - Eigen::Vector3d(0.6, 0, 0), b = off + Eigen::Vector3d(0.6, 0, 0);
+  h.add_strip(h.nearest(a), a, b);
+  const Strip& st = h.strips[0];
+  const auto line_rms = [&](const Points& line) {  // distance to the crease, the x axis
+    double sum = 0;
+    for (Eigen::Index i = 0; i < line.rows(); ++i) sum += line(i, 1) * line(i, 1) + line(i, 2) * line(i, 2);
+    return std::sqrt(sum / static_cast<double>(line.rows())) / h.mu;
+  };
+  Points detected(static_cast<Eigen::Index>(st.vertices.size()), 3);
+  for (std::size_t i = 0; i < st.vertices.size(); ++i)
+    detected.row(static_cast<Eigen::Index>(i)) = h.s.cloud.points.row(st.vertices[i]);
+  const RecoveryResult r = h.run();
+  h.options.wedge_restarts = false;
+  const RecoveryResult plain = h.run();
+  std::cout << std::fixed << std::setprecision(3)
+            << "strip 1.6 mu off a crease of 40 degrees: " << r.stats.wedges_restarted << " of " << st.vertices.size()
+            << " fits restarted; line RMS " << line_rms(detected) << " detected, " << line_rms(plain.lines[0])
+            << " without restarts, " << line_rms(r.lines[0]) << " with them (mu)\n";
+  EXPECT_GT(r.stats.wedges_restarted, 0u);
+  EXPECT_EQ(plain.stats.wedges_restarted, 0u);
+  EXPECT_LT(line_rms(r.lines[0]), 0.2);
+  EXPECT_GT(line_rms(plain.lines[0]), 2.0 * line_rms(r.lines[0]));
+}
+
+TEST(Recovery, SpurAtACornerIsLeftOut) {
+  // A cube corner's three edges and a fourth strip into the middle of one
+  // face (a spur, as the detection leaves them off corners under noise):
+  // the two sectors either side of the spur are one face, so the four
+  // strips give no corner; without the spur, the three faces give it.
+  HandMade h(testing::sample_cube_corner(40000, 3, 0.73));  // 0.5 mu
+  ASSERT_GT(h.options.mixture_iterations, 0);               // the noisy regime
+  const Eigen::Vector3d o = Eigen::Vector3d::Zero();
+  const std::int32_t c = h.nearest(o);
+  const Eigen::Vector3d pc = h.s.cloud.points.row(c).transpose();
+  h.add_strip(c, pc, Eigen::Vector3d(0.6, 0, 0));
+  h.add_strip(c, pc, Eigen::Vector3d(0, 0.6, 0));
+  h.add_strip(c, pc, Eigen::Vector3d(0, 0, 0.6));
+  h.add_strip(c, pc, Eigen::Vector3d(0.35, 0.35, 0));  // on the face z = 0
+  const RecoveryResult r = h.run();
+  ASSERT_EQ(r.junctions.size(), 1u);
+  EXPECT_EQ(r.stats.corners, 1u);
+  EXPECT_EQ(r.stats.corners_spurs, 1u);
+  EXPECT_EQ(r.corner_planes[0].size(), 3u);
+  h.options.drop_spurs = false;
+  const RecoveryResult kept = h.run();
+  EXPECT_EQ(kept.stats.corners_failed, 1u);
+  EXPECT_EQ(kept.stats.corners_spurs, 0u);
+  const double err = r.corners[0].norm() / h.mu;
+  std::cout << std::fixed << std::setprecision(3) << "cube corner with a spur: corner " << err << " mu off, from "
+            << r.corner_planes[0].size()
+            << " of 4 strips (keeping the spur: no corner fit, its strips' wedge fits place it "
+            << kept.corners[0].norm() / h.mu << " mu off)\n";
+  EXPECT_LT(err, 0.5);
+}
+
+TEST(Recovery, JunctionWithoutACornerSitsOnItsCrease) {
+  // A straight crease split by a spur off it: no corner fits the junction
+  // (two of its sectors are one face). Its point, a sample 1.2 mu off the
+  // crease, moves onto the crease with its strips' wedge fits.
+  HandMade h(testing::sample_wedge(40000, 5, 90.0, 0.73));  // 0.5 mu
+  ASSERT_GT(h.options.mixture_iterations, 0);
+  const double phi = 0.25 * 3.14159265358979323846;  // the faces run along (0, +-cos phi, sin phi)
+  const Eigen::Vector3d face(0, std::cos(phi), std::sin(phi));
+  const std::int32_t c = h.nearest(1.2 * h.mu * face);
+  const Eigen::Vector3d pc = h.s.cloud.points.row(c).transpose();
+  const auto off_crease = [&](const Eigen::Vector3d& x) { return std::hypot(x.y(), x.z()) / h.mu; };
+  h.add_strip(c, pc, Eigen::Vector3d(-0.7, 0, 0));
+  h.add_strip(c, pc, Eigen::Vector3d(0.7, 0, 0));
+  h.add_strip(c, pc, 0.5 * face);
+  const RecoveryResult r = h.run();
+  ASSERT_EQ(r.junctions.size(), 1u);
+  EXPECT_EQ(r.stats.corners_failed, 1u);
+  std::cout << std::fixed << std::setprecision(3) << "junction of a crease and a spur: detected " << off_crease(pc)
+            << " mu off the crease, placed " << off_crease(r.corners[0]) << " mu off\n";
+  EXPECT_GT(off_crease(pc), 0.9);
+  EXPECT_LT(off_crease(r.corners[0]), 0.3);
+  // The crease strips end where the junction went.
+  for (std::size_t k = 0; k < 2; ++k) EXPECT_TRUE(r.lines[k].row(0).transpose() == r.corners[0]);
+}
+
 // ---------------------------------------------------------------- noise estimate
 
 TEST(Noise, EstimateGrowsWithNoiseAndPicksTheRegime) {

@@ -86,6 +86,8 @@ nlohmann::ordered_json options_json(const ExtractArgs& a) {
           {"line_window", o.recovery.line_window},
           {"split_junctions", o.recovery.split_junctions},
           {"junction_wedges", o.recovery.junction_wedges},
+          {"wedge_restarts", o.recovery.wedge_restarts},
+          {"drop_spurs", o.recovery.drop_spurs},
           {"knot_spacing", o.recovery.spline.knot_spacing},
           {"threads", o.threads}};
 }
@@ -182,10 +184,12 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
                             {"wedges_interpolated", st.wedges_interpolated},
                             {"wedges_borrowed", st.wedges_borrowed},
                             {"wedges_beside_junctions", st.wedges_beside_junctions},
+                            {"wedges_restarted", st.wedges_restarted},
                             {"corners", st.corners},
                             {"corners_failed", st.corners_failed},
                             {"corners_split", st.corners_split},
                             {"corners_passing", st.corners_passing},
+                            {"corners_spurs", st.corners_spurs},
                             {"corners_grown", st.corners_grown},
                             {"corners_widest", st.corners_widest},
                             {"junction_rounds_max", st.junction_rounds_max},
@@ -292,6 +296,12 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
   app.add_flag("!--no-junction-wedges", o.recovery.junction_wedges,
                "place the crease vertices near a junction on its planes' lines alone (by default each also "
                "gets a wedge fit of its own, and goes between the two places, weighted by their points)");
+  app.add_flag("!--no-wedge-restarts", o.recovery.wedge_restarts,
+               "leave a crease vertex whose wedge fit gives no line at its spline point (by default the fit "
+               "starts again from the neighborhood's consensus planes)");
+  app.add_flag("!--keep-spurs", o.recovery.drop_spurs,
+               "fit every junction with all its strips (by default a strip between two sectors of one face, a "
+               "spur, is left out and the corner fitted from the others)");
   app.add_option("--splines", args->splines, "SPLINES.json: the smoothing spline of every strip (Sec. 4.1)");
   app.add_option("--spline-lines", args->spline_lines, "LINES.ply or .obj: the splines sampled every mu/2");
   app.add_flag("!--no-curved", o.recovery.curved,

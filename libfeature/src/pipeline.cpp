@@ -364,13 +364,14 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
       const std::int32_t end = j + 1 < J ? rec.sector_base[j + 1] : std::numeric_limits<std::int32_t>::max();
       degree[j] = j + 1 < J ? end - rec.sector_base[j] : 0;
     }
-    if (J > 0) {  // the last junction's degree: its incident strip ends
+    if (J > 0) {  // the last junction's degree: its planes, else its incident strip ends
       std::int32_t ends = 0;
       const std::int32_t last = rec.junctions[J - 1];
       for (const Strip& st : strips)
         if (!st.closed && st.vertices.size() >= 2 && st.kind == FeatureKind::Crease)
           ends += (st.vertices.front() == last) + (st.vertices.back() == last);
-      degree[J - 1] = ends;
+      const auto planes = static_cast<std::int32_t>(rec.corner_planes[J - 1].size());
+      degree[J - 1] = planes > 0 ? planes : ends;
     }
     std::int32_t base = first_sector;
     for (const std::size_t j : by_id) {

@@ -422,6 +422,7 @@ struct StripWork {
   bool split_end[2] = {false, false};
   Eigen::Vector3d split_corner[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   std::size_t grown = 0, widest = 0;  // wedge fits on the wider neighborhoods
+  std::size_t restarted = 0;          // wedge fits started again from consensus planes
   std::size_t refined = 0, changed = 0, wedges = 0, failed = 0, curved = 0, interpolated = 0, borrowed = 0;
   double cost0 = 0, cost1 = 0;
 };
@@ -477,9 +478,10 @@ struct JunctionWork {
   // one crease (line = the planes of sectors pass - 1 and pass), which
   // misses the corner; they end at ends[1], the nearest point of that line.
   int pass = -1;
-  bool gaussian = false;  // its residuals look Gaussian: fitted with the mixture
-  bool grown = false;     // fitted on the grow_rings neighborhood
-  bool widest = false;    // ... and on to the widest_rings one
+  std::vector<std::int32_t> dropped;  // strips found to be no crease at the corner (spurs)
+  bool gaussian = false;              // its residuals look Gaussian: fitted with the mixture
+  bool grown = false;                 // fitted on the grow_rings neighborhood
+  bool widest = false;                // ... and on to the widest_rings one
   int rounds = 0;
   bool refined = false, changed = false;
   double cost0 = 0, cost1 = 0;
@@ -665,392 +667,419 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       const std::int32_t c = jn.point;
       const Eigen::Vector3d pc = row(points, c);
       const double mu = density[c] > 0 ? density[c] : 1.0;
-      const std::size_t k = jn.incident.size();
-      // Directions into the incident strips, to their points at the edge of
-      // the neighborhood (at most half way along): near a merged junction
-      // the first few mu of a strip may wander.
-      std::vector<Eigen::Vector3d> dirs;
-      Eigen::Vector3d sum_dirs = Eigen::Vector3d::Zero();
-      for (const auto& [s, front] : jn.incident) {
-        const Spline& sp = work[static_cast<std::size_t>(s)].fit.spline;
-        const double reach = std::min(jn.radius, 0.5 * (sp.t_end - sp.t_begin));
-        const double t = front ? sp.t_begin + reach : sp.t_end - reach;
-        Eigen::Vector3d d = sp.position(t) - pc;
-        d = d.norm() > 0 ? d.normalized() : Eigen::Vector3d::Zero();
-        dirs.push_back(d);
-        sum_dirs += d;
-      }
-      // Axis: from the neighborhood's centroid to the junction, else against the strips.
-      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-      for (std::int32_t q : jn.hood) centroid += row(points, q);
-      centroid /= static_cast<double>(jn.hood.size());
-      Eigen::Vector3d axis = pc - centroid;
-      if (axis.norm() < 0.05 * mu) axis = -sum_dirs;
-      if (axis.norm() < 1e-12) continue;
-      axis.normalize();
-      const Eigen::Vector3d u = any_orthogonal(axis), v = axis.cross(u);
-      const auto angle_of = [&](const Eigen::Vector3d& d) {
-        const double a = std::atan2(d.dot(v), d.dot(u));
-        return a < 0 ? a + kTwoPi : a;
-      };
-      // Incident strips in counterclockwise order about the axis.
-      std::vector<std::size_t> ord(k);
-      std::vector<double> theta(k);
-      for (std::size_t i = 0; i < k; ++i) {
-        ord[i] = i;
-        theta[i] = angle_of(dirs[i]);
-      }
-      std::sort(ord.begin(), ord.end(),
-                [&](std::size_t a, std::size_t b) { return theta[a] < theta[b] || (theta[a] == theta[b] && a < b); });
-      {
-        std::vector<std::pair<std::int32_t, bool>> inc;
-        std::vector<Eigen::Vector3d> d2;
-        std::vector<double> th;
-        for (std::size_t i : ord) {
-          inc.push_back(jn.incident[i]);
-          d2.push_back(dirs[i]);
-          th.push_back(theta[i]);
+      // A strip between two sectors of one face is no crease there (a spur
+      // off the corner): the corner is fitted again without it (choice 29).
+      bool dropped = false;
+      for (int attempt = 0; attempt < 2; ++attempt) {
+        if (attempt > 0 && !dropped) break;
+        dropped = false;
+        const std::size_t k = jn.incident.size();
+        // Directions into the incident strips, to their points at the edge of
+        // the neighborhood (at most half way along): near a merged junction
+        // the first few mu of a strip may wander.
+        std::vector<Eigen::Vector3d> dirs;
+        Eigen::Vector3d sum_dirs = Eigen::Vector3d::Zero();
+        for (const auto& [s, front] : jn.incident) {
+          const Spline& sp = work[static_cast<std::size_t>(s)].fit.spline;
+          const double reach = std::min(jn.radius, 0.5 * (sp.t_end - sp.t_begin));
+          const double t = front ? sp.t_begin + reach : sp.t_end - reach;
+          Eigen::Vector3d d = sp.position(t) - pc;
+          d = d.norm() > 0 ? d.normalized() : Eigen::Vector3d::Zero();
+          dirs.push_back(d);
+          sum_dirs += d;
         }
-        jn.incident = inc;
-        dirs = d2;
-        theta = th;
-      }
-      // Initial k-sector grouping: sector t lies between strips t and t + 1.
-      jn.sector.assign(jn.hood.size(), -1);
-      for (std::size_t q = 0; q < jn.hood.size(); ++q) {
-        const Eigen::Vector3d d = row(points, jn.hood[q]) - pc;
-        const double a = angle_of(d);
-        int t = static_cast<int>(k) - 1;  // wraps past the last strip
-        for (std::size_t i = 0; i + 1 < k; ++i)
-          if (a >= theta[i] && a < theta[i + 1]) t = static_cast<int>(i);
-        jn.sector[q] = t;
-      }
-      std::unordered_map<std::int32_t, std::size_t> local;
-      for (std::size_t q = 0; q < jn.hood.size(); ++q) local[jn.hood[q]] = q;
-      const double radius = jn.radius;
-      // The vertices of incident strip i inside the neighborhood, from the junction outward.
-      const auto near_vertices = [&](std::size_t i) {
-        const auto [s, front] = jn.incident[i];
-        const Strip& strip = strips[static_cast<std::size_t>(s)];
-        const std::size_t len = strip.vertices.size();
-        std::vector<std::size_t> near;
-        for (std::size_t step = 1; step < len; ++step) {
-          const std::size_t vi = front ? step : len - 1 - step;
-          if ((work[static_cast<std::size_t>(s)].v[vi].smooth - pc).norm() > radius) break;
-          near.push_back(vi);
-        }
-        return near;
-      };
-      // Voting rounds: each strip's wedge decides between its two sectors.
-      std::vector<double> counter;
-      for (jn.rounds = 1; jn.rounds <= opt.junction_rounds; ++jn.rounds) {
-        counter.assign(jn.hood.size() * k, 0.0);
+        // Axis: from the neighborhood's centroid to the junction, else against the strips.
+        Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+        for (std::int32_t q : jn.hood) centroid += row(points, q);
+        centroid /= static_cast<double>(jn.hood.size());
+        Eigen::Vector3d axis = pc - centroid;
+        if (axis.norm() < 0.05 * mu) axis = -sum_dirs;
+        if (axis.norm() < 1e-12) continue;
+        axis.normalize();
+        const Eigen::Vector3d u = any_orthogonal(axis), v = axis.cross(u);
+        const auto angle_of = [&](const Eigen::Vector3d& d) {
+          const double a = std::atan2(d.dot(v), d.dot(u));
+          return a < 0 ? a + kTwoPi : a;
+        };
+        // Incident strips in counterclockwise order about the axis.
+        std::vector<std::size_t> ord(k);
+        std::vector<double> theta(k);
         for (std::size_t i = 0; i < k; ++i) {
-          const int right = static_cast<int>(i), left = static_cast<int>((i + k - 1) % k);
+          ord[i] = i;
+          theta[i] = angle_of(dirs[i]);
+        }
+        std::sort(ord.begin(), ord.end(),
+                  [&](std::size_t a, std::size_t b) { return theta[a] < theta[b] || (theta[a] == theta[b] && a < b); });
+        {
+          std::vector<std::pair<std::int32_t, bool>> inc;
+          std::vector<Eigen::Vector3d> d2;
+          std::vector<double> th;
+          for (std::size_t i : ord) {
+            inc.push_back(jn.incident[i]);
+            d2.push_back(dirs[i]);
+            th.push_back(theta[i]);
+          }
+          jn.incident = inc;
+          dirs = d2;
+          theta = th;
+        }
+        // Initial k-sector grouping: sector t lies between strips t and t + 1.
+        jn.sector.assign(jn.hood.size(), -1);
+        for (std::size_t q = 0; q < jn.hood.size(); ++q) {
+          const Eigen::Vector3d d = row(points, jn.hood[q]) - pc;
+          const double a = angle_of(d);
+          int t = static_cast<int>(k) - 1;  // wraps past the last strip
+          for (std::size_t i = 0; i + 1 < k; ++i)
+            if (a >= theta[i] && a < theta[i + 1]) t = static_cast<int>(i);
+          jn.sector[q] = t;
+        }
+        std::unordered_map<std::int32_t, std::size_t> local;
+        for (std::size_t q = 0; q < jn.hood.size(); ++q) local[jn.hood[q]] = q;
+        const double radius = jn.radius;
+        // The vertices of incident strip i inside the neighborhood, from the junction outward.
+        const auto near_vertices = [&](std::size_t i) {
           const auto [s, front] = jn.incident[i];
+          const Strip& strip = strips[static_cast<std::size_t>(s)];
+          const std::size_t len = strip.vertices.size();
+          std::vector<std::size_t> near;
+          for (std::size_t step = 1; step < len; ++step) {
+            const std::size_t vi = front ? step : len - 1 - step;
+            if ((work[static_cast<std::size_t>(s)].v[vi].smooth - pc).norm() > radius) break;
+            near.push_back(vi);
+          }
+          return near;
+        };
+        // Voting rounds: each strip's wedge decides between its two sectors.
+        std::vector<double> counter;
+        for (jn.rounds = 1; jn.rounds <= opt.junction_rounds; ++jn.rounds) {
+          counter.assign(jn.hood.size() * k, 0.0);
+          for (std::size_t i = 0; i < k; ++i) {
+            const int right = static_cast<int>(i), left = static_cast<int>((i + k - 1) % k);
+            const auto [s, front] = jn.incident[i];
+            const StripWork& w = work[static_cast<std::size_t>(s)];
+            for (const std::size_t vi : near_vertices(i)) {
+              const CreaseVertex& cv = w.v[vi];
+              const Eigen::Vector3d z = front ? cv.tangent : Eigen::Vector3d(-cv.tangent);
+              const Eigen::Vector3d x = any_orthogonal(z), y = z.cross(x);
+              flat.clear();
+              members.clear();
+              for (std::int32_t q : cv.hood) {
+                auto it = local.find(q);
+                if (it == local.end()) continue;
+                const int sec = jn.sector[it->second];
+                if (sec != left && sec != right) continue;
+                const Eigen::Vector3d d = row(points, q) - cv.smooth;
+                flat.emplace_back(d.dot(x), d.dot(y));
+                members.push_back(it->second);
+              }
+              const WedgeSplit split = fit_wedge_2d(flat);
+              if (!split.valid) continue;
+              // Name the two groups by the sectors most of their points are in now.
+              int excess[2] = {0, 0};
+              for (std::size_t m = 0; m < members.size(); ++m)
+                excess[split.group[m]] += jn.sector[members[m]] == right ? 1 : -1;
+              const int right_group = excess[0] >= excess[1] ? 0 : 1;
+              for (std::size_t m = 0; m < members.size(); ++m) {
+                const double r = flat[m].norm();
+                if (r < 0.3 * mu) continue;
+                const int sec = split.group[m] == right_group ? right : left;
+                counter[members[m] * k + static_cast<std::size_t>(sec)] += vote_weight(r, mu);
+              }
+            }
+          }
+          bool changed = false;
+          for (std::size_t q = 0; q < jn.hood.size(); ++q) {
+            int best = jn.sector[q];
+            double best_vote = 0;
+            for (std::size_t t = 0; t < k; ++t)
+              if (counter[q * k + t] > best_vote) {
+                best_vote = counter[q * k + t];
+                best = static_cast<int>(t);
+              }
+            changed |= best != jn.sector[q];
+            jn.sector[q] = best;
+          }
+          if (!changed) break;
+        }
+        jn.rounds = std::min(jn.rounds, opt.junction_rounds);
+        // k planes and the corner by the quadric error metric.
+        groups.assign(k, {});
+        for (std::size_t q = 0; q < jn.hood.size(); ++q)
+          groups[static_cast<std::size_t>(jn.sector[q])].push_back(jn.hood[q]);
+        jn.planes.assign(k, Plane{});
+        bool ok = true;
+        for (std::size_t t = 0; t < k && ok; ++t)
+          ok = fit_plane(points, groups[t].data(), groups[t].size(), jn.planes[t]);
+        if (!ok) continue;
+        // Regrouping passes, then the mixture: planes, groups, the noise
+        // deviation and whether the residuals are Gaussian-like.
+        const auto settle = [&](const std::vector<std::int32_t>& hood, std::vector<Plane>& pls,
+                                std::vector<std::vector<std::int32_t>>& grs, double& sigma, bool& gauss) {
+          for (int pass = 0; pass < opt.regroup_passes; ++pass) {
+            std::vector<std::vector<std::int32_t>> regrouped(k);
+            regroup(points, hood, pls.data(), k, 0.1 * mu, regrouped.data());
+            std::vector<Plane> refit = pls;
+            bool fine = true;
+            for (std::size_t t = 0; t < k && fine; ++t)
+              fine = fit_plane(points, regrouped[t].data(), regrouped[t].size(), refit[t]);
+            if (!fine) break;
+            pls = refit;
+            grs = std::move(regrouped);
+          }
+          sigma = std::max(groups_rms(points, grs.data(), pls.data(), k), kMinMixtureSigma * mu);
+          // As for the wedges, the hard fit's residual is the noise deviation;
+          // no mixture where the residuals are not Gaussian-like.
+          gauss =
+              mixture && k <= kMaxMixture && groups_kurtosis(points, grs.data(), pls.data(), k) >= kMinMixtureKurtosis;
+          if (gauss && fit_mixture(points, hood, pls.data(), k, sigma, opt.mixture_outlier, opt.mixture_iterations))
+            regroup(points, hood, pls.data(), k, 0.1 * mu, grs.data());
+        };
+        const std::vector<std::vector<std::int32_t>> sectors =
+            k >= 4 ? groups : std::vector<std::vector<std::int32_t>>{};
+        double jsigma = 0;
+        bool gaussian = false;
+        settle(jn.hood, jn.planes, groups, jsigma, gaussian);
+        if (k >= 4) {
+          const double band = kConsensusBand * std::max(opt.noise, 0.1) * mu;
+          std::vector<Plane> alt = jn.planes;
+          bool restart = false;
+          for (std::size_t t = 0; t < k; ++t)
+            restart |=
+                consensus_plane(points, sectors[t], band, static_cast<std::uint64_t>(c) * kMaxMixture + t, alt[t]);
+          std::vector<std::vector<std::int32_t>> alt_groups = sectors;
+          double alt_sigma = 0;
+          bool alt_gaussian = false;
+          if (restart) settle(jn.hood, alt, alt_groups, alt_sigma, alt_gaussian);
+          if (restart &&
+              truncated_cost(points, jn.hood, alt, band) < truncated_cost(points, jn.hood, jn.planes, band)) {
+            jn.planes = std::move(alt);
+            groups = std::move(alt_groups);
+            jsigma = alt_sigma;
+            gaussian = alt_gaussian;
+          }
+        }
+        for (std::size_t t = 0; t < k && ok; ++t) ok = plane_rms(points, groups[t], jn.planes[t]) <= max_rms * mu;
+        if (!ok) continue;  // a sector that is no plane: keep the junction point
+        // Each incident strip must be a crease between its two sectors.
+        const auto sectors_meet = [&](const std::vector<Plane>& pls) {
+          for (std::size_t t = 0; t < k; ++t)
+            if (line_angle(pls[t].normal, pls[(t + 1) % k].normal) < min_angle) return false;
+          return true;
+        };
+        if (!sectors_meet(jn.planes)) {
+          if (opt.drop_spurs && attempt == 0 && k >= 4) {
+            std::vector<std::pair<std::int32_t, bool>> kept;
+            for (std::size_t i = 0; i < k; ++i)
+              if (line_angle(jn.planes[(i + k - 1) % k].normal, jn.planes[i].normal) < min_angle)
+                jn.dropped.push_back(jn.incident[i].first);
+              else
+                kept.push_back(jn.incident[i]);
+            if (kept.size() >= 3 && kept.size() < k) {
+              jn.incident = std::move(kept);
+              dropped = true;
+            } else {
+              jn.dropped.clear();
+            }
+          }
+          continue;
+        }
+        // The junction's fit moves to the grow_rings neighborhood where
+        // every sector stays planar (kJunctionGrowTolerance), as the wedges
+        // do (this project's addition): the corner's error falls with the
+        // number of points. A grown fit tries the widest_rings neighborhood
+        // the same way. The strip vertices it places and its sectors stay
+        // those of the narrow neighborhood.
+        const std::vector<std::int32_t>* fit_hood = &jn.hood;
+        for (int stage = 0; stage < 2 && grow; ++stage) {
+          const bool first = stage == 0;
+          if (!first && (!jn.grown || opt.widest_rings <= opt.grow_rings)) break;
+          std::vector<std::int32_t>& into = first ? wide : widest;
+          rings.collect(graph, c, first ? opt.grow_rings : opt.widest_rings, into);
+          std::vector<Plane> wp = jn.planes;
+          std::vector<std::vector<std::int32_t>> wg(k);
+          regroup(points, into, wp.data(), k, 0.1 * mu, wg.data());
+          bool fine = true;
+          for (std::size_t t = 0; t < k && fine; ++t) fine = fit_plane(points, wg[t].data(), wg[t].size(), wp[t]);
+          double wsigma = 0;
+          bool wgauss = false;
+          if (fine) settle(into, wp, wg, wsigma, wgauss);
+          const double tol = 1.0 + (first ? kJunctionGrowTolerance : kJunctionWidestTolerance);
+          for (std::size_t t = 0; t < k && fine; ++t)
+            fine = plane_rms(points, wg[t], wp[t]) <= tol * plane_rms(points, groups[t], jn.planes[t]);
+          if (!fine || !sectors_meet(wp)) break;
+          jn.planes = std::move(wp);
+          groups = std::move(wg);
+          jsigma = wsigma;
+          gaussian = wgauss;
+          fit_hood = &into;
+          (first ? jn.grown : jn.widest) = true;
+        }
+        jn.gaussian = gaussian;
+        const CornerFit cf = quadric_corner(jn.planes, pc);
+        if (cf.rank < 3) continue;  // the planes meet in a line, not a point
+        // A merged junction (patterns.h) may sit a few mu off the corner.
+        const double corner_move = std::max(opt.max_move * mu, radius);
+        if (!cf.position.allFinite() || (cf.position - pc).norm() > corner_move) continue;
+        jn.corner = cf.position;
+        jn.fitted = true;
+        // How far the strips' spline points inside the neighborhood lie from
+        // the lines of a model of the junction: nearest(i, y, point, dir) is
+        // strip i's nearest line point to y, given the line (point, dir) of
+        // its two sectors' planes.
+        const auto strips_cost = [&](const auto& nearest) {
+          double sum = 0;
+          for (std::size_t i = 0; i < k; ++i) {
+            Eigen::Vector3d point, dir;
+            if (!intersect_planes(jn.planes[(i + k - 1) % k], jn.planes[i], pc, point, dir, min_angle))
+              return std::numeric_limits<double>::infinity();
+            const StripWork& w = work[static_cast<std::size_t>(jn.incident[i].first)];
+            for (const std::size_t vi : near_vertices(i)) {
+              const Eigen::Vector3d& y = w.v[vi].smooth;
+              sum += (y - nearest(i, y, point, dir)).squaredNorm();
+            }
+          }
+          return sum;
+        };
+        // Two corners merged into one junction (patterns.h): where the 4
+        // planes miss one point, opposite sectors a and b may share a short
+        // crease, the bridge, with sectors a..b meeting in one corner at its
+        // one end and b..a in another at its other. Of the two such splits,
+        // the one whose lines pass nearest the strips is taken, if much
+        // nearer than one corner's lines (kSplitGain).
+        if (opt.split_junctions && k == 4 && cf.rms > kMergedCornerRms * jsigma) {
+          // Per strip the ray from its corner along its two sectors' planes,
+          // or the bridge if nearer.
+          const auto model_cost = [&](const Eigen::Vector3d* ends, const std::vector<int>* end_of) {
+            return strips_cost(
+                [&](std::size_t i, const Eigen::Vector3d& y, const Eigen::Vector3d&, const Eigen::Vector3d& dir) {
+                  const Eigen::Vector3d e = end_of != nullptr ? ends[(*end_of)[i]] : jn.corner;
+                  return nearest_on_corner_lines(y, e, dir, dirs[i], end_of != nullptr ? ends : nullptr, nullptr);
+                });
+          };
+          const double one = model_cost(nullptr, nullptr);
+          double best = kSplitGain * one;
+          for (std::size_t a = 0; a + 2 < k; ++a)
+            for (std::size_t b = a + 2; b < k && k - (b - a) >= 2; ++b) {
+              std::vector<Plane> first(jn.planes.begin() + static_cast<std::ptrdiff_t>(a),
+                                       jn.planes.begin() + static_cast<std::ptrdiff_t>(b) + 1);
+              std::vector<Plane> second;
+              for (std::size_t t = b; t != a; t = (t + 1) % k) second.push_back(jn.planes[t]);
+              second.push_back(jn.planes[a]);
+              const CornerFit c1 = quadric_corner(first, pc), c2 = quadric_corner(second, pc);
+              if (c1.rank < 3 || c2.rank < 3 || !c1.position.allFinite() || !c2.position.allFinite()) continue;
+              if ((c1.position - pc).norm() > corner_move || (c2.position - pc).norm() > corner_move) continue;
+              const Eigen::Vector3d ends[2] = {c1.position, c2.position};
+              // Strip i lies between sectors i - 1 and i.
+              std::vector<int> end_of(k, 1);
+              for (std::size_t i = a + 1; i <= b; ++i) end_of[i] = 0;
+              const double cost = model_cost(ends, &end_of);
+              if (cost >= best) continue;
+              best = cost;
+              jn.split = true;
+              jn.ends[0] = ends[0];
+              jn.ends[1] = ends[1];
+              jn.end_of = end_of;
+            }
+          if (jn.split) jn.corner = 0.5 * (jn.ends[0] + jn.ends[1]);
+        }
+        // A crease passing by a corner, merged with it into one junction
+        // (patterns.h): sector t, between strips t and t + 1, is a face whose
+        // neighbors t - 1 and t + 1 are one face (parallel planes within the
+        // consensus band), so strips t and t + 1 are one crease, running both
+        // ways from the junction, and all k planes cannot meet in one point.
+        // The corner is then that of the other planes; the two strips are
+        // recovered on their common line and end at its point nearest the
+        // corner. Taken where the strips' spline points lie nearer to these
+        // lines than to one corner's rays (fandisk's rib at 100k points:
+        // corner 1.97 -> 0.43 mu, a cost ratio of 0.63).
+        if (opt.split_junctions && k >= 5 && !jn.split && cf.rms > kMergedCornerRms * jsigma) {
+          const double band = std::max(kConsensusBand * jsigma, 0.5 * mu);
+          // A ray from `corner` per strip, or for the strips `t`, t + 1 their whole line.
+          const auto lines_cost = [&](std::size_t t, const Eigen::Vector3d& corner) {
+            return strips_cost(
+                [&](std::size_t i, const Eigen::Vector3d& y, const Eigen::Vector3d& point, const Eigen::Vector3d& dir) {
+                  const bool passing = t < k && (i == t || i == (t + 1) % k);
+                  return passing ? project_onto_line(y, point, dir)
+                                 : nearest_on_corner_lines(y, corner, dir, dirs[i], nullptr, nullptr);
+                });
+          };
+          double best = lines_cost(k, jn.corner);
+          for (std::size_t t = 0; t < k; ++t) {
+            const Plane& before = jn.planes[(t + k - 1) % k];
+            const Plane& after = jn.planes[(t + 1) % k];
+            if (line_angle(before.normal, after.normal) >= min_angle) continue;
+            if (std::abs(after.signed_distance(pc - before.normal * before.signed_distance(pc))) > band) continue;
+            Eigen::Vector3d point, dir;
+            if (!intersect_planes(before, jn.planes[t], pc, point, dir, min_angle)) continue;
+            if (dirs[t].dot(dir) * dirs[(t + 1) % k].dot(dir) >= 0) continue;  // both one way: two creases
+            std::vector<Plane> rest;
+            for (std::size_t i = 0; i < k; ++i)
+              if (i != t) rest.push_back(jn.planes[i]);
+            const CornerFit c1 = quadric_corner(rest, pc);
+            if (c1.rank < 3 || !c1.position.allFinite() || (c1.position - pc).norm() > corner_move) continue;
+            const double cost = lines_cost(t, c1.position);
+            if (!(cost < best)) continue;
+            best = cost;
+            jn.pass = static_cast<int>(t);
+            jn.ends[0] = c1.position;
+            jn.ends[1] = project_onto_line(c1.position, point, dir);
+          }
+          if (jn.pass >= 0) {
+            jn.corner = jn.ends[0];
+            jn.end_of.assign(k, 0);
+            jn.end_of[static_cast<std::size_t>(jn.pass)] = 1;
+            jn.end_of[(static_cast<std::size_t>(jn.pass) + 1) % k] = 1;
+          }
+        }
+        // With 4 or more strips the refinement forces the planes through one
+        // point: only where the linear planes nearly meet in one (not two
+        // corners merged into one junction, patterns.h).
+        if (refine && jn.pass < 0 && (k <= 3 || cf.rms <= kMergedCornerRms * jsigma)) {
+          std::vector<Plane> planes = jn.planes;
+          Eigen::Vector3d corner = jn.corner;
+          RefineSummary sum;
+          std::vector<std::vector<double>> mix, mix_weights;
+          std::vector<std::vector<std::int32_t>> mix_groups;
+          if (gaussian && mixture_weights(points, *fit_hood, planes.data(), k, jsigma, opt.mixture_outlier, mix)) {
+            weighted_groups(*fit_hood, mix, mix_groups, mix_weights);
+            sum = refine_corner(points, mix_groups, planes, corner, mu, opt.refine_options, &mix_weights);
+          } else {
+            sum = refine_corner(points, groups, planes, corner, mu, opt.refine_options);
+          }
+          if (sum.usable && (corner - pc).norm() <= corner_move) {
+            jn.planes = planes;
+            jn.corner = corner;
+            jn.refined = true;
+            jn.changed = sum.changed;
+            jn.cost0 = sum.initial_cost;
+            jn.cost1 = sum.final_cost;
+          }
+        }
+        // Final sectors: the nearest of the final planes (-1 where ambiguous).
+        for (std::size_t q = 0; q < jn.hood.size(); ++q)
+          jn.sector[q] = nearest_plane(row(points, jn.hood[q]), jn.planes.data(), k, 0.1 * mu);
+        // Creases near the junction from their own two sectors' planes.
+        for (std::size_t i = 0; i < k; ++i) {
+          const Plane& a = jn.planes[(i + k - 1) % k];
+          const Plane& b = jn.planes[i];
+          const std::int32_t s = jn.incident[i].first;
+          const Strip& strip = strips[static_cast<std::size_t>(s)];
           const StripWork& w = work[static_cast<std::size_t>(s)];
           for (const std::size_t vi : near_vertices(i)) {
             const CreaseVertex& cv = w.v[vi];
-            const Eigen::Vector3d z = front ? cv.tangent : Eigen::Vector3d(-cv.tangent);
-            const Eigen::Vector3d x = any_orthogonal(z), y = z.cross(x);
-            flat.clear();
-            members.clear();
-            for (std::int32_t q : cv.hood) {
-              auto it = local.find(q);
-              if (it == local.end()) continue;
-              const int sec = jn.sector[it->second];
-              if (sec != left && sec != right) continue;
-              const Eigen::Vector3d d = row(points, q) - cv.smooth;
-              flat.emplace_back(d.dot(x), d.dot(y));
-              members.push_back(it->second);
-            }
-            const WedgeSplit split = fit_wedge_2d(flat);
-            if (!split.valid) continue;
-            // Name the two groups by the sectors most of their points are in now.
-            int excess[2] = {0, 0};
-            for (std::size_t m = 0; m < members.size(); ++m)
-              excess[split.group[m]] += jn.sector[members[m]] == right ? 1 : -1;
-            const int right_group = excess[0] >= excess[1] ? 0 : 1;
-            for (std::size_t m = 0; m < members.size(); ++m) {
-              const double r = flat[m].norm();
-              if (r < 0.3 * mu) continue;
-              const int sec = split.group[m] == right_group ? right : left;
-              counter[members[m] * k + static_cast<std::size_t>(sec)] += vote_weight(r, mu);
-            }
+            if (!cv.near_junction) continue;  // its own wedge fit stays
+            Eigen::Vector3d point, dir;
+            if (!intersect_planes(a, b, cv.smooth, point, dir, min_angle)) continue;
+            const Eigen::Vector3d x = row(points, strip.vertices[vi]);
+            Eigen::Vector3d r = project_onto_line(x, point, dir);
+            bool bridge = false;
+            if (jn.split) r = nearest_on_corner_lines(x, jn.ends[jn.end_of[i]], dir, dirs[i], jn.ends, &bridge);
+            if ((r - x).norm() <= opt.max_move * mu)
+              jn.vertices.push_back(
+                  {s, vi, r, bridge, i, static_cast<double>(groups[(i + k - 1) % k].size() + groups[i].size())});
           }
         }
-        bool changed = false;
-        for (std::size_t q = 0; q < jn.hood.size(); ++q) {
-          int best = jn.sector[q];
-          double best_vote = 0;
-          for (std::size_t t = 0; t < k; ++t)
-            if (counter[q * k + t] > best_vote) {
-              best_vote = counter[q * k + t];
-              best = static_cast<int>(t);
-            }
-          changed |= best != jn.sector[q];
-          jn.sector[q] = best;
-        }
-        if (!changed) break;
-      }
-      jn.rounds = std::min(jn.rounds, opt.junction_rounds);
-      // k planes and the corner by the quadric error metric.
-      groups.assign(k, {});
-      for (std::size_t q = 0; q < jn.hood.size(); ++q)
-        groups[static_cast<std::size_t>(jn.sector[q])].push_back(jn.hood[q]);
-      jn.planes.assign(k, Plane{});
-      bool ok = true;
-      for (std::size_t t = 0; t < k && ok; ++t)
-        ok = fit_plane(points, groups[t].data(), groups[t].size(), jn.planes[t]);
-      if (!ok) continue;
-      // Regrouping passes, then the mixture: planes, groups, the noise
-      // deviation and whether the residuals are Gaussian-like.
-      const auto settle = [&](const std::vector<std::int32_t>& hood, std::vector<Plane>& pls,
-                              std::vector<std::vector<std::int32_t>>& grs, double& sigma, bool& gauss) {
-        for (int pass = 0; pass < opt.regroup_passes; ++pass) {
-          std::vector<std::vector<std::int32_t>> regrouped(k);
-          regroup(points, hood, pls.data(), k, 0.1 * mu, regrouped.data());
-          std::vector<Plane> refit = pls;
-          bool fine = true;
-          for (std::size_t t = 0; t < k && fine; ++t)
-            fine = fit_plane(points, regrouped[t].data(), regrouped[t].size(), refit[t]);
-          if (!fine) break;
-          pls = refit;
-          grs = std::move(regrouped);
-        }
-        sigma = std::max(groups_rms(points, grs.data(), pls.data(), k), kMinMixtureSigma * mu);
-        // As for the wedges, the hard fit's residual is the noise deviation;
-        // no mixture where the residuals are not Gaussian-like.
-        gauss =
-            mixture && k <= kMaxMixture && groups_kurtosis(points, grs.data(), pls.data(), k) >= kMinMixtureKurtosis;
-        if (gauss && fit_mixture(points, hood, pls.data(), k, sigma, opt.mixture_outlier, opt.mixture_iterations))
-          regroup(points, hood, pls.data(), k, 0.1 * mu, grs.data());
-      };
-      const std::vector<std::vector<std::int32_t>> sectors = k >= 4 ? groups : std::vector<std::vector<std::int32_t>>{};
-      double jsigma = 0;
-      bool gaussian = false;
-      settle(jn.hood, jn.planes, groups, jsigma, gaussian);
-      if (k >= 4) {
-        const double band = kConsensusBand * std::max(opt.noise, 0.1) * mu;
-        std::vector<Plane> alt = jn.planes;
-        bool restart = false;
-        for (std::size_t t = 0; t < k; ++t)
-          restart |= consensus_plane(points, sectors[t], band, static_cast<std::uint64_t>(c) * kMaxMixture + t, alt[t]);
-        std::vector<std::vector<std::int32_t>> alt_groups = sectors;
-        double alt_sigma = 0;
-        bool alt_gaussian = false;
-        if (restart) settle(jn.hood, alt, alt_groups, alt_sigma, alt_gaussian);
-        if (restart && truncated_cost(points, jn.hood, alt, band) < truncated_cost(points, jn.hood, jn.planes, band)) {
-          jn.planes = std::move(alt);
-          groups = std::move(alt_groups);
-          jsigma = alt_sigma;
-          gaussian = alt_gaussian;
-        }
-      }
-      for (std::size_t t = 0; t < k && ok; ++t) ok = plane_rms(points, groups[t], jn.planes[t]) <= max_rms * mu;
-      if (!ok) continue;  // a sector that is no plane: keep the junction point
-      // Each incident strip must be a crease between its two sectors.
-      const auto sectors_meet = [&](const std::vector<Plane>& pls) {
-        for (std::size_t t = 0; t < k; ++t)
-          if (line_angle(pls[t].normal, pls[(t + 1) % k].normal) < min_angle) return false;
-        return true;
-      };
-      if (!sectors_meet(jn.planes)) continue;
-      // The junction's fit moves to the grow_rings neighborhood where
-      // every sector stays planar (kJunctionGrowTolerance), as the wedges
-      // do (this project's addition): the corner's error falls with the
-      // number of points. A grown fit tries the widest_rings neighborhood
-      // the same way. The strip vertices it places and its sectors stay
-      // those of the narrow neighborhood.
-      const std::vector<std::int32_t>* fit_hood = &jn.hood;
-      for (int stage = 0; stage < 2 && grow; ++stage) {
-        const bool first = stage == 0;
-        if (!first && (!jn.grown || opt.widest_rings <= opt.grow_rings)) break;
-        std::vector<std::int32_t>& into = first ? wide : widest;
-        rings.collect(graph, c, first ? opt.grow_rings : opt.widest_rings, into);
-        std::vector<Plane> wp = jn.planes;
-        std::vector<std::vector<std::int32_t>> wg(k);
-        regroup(points, into, wp.data(), k, 0.1 * mu, wg.data());
-        bool fine = true;
-        for (std::size_t t = 0; t < k && fine; ++t) fine = fit_plane(points, wg[t].data(), wg[t].size(), wp[t]);
-        double wsigma = 0;
-        bool wgauss = false;
-        if (fine) settle(into, wp, wg, wsigma, wgauss);
-        const double tol = 1.0 + (first ? kJunctionGrowTolerance : kJunctionWidestTolerance);
-        for (std::size_t t = 0; t < k && fine; ++t)
-          fine = plane_rms(points, wg[t], wp[t]) <= tol * plane_rms(points, groups[t], jn.planes[t]);
-        if (!fine || !sectors_meet(wp)) break;
-        jn.planes = std::move(wp);
-        groups = std::move(wg);
-        jsigma = wsigma;
-        gaussian = wgauss;
-        fit_hood = &into;
-        (first ? jn.grown : jn.widest) = true;
-      }
-      jn.gaussian = gaussian;
-      const CornerFit cf = quadric_corner(jn.planes, pc);
-      if (cf.rank < 3) continue;  // the planes meet in a line, not a point
-      // A merged junction (patterns.h) may sit a few mu off the corner.
-      const double corner_move = std::max(opt.max_move * mu, radius);
-      if (!cf.position.allFinite() || (cf.position - pc).norm() > corner_move) continue;
-      jn.corner = cf.position;
-      jn.fitted = true;
-      // How far the strips' spline points inside the neighborhood lie from
-      // the lines of a model of the junction: nearest(i, y, point, dir) is
-      // strip i's nearest line point to y, given the line (point, dir) of
-      // its two sectors' planes.
-      const auto strips_cost = [&](const auto& nearest) {
-        double sum = 0;
-        for (std::size_t i = 0; i < k; ++i) {
-          Eigen::Vector3d point, dir;
-          if (!intersect_planes(jn.planes[(i + k - 1) % k], jn.planes[i], pc, point, dir, min_angle))
-            return std::numeric_limits<double>::infinity();
-          const StripWork& w = work[static_cast<std::size_t>(jn.incident[i].first)];
-          for (const std::size_t vi : near_vertices(i)) {
-            const Eigen::Vector3d& y = w.v[vi].smooth;
-            sum += (y - nearest(i, y, point, dir)).squaredNorm();
-          }
-        }
-        return sum;
-      };
-      // Two corners merged into one junction (patterns.h): where the 4
-      // planes miss one point, opposite sectors a and b may share a short
-      // crease, the bridge, with sectors a..b meeting in one corner at its
-      // one end and b..a in another at its other. Of the two such splits,
-      // the one whose lines pass nearest the strips is taken, if much
-      // nearer than one corner's lines (kSplitGain).
-      if (opt.split_junctions && k == 4 && cf.rms > kMergedCornerRms * jsigma) {
-        // Per strip the ray from its corner along its two sectors' planes,
-        // or the bridge if nearer.
-        const auto model_cost = [&](const Eigen::Vector3d* ends, const std::vector<int>* end_of) {
-          return strips_cost(
-              [&](std::size_t i, const Eigen::Vector3d& y, const Eigen::Vector3d&, const Eigen::Vector3d& dir) {
-                const Eigen::Vector3d e = end_of != nullptr ? ends[(*end_of)[i]] : jn.corner;
-                return nearest_on_corner_lines(y, e, dir, dirs[i], end_of != nullptr ? ends : nullptr, nullptr);
-              });
-        };
-        const double one = model_cost(nullptr, nullptr);
-        double best = kSplitGain * one;
-        for (std::size_t a = 0; a + 2 < k; ++a)
-          for (std::size_t b = a + 2; b < k && k - (b - a) >= 2; ++b) {
-            std::vector<Plane> first(jn.planes.begin() + static_cast<std::ptrdiff_t>(a),
-                                     jn.planes.begin() + static_cast<std::ptrdiff_t>(b) + 1);
-            std::vector<Plane> second;
-            for (std::size_t t = b; t != a; t = (t + 1) % k) second.push_back(jn.planes[t]);
-            second.push_back(jn.planes[a]);
-            const CornerFit c1 = quadric_corner(first, pc), c2 = quadric_corner(second, pc);
-            if (c1.rank < 3 || c2.rank < 3 || !c1.position.allFinite() || !c2.position.allFinite()) continue;
-            if ((c1.position - pc).norm() > corner_move || (c2.position - pc).norm() > corner_move) continue;
-            const Eigen::Vector3d ends[2] = {c1.position, c2.position};
-            // Strip i lies between sectors i - 1 and i.
-            std::vector<int> end_of(k, 1);
-            for (std::size_t i = a + 1; i <= b; ++i) end_of[i] = 0;
-            const double cost = model_cost(ends, &end_of);
-            if (cost >= best) continue;
-            best = cost;
-            jn.split = true;
-            jn.ends[0] = ends[0];
-            jn.ends[1] = ends[1];
-            jn.end_of = end_of;
-          }
-        if (jn.split) jn.corner = 0.5 * (jn.ends[0] + jn.ends[1]);
-      }
-      // A crease passing by a corner, merged with it into one junction
-      // (patterns.h): sector t, between strips t and t + 1, is a face whose
-      // neighbors t - 1 and t + 1 are one face (parallel planes within the
-      // consensus band), so strips t and t + 1 are one crease, running both
-      // ways from the junction, and all k planes cannot meet in one point.
-      // The corner is then that of the other planes; the two strips are
-      // recovered on their common line and end at its point nearest the
-      // corner. Taken where the strips' spline points lie nearer to these
-      // lines than to one corner's rays (fandisk's rib at 100k points:
-      // corner 1.97 -> 0.43 mu, a cost ratio of 0.63).
-      if (opt.split_junctions && k >= 5 && !jn.split && cf.rms > kMergedCornerRms * jsigma) {
-        const double band = std::max(kConsensusBand * jsigma, 0.5 * mu);
-        // A ray from `corner` per strip, or for the strips `t`, t + 1 their whole line.
-        const auto lines_cost = [&](std::size_t t, const Eigen::Vector3d& corner) {
-          return strips_cost(
-              [&](std::size_t i, const Eigen::Vector3d& y, const Eigen::Vector3d& point, const Eigen::Vector3d& dir) {
-                const bool passing = t < k && (i == t || i == (t + 1) % k);
-                return passing ? project_onto_line(y, point, dir)
-                               : nearest_on_corner_lines(y, corner, dir, dirs[i], nullptr, nullptr);
-              });
-        };
-        double best = lines_cost(k, jn.corner);
-        for (std::size_t t = 0; t < k; ++t) {
-          const Plane& before = jn.planes[(t + k - 1) % k];
-          const Plane& after = jn.planes[(t + 1) % k];
-          if (line_angle(before.normal, after.normal) >= min_angle) continue;
-          if (std::abs(after.signed_distance(pc - before.normal * before.signed_distance(pc))) > band) continue;
-          Eigen::Vector3d point, dir;
-          if (!intersect_planes(before, jn.planes[t], pc, point, dir, min_angle)) continue;
-          if (dirs[t].dot(dir) * dirs[(t + 1) % k].dot(dir) >= 0) continue;  // both one way: two creases
-          std::vector<Plane> rest;
-          for (std::size_t i = 0; i < k; ++i)
-            if (i != t) rest.push_back(jn.planes[i]);
-          const CornerFit c1 = quadric_corner(rest, pc);
-          if (c1.rank < 3 || !c1.position.allFinite() || (c1.position - pc).norm() > corner_move) continue;
-          const double cost = lines_cost(t, c1.position);
-          if (!(cost < best)) continue;
-          best = cost;
-          jn.pass = static_cast<int>(t);
-          jn.ends[0] = c1.position;
-          jn.ends[1] = project_onto_line(c1.position, point, dir);
-        }
-        if (jn.pass >= 0) {
-          jn.corner = jn.ends[0];
-          jn.end_of.assign(k, 0);
-          jn.end_of[static_cast<std::size_t>(jn.pass)] = 1;
-          jn.end_of[(static_cast<std::size_t>(jn.pass) + 1) % k] = 1;
-        }
-      }
-      // With 4 or more strips the refinement forces the planes through one
-      // point: only where the linear planes nearly meet in one (not two
-      // corners merged into one junction, patterns.h).
-      if (refine && jn.pass < 0 && (k <= 3 || cf.rms <= kMergedCornerRms * jsigma)) {
-        std::vector<Plane> planes = jn.planes;
-        Eigen::Vector3d corner = jn.corner;
-        RefineSummary sum;
-        std::vector<std::vector<double>> mix, mix_weights;
-        std::vector<std::vector<std::int32_t>> mix_groups;
-        if (gaussian && mixture_weights(points, *fit_hood, planes.data(), k, jsigma, opt.mixture_outlier, mix)) {
-          weighted_groups(*fit_hood, mix, mix_groups, mix_weights);
-          sum = refine_corner(points, mix_groups, planes, corner, mu, opt.refine_options, &mix_weights);
-        } else {
-          sum = refine_corner(points, groups, planes, corner, mu, opt.refine_options);
-        }
-        if (sum.usable && (corner - pc).norm() <= corner_move) {
-          jn.planes = planes;
-          jn.corner = corner;
-          jn.refined = true;
-          jn.changed = sum.changed;
-          jn.cost0 = sum.initial_cost;
-          jn.cost1 = sum.final_cost;
-        }
-      }
-      // Final sectors: the nearest of the final planes (-1 where ambiguous).
-      for (std::size_t q = 0; q < jn.hood.size(); ++q)
-        jn.sector[q] = nearest_plane(row(points, jn.hood[q]), jn.planes.data(), k, 0.1 * mu);
-      // Creases near the junction from their own two sectors' planes.
-      for (std::size_t i = 0; i < k; ++i) {
-        const Plane& a = jn.planes[(i + k - 1) % k];
-        const Plane& b = jn.planes[i];
-        const std::int32_t s = jn.incident[i].first;
-        const Strip& strip = strips[static_cast<std::size_t>(s)];
-        const StripWork& w = work[static_cast<std::size_t>(s)];
-        for (const std::size_t vi : near_vertices(i)) {
-          const CreaseVertex& cv = w.v[vi];
-          if (!cv.near_junction) continue;  // its own wedge fit stays
-          Eigen::Vector3d point, dir;
-          if (!intersect_planes(a, b, cv.smooth, point, dir, min_angle)) continue;
-          const Eigen::Vector3d x = row(points, strip.vertices[vi]);
-          Eigen::Vector3d r = project_onto_line(x, point, dir);
-          bool bridge = false;
-          if (jn.split) r = nearest_on_corner_lines(x, jn.ends[jn.end_of[i]], dir, dirs[i], jn.ends, &bridge);
-          if ((r - x).norm() <= opt.max_move * mu)
-            jn.vertices.push_back(
-                {s, vi, r, bridge, i, static_cast<double>(groups[(i + k - 1) % k].size() + groups[i].size())});
-        }
+        break;
       }
     }
   }
@@ -1058,6 +1087,13 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
   // The vertices about a junction whose fit was rejected are fitted like
   // any other crease vertex (they keep no junction planes).
   t0 = Clock::now();
+  // Nor do the spurs a junction dropped.
+  for (std::size_t j = 0; j < jw.size(); ++j)
+    for (const std::int32_t s : jw[j].dropped) {
+      auto& ends = strip_junctions[static_cast<std::size_t>(s)];
+      ends.erase(std::remove_if(ends.begin(), ends.end(), [&](const auto& e) { return std::get<0>(e) == j; }),
+                 ends.end());
+    }
   mark_near_junctions(true);
   // A vertex a junction places also gets a wedge fit of its own (choice
   // 27), on its neighborhood without the points nearest the planes of the
@@ -1170,6 +1206,36 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
         const std::int32_t p = strip.vertices[i];
         const double mu = density[p] > 0 ? density[p] : 1.0;
         if (!robust) {
+          // From planes fitted to side[0] and side[1]: the regroupings, the
+          // mixture and each side's RMS residual; false where a side is no
+          // plane (curved, or a third face).
+          double rms0 = 0, rms1 = 0;
+          const auto settle = [&](std::array<Plane, 2>& planes, double& sigma) {
+            // The votes split about the spline point, which is off the true
+            // crease; regroup the neighbors and refit: first by the nearer
+            // plane, which finds the two faces even from poor first planes,
+            // then by the planes' bisector, which is not biased by noise.
+            for (int pass = 0; pass < 2 * opt.regroup_passes; ++pass) {
+              if (pass < opt.regroup_passes)
+                regroup(points, cv.hood, planes.data(), 2, 0.1 * mu, side.data());
+              else
+                regroup_wedge(points, cv.hood, planes.data(), side.data());
+              std::array<Plane, 2> refit = planes;
+              if (fit_plane(points, side[0].data(), side[0].size(), refit[0]) &&
+                  fit_plane(points, side[1].data(), side[1].size(), refit[1]))
+                planes = refit;
+            }
+            // The mixture's noise deviation: the hard fit's residual.
+            if (mixture) {
+              regroup_wedge(points, cv.hood, planes.data(), side.data());
+              sigma = std::max(groups_rms(points, side.data(), planes.data(), 2), kMinMixtureSigma * mu);
+              fit_mixture(points, cv.hood, planes.data(), 2, sigma, opt.mixture_outlier, opt.mixture_iterations);
+            }
+            if (opt.regroup_passes > 0) regroup_wedge(points, cv.hood, planes.data(), side.data());
+            rms0 = plane_rms(points, side[0], planes[0]);
+            rms1 = plane_rms(points, side[1], planes[1]);
+            return opt.regroup_passes == 0 || (rms0 <= max_rms * mu && rms1 <= max_rms * mu);
+          };
           side[0].clear();
           side[1].clear();
           for (std::int32_t q : cv.hood) {
@@ -1177,33 +1243,55 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
             if (g >= 0) side[static_cast<std::size_t>(g)].push_back(q);
           }
           cv.fitted = fit_plane(points, side[0].data(), side[0].size(), cv.planes[0]) &&
-                      fit_plane(points, side[1].data(), side[1].size(), cv.planes[1]);
-          // The votes split about the spline point, which is off the true
-          // crease; regroup the neighbors and refit: first by the nearer
-          // plane, which finds the two faces even from poor first planes,
-          // then by the planes' bisector, which is not biased by noise.
-          for (int pass = 0; pass < 2 * opt.regroup_passes && cv.fitted; ++pass) {
-            if (pass < opt.regroup_passes)
-              regroup(points, cv.hood, cv.planes.data(), 2, 0.1 * mu, side.data());
-            else
-              regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
-            std::array<Plane, 2> planes = cv.planes;
-            if (fit_plane(points, side[0].data(), side[0].size(), planes[0]) &&
-                fit_plane(points, side[1].data(), side[1].size(), planes[1]))
+                      fit_plane(points, side[1].data(), side[1].size(), cv.planes[1]) && settle(cv.planes, cv.sigma);
+          // Planes that place the point on their line, within max_move.
+          const auto gives_line = [&](const std::array<Plane, 2>& planes) {
+            Eigen::Vector3d point, dir;
+            if (!intersect_planes(planes[0], planes[1], cv.smooth, point, dir, min_angle)) return false;
+            const Eigen::Vector3d r = project_onto_line(row(points, p), point, dir);
+            return r.allFinite() && (r - row(points, p)).norm() <= opt.max_move * mu;
+          };
+          // Where the votes' groups lead to no line (planes closer than
+          // min_angle, a side that is no plane, a line beyond max_move),
+          // start again from the neighborhood's consensus plane and a
+          // consensus plane of the points off it (choice 28): far off the
+          // crease the split about the spline point may hold both faces on
+          // each side.
+          if (opt.wedge_restarts && opt.regroup_passes > 0 && (!cv.fitted || !gives_line(cv.planes))) {
+            const double band = kConsensusBand * std::max(opt.noise, 0.1) * mu;
+            const double votes_rms0 = rms0, votes_rms1 = rms1;
+            std::array<Plane, 2> planes;
+            std::vector<std::int32_t>& rest = wide;
+            rest.clear();
+            bool ok = consensus_plane(points, cv.hood, band, 2 * static_cast<std::uint64_t>(p), planes[0]);
+            if (ok)
+              for (std::int32_t q : cv.hood)
+                if (std::abs(planes[0].signed_distance(row(points, q))) >= band) rest.push_back(q);
+            ok = ok && consensus_plane(points, rest, band, 2 * static_cast<std::uint64_t>(p) + 1, planes[1]);
+            if (ok) {
+              // Plane 0 on the side of the votes' group 0, as everywhere along the strip.
+              int agree = 0;
+              for (std::int32_t q : cv.hood) {
+                const int g = group_of(w, q);
+                const int t = nearest_plane(row(points, q), planes.data(), 2, 0.1 * mu);
+                if (g >= 0 && t >= 0) agree += g == t ? 1 : -1;
+              }
+              if (agree < 0) std::swap(planes[0], planes[1]);
+              regroup(points, cv.hood, planes.data(), 2, 0.1 * mu, side.data());
+              ok = fit_plane(points, side[0].data(), side[0].size(), planes[0]) &&
+                   fit_plane(points, side[1].data(), side[1].size(), planes[1]);
+            }
+            double sigma = 0;
+            if (ok && settle(planes, sigma) && gives_line(planes)) {
               cv.planes = planes;
+              cv.sigma = sigma;
+              cv.fitted = true;
+              ++w.restarted;
+            } else {
+              rms0 = votes_rms0;
+              rms1 = votes_rms1;
+            }
           }
-          // The mixture's noise deviation: the hard fit's residual.
-          if (cv.fitted && mixture) {
-            regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
-            cv.sigma = std::max(groups_rms(points, side.data(), cv.planes.data(), 2), kMinMixtureSigma * mu);
-          }
-          if (cv.fitted && mixture)
-            fit_mixture(points, cv.hood, cv.planes.data(), 2, cv.sigma, opt.mixture_outlier, opt.mixture_iterations);
-          // A side that is no plane (curved, or a third face): no wedge.
-          if (cv.fitted && opt.regroup_passes > 0) regroup_wedge(points, cv.hood, cv.planes.data(), side.data());
-          const double rms0 = cv.fitted ? plane_rms(points, side[0], cv.planes[0]) : 0.0;
-          const double rms1 = cv.fitted ? plane_rms(points, side[1], cv.planes[1]) : 0.0;
-          if (cv.fitted && opt.regroup_passes > 0) cv.fitted = rms0 <= max_rms * mu && rms1 <= max_rms * mu;
           // A wider neighborhood where both sides stay planar: the fits'
           // variance falls with their size, but a curved side or a third
           // face raises the residual, and then the narrow fit stays. A
@@ -1233,7 +1321,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
             const double tol = 1.0 + (first ? opt.grow_tolerance : kWidestTolerance);
             const double r0 = plane_rms(points, wide_side[0], planes[0]);
             const double r1 = plane_rms(points, wide_side[1], planes[1]);
-            if (r0 > tol * ref0 || r1 > tol * ref1) break;
+            if (r0 > tol * ref0 || r1 > tol * ref1 || (opt.wedge_restarts && !gives_line(planes))) break;
             cv.planes = planes;
             cv.wide.swap(wide);
             ++(first ? w.grown : w.widest);
@@ -1564,14 +1652,31 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
   out.stats.wedges_beside_junctions = beside;
   std::unordered_map<std::int32_t, std::size_t> junction_index;
   for (std::size_t j = 0; j < jw.size(); ++j) junction_index[jw[j].point] = j;
+  // A junction without a corner fit (two strips of a crease and a spur,
+  // say) goes to the mean of its strips' own wedge fits at its point, where
+  // they have one (choice 29); else it stays at its detected point.
+  std::vector<Eigen::Vector3d> junction_position(jw.size());
+  for (std::size_t j = 0; j < jw.size(); ++j) {
+    const JunctionWork& jn = jw[j];
+    junction_position[j] = jn.fitted ? jn.corner : row(points, jn.point);
+    if (jn.fitted) continue;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int count = 0;
+    for (const auto& [s, front] : jn.incident) {
+      const StripWork& w = work[static_cast<std::size_t>(s)];
+      const std::size_t i = front ? 0 : w.v.size() - 1;
+      if (!w.crease || w.v.empty() || !w.v[i].fitted) continue;
+      sum += w.recovered[i];
+      ++count;
+    }
+    if (count > 0) junction_position[j] = sum / count;
+    out.corners[j] = junction_position[j];
+  }
   // A strip vertex's final position: a junction's corner, else its recovered point.
   const auto final_position = [&](const StripWork& w, const Strip& strip, std::size_t i) {
     const std::int32_t p = strip.vertices[i];
     const auto it = junction_index.find(p);
-    if (it != junction_index.end() && (labels[p] & kLabelJunction)) {
-      const JunctionWork& jn = jw[it->second];
-      return jn.fitted ? jn.corner : row(points, jn.point);
-    }
+    if (it != junction_index.end() && (labels[p] & kLabelJunction)) return junction_position[it->second];
     return w.recovered[i];
   };
 
@@ -1665,6 +1770,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     out.stats.wedges_interpolated += w.interpolated;
     out.stats.wedges_borrowed += w.borrowed;
     out.stats.wedges_curved += w.curved;
+    out.stats.wedges_restarted += w.restarted;
     out.stats.refined += w.refined;
     out.stats.refine_changed += w.changed;
     out.stats.refine_initial_cost += w.cost0;
@@ -1675,6 +1781,7 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
     ++(jn.fitted ? out.stats.corners : out.stats.corners_failed);
     out.stats.corners_split += jn.fitted && jn.split ? 1 : 0;
     out.stats.corners_passing += jn.fitted && jn.pass >= 0 ? 1 : 0;
+    out.stats.corners_spurs += jn.fitted && !jn.dropped.empty() ? 1 : 0;
     out.stats.corners_grown += jn.fitted && jn.grown ? 1 : 0;
     out.stats.corners_widest += jn.fitted && jn.widest ? 1 : 0;
     out.stats.refined += jn.refined ? 1 : 0;

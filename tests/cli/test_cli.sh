@@ -75,7 +75,7 @@ grep -q '"regime": "fixed (--no-auto)"' "$tmp/na.json" || { echo "FAIL: --no-aut
 grep -A2 '"parameters"' "$tmp/na.json" | grep -q '"rings": 3' || { echo "FAIL: --rings 3 not used"; fail=1; }
 check "no curved" 0 extract "$data/fandisk.off" -q --no-curved --report "$tmp/nc.json"
 grep -q '"curved": false' "$tmp/nc.json" || { echo "FAIL: report does not show --no-curved"; fail=1; }
-for key in corners_split corners_passing corners_grown corners_widest wedges_widest widest_rings wedges_beside_junctions; do
+for key in corners_split corners_passing corners_spurs corners_grown corners_widest wedges_widest widest_rings wedges_beside_junctions wedges_restarted; do
   grep -q "\"$key\"" "$tmp/rr.json" || { echo "FAIL: report lacks $key"; fail=1; }
 done
 check "widest rings" 0 extract "$data/fandisk.off" -q --widest-rings 10 --report "$tmp/wr.json"
@@ -86,6 +86,11 @@ grep -q '"split_junctions": false' "$tmp/ns.json" || { echo "FAIL: report does n
 check "no junction wedges" 0 extract "$data/fandisk.off" -q --no-junction-wedges --report "$tmp/nj.json"
 grep -q '"junction_wedges": false' "$tmp/nj.json" || { echo "FAIL: report does not show --no-junction-wedges"; fail=1; }
 grep -q '"wedges_beside_junctions": 0,' "$tmp/nj.json" || { echo "FAIL: --no-junction-wedges still fitted them"; fail=1; }
+check "no wedge restarts" 0 extract "$data/fandisk.off" -q --no-wedge-restarts --keep-spurs --report "$tmp/nw.json"
+grep -q '"wedge_restarts": false' "$tmp/nw.json" || { echo "FAIL: report does not show --no-wedge-restarts"; fail=1; }
+grep -q '"drop_spurs": false' "$tmp/nw.json" || { echo "FAIL: report does not show --keep-spurs"; fail=1; }
+grep -q '"wedges_restarted": 0,' "$tmp/nw.json" || { echo "FAIL: --no-wedge-restarts still restarted fits"; fail=1; }
+grep -q '"corners_spurs": 0,' "$tmp/nw.json" || { echo "FAIL: --keep-spurs still left spurs out"; fail=1; }
 check "refine none" 0 extract "$data/fandisk.off" -q -o "$tmp/rn.ply" --refine none
 check "usage: bad refine" 2 extract "$data/fandisk.off" --refine lbfgs
 check "recovery 2 threads" 0 extract "$data/fandisk.off" -q -o "$tmp/rl2.ply" --threads 2

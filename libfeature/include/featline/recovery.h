@@ -84,6 +84,18 @@ struct RecoveryOptions {
   /// two places, weighted by their points (project choice; not at split or
   /// passing junctions).
   bool junction_wedges = true;
+  /// A wedge fit whose votes' groups give no crease line (planes closer
+  /// than min_crease_angle, a side that is no plane, a line beyond
+  /// max_move) starts again from the consensus plane of its neighborhood
+  /// and a consensus plane of the points off it (project choice: a strip
+  /// vertex far off the crease splits its neighbors with both faces on
+  /// each side). A wider fit is taken only where it still gives a line.
+  bool wedge_restarts = true;
+  /// A junction of 4 or more strips two of whose neighboring sectors are
+  /// one face (planes closer than min_crease_angle) leaves out the strip
+  /// between them, a spur, and is fitted again with the others (project
+  /// choice), where at least 3 remain.
+  bool drop_spurs = true;
   /// A crease point is not moved farther than this, in units of mu (a fit
   /// that would is left out and the point keeps its spline position).
   double max_move = 3.0;

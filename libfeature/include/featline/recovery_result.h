@@ -24,6 +24,9 @@ struct RecoveryStats {
   /// their own having failed (within 4 strip vertices, moving at most 1.2 mu)
   std::size_t wedges_borrowed = 0;
   std::size_t wedges_curved = 0;  ///< crease points moved onto curved side patches (recovery/patches.h)
+  /// crease points whose fit from the votes' groups gave no line, fitted
+  /// again from consensus planes (RecoveryOptions; choice 28 of the README)
+  std::size_t wedges_restarted = 0;
   /// crease points a junction placed, moved between that place and a wedge
   /// fit of their own (RecoveryOptions::junction_wedges)
   std::size_t wedges_beside_junctions = 0;
@@ -31,6 +34,9 @@ struct RecoveryStats {
   std::size_t corners_failed = 0;   ///< junctions left at their detected position
   std::size_t corners_split = 0;    ///< ... of `corners`: junctions holding two corners (RecoveryResult::split_corners)
   std::size_t corners_passing = 0;  ///< ... of `corners`: junctions of a corner and a crease passing by it
+  /// ... of `corners`: fitted without the strips found to be no crease at
+  /// the corner (spurs: two sectors of one face about them)
+  std::size_t corners_spurs = 0;
   std::size_t corners_grown = 0;   ///< ... of `corners`: fitted on the wider neighborhood (RecoveryOptions::grow_rings)
   std::size_t corners_widest = 0;  ///< ... of corners_grown: grown on to RecoveryOptions::widest_rings
   std::size_t refined = 0;         ///< Ceres refinements that were usable
@@ -50,8 +56,9 @@ struct RecoveryResult {
   /// N: which side of which feature a point near a feature lies on, -1 for
   /// none. Crease strip s: 2 s (group A) or 2 s + 1 (group B), A and B as
   /// in fit_wedge_2d with the strip's direction as the frame's z axis.
-  /// Junction j: sector_base[j] + t for its sector t (0 .. degree - 1, in
-  /// counterclockwise order about the corner's axis); sector_base[0] =
+  /// Junction j: sector_base[j] + t for its sector t (0 .. k - 1 for its k
+  /// strips, spurs left out, see corners_spurs; in counterclockwise order
+  /// about the corner's axis, sector t after strip t); sector_base[0] =
   /// 2 * (number of strips). Points near a junction get its sector.
   std::vector<std::int32_t> side;
   std::vector<std::int32_t> sector_base;  ///< per junction
@@ -63,7 +70,8 @@ struct RecoveryResult {
   std::vector<Points> smoothed;
   std::vector<std::int32_t> junctions;  ///< point id of each junction (degree >= 3)
   /// recovered corner of each junction (of a split one: the midpoint of
-  /// its bridge, see split_corners)
+  /// its bridge, see split_corners; of one without a corner fit: the mean
+  /// of its strips' wedge fits at its point, else its detected point)
   std::vector<Eigen::Vector3d> corners;
   std::vector<std::vector<Plane>> corner_planes;  ///< the planes of each junction's sectors
   /// Per junction: empty, or the two corners of a junction found to hold two
