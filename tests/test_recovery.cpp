@@ -353,8 +353,8 @@ TEST(Recovery, FitStrideKeepsTheLinesOfFittingEveryVertex) {
 
 TEST(Recovery, LineSmoothingBringsTheNoisyLinesCloser) {
   // Fandisk at 0.5 mu: the crease points of neighboring fits scatter about
-  // the line; local regression along the strips averages that out (0.231
-  // -> 0.223 mu; 0.248 -> 0.228 before the junction vertices' own fits of
+  // the line; local regression along the strips averages that out (0.234
+  // -> 0.209 mu; 0.248 -> 0.228 before the junction vertices' own fits of
   // choice 27 took some of that scatter).
   const Shape s = sampled_fandisk(60000, 4, 0.73);
   ExtractOptions smooth;
