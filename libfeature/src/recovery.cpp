@@ -669,10 +669,8 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
       const double mu = density[c] > 0 ? density[c] : 1.0;
       // A strip between two sectors of one face is no crease there (a spur
       // off the corner): the corner is fitted again without it (choice 29).
-      bool dropped = false;
       for (int attempt = 0; attempt < 2; ++attempt) {
-        if (attempt > 0 && !dropped) break;
-        dropped = false;
+        if (attempt > 0 && jn.dropped.empty()) break;  // the first attempt left nothing out
         const std::size_t k = jn.incident.size();
         // Directions into the incident strips, to their points at the edge of
         // the neighborhood (at most half way along): near a merged junction
@@ -874,12 +872,10 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
                 jn.dropped.push_back(jn.incident[i].first);
               else
                 kept.push_back(jn.incident[i]);
-            if (kept.size() >= 3 && kept.size() < k) {
+            if (kept.size() >= 3 && kept.size() < k)
               jn.incident = std::move(kept);
-              dropped = true;
-            } else {
+            else
               jn.dropped.clear();
-            }
           }
           continue;
         }
@@ -1163,12 +1159,16 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
   t0 = Clock::now();
   // The line of a fitted vertex's planes, as the projection of point p
   // onto it; false where the planes give none or p would move too far.
-  const auto line_point = [&](const CreaseVertex& cv, std::int32_t p, Eigen::Vector3d& r, Eigen::Vector3d& dir) {
+  const auto planes_line_point = [&](const std::array<Plane, 2>& planes, const Eigen::Vector3d& near, std::int32_t p,
+                                     Eigen::Vector3d& r, Eigen::Vector3d& dir) {
     const double mu = density[p] > 0 ? density[p] : 1.0;
     Eigen::Vector3d point;
-    if (!cv.fitted || !intersect_planes(cv.planes[0], cv.planes[1], cv.smooth, point, dir, min_angle)) return false;
+    if (!intersect_planes(planes[0], planes[1], near, point, dir, min_angle)) return false;
     r = project_onto_line(row(points, p), point, dir);
     return r.allFinite() && (r - row(points, p)).norm() <= opt.max_move * mu;
+  };
+  const auto line_point = [&](const CreaseVertex& cv, std::int32_t p, Eigen::Vector3d& r, Eigen::Vector3d& dir) {
+    return cv.fitted && planes_line_point(cv.planes, cv.smooth, p, r, dir);
   };
   // Fits at every fit_stride-th vertex of a strip and at its last one (the
   // anchors); neighborhoods of several rings overlap almost wholly from one
@@ -1246,10 +1246,8 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
                       fit_plane(points, side[1].data(), side[1].size(), cv.planes[1]) && settle(cv.planes, cv.sigma);
           // Planes that place the point on their line, within max_move.
           const auto gives_line = [&](const std::array<Plane, 2>& planes) {
-            Eigen::Vector3d point, dir;
-            if (!intersect_planes(planes[0], planes[1], cv.smooth, point, dir, min_angle)) return false;
-            const Eigen::Vector3d r = project_onto_line(row(points, p), point, dir);
-            return r.allFinite() && (r - row(points, p)).norm() <= opt.max_move * mu;
+            Eigen::Vector3d r, dir;
+            return planes_line_point(planes, cv.smooth, p, r, dir);
           };
           // Where the votes' groups lead to no line (planes closer than
           // min_angle, a side that is no plane, a line beyond max_move),
