@@ -15,8 +15,6 @@ target_compile_definitions(bench_recovery PRIVATE FEATLINE_DATA="${PROJECT_SOURC
 
 add_executable(bench_graph bench_graph.cpp)
 target_link_libraries(bench_graph PRIVATE featline::feature featline_testing featline_warnings)
-# The Morton order of extract_features (a private header of the library).
-target_include_directories(bench_graph PRIVATE ${PROJECT_SOURCE_DIR}/libfeature/src)
 target_compile_definitions(bench_graph PRIVATE FEATLINE_DATA="${PROJECT_SOURCE_DIR}/data")
 
 add_executable(bench_mesh bench_mesh.cpp)

@@ -32,10 +32,16 @@ set_target_properties(feature PROPERTIES OUTPUT_NAME featline_feature EXPORT_NAM
 target_include_directories(feature PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+
+# The library's private headers (libfeature/src, included as "geometry/...",
+# "detect/...", "recover/...", "io/..."): for the mesher, the renderer, the
+# tool, the tests and the benchmarks of this tree; never installed.
+add_library(featline_internal INTERFACE)
+target_include_directories(featline_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(feature PUBLIC cxx_std_17)
 target_link_libraries(feature
   PUBLIC Eigen3::Eigen
-  PRIVATE OpenMP::OpenMP_CXX $<BUILD_INTERFACE:nanoflann::nanoflann> OpenMeshCore Ceres::ceres Qhull::qhull_r $<BUILD_INTERFACE:featline_warnings>)
+  PRIVATE $<BUILD_INTERFACE:featline_internal> OpenMP::OpenMP_CXX $<BUILD_INTERFACE:nanoflann::nanoflann> OpenMeshCore Ceres::ceres Qhull::qhull_r $<BUILD_INTERFACE:featline_warnings>)
 
 # Lets the compiler turn floating-point selects into vector code (the
 # polar angles of Eq. (7)); no result changes, as nothing here reads the

@@ -13,7 +13,7 @@ target_include_directories(mesher PUBLIC
 target_compile_features(mesher PUBLIC cxx_std_17)
 target_link_libraries(mesher
   PUBLIC feature OpenMeshCore
-  PRIVATE OpenMP::OpenMP_CXX $<BUILD_INTERFACE:featline_warnings>)
+  PRIVATE $<BUILD_INTERFACE:featline_internal> OpenMP::OpenMP_CXX $<BUILD_INTERFACE:featline_warnings>)
 
 install(TARGETS mesher EXPORT featlineTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -13,7 +13,7 @@ target_include_directories(render PUBLIC
 target_compile_features(render PUBLIC cxx_std_17)
 target_link_libraries(render
   PUBLIC feature
-  PRIVATE PNG::PNG OpenMP::OpenMP_CXX $<BUILD_INTERFACE:featline_warnings>)
+  PRIVATE $<BUILD_INTERFACE:featline_internal> PNG::PNG OpenMP::OpenMP_CXX $<BUILD_INTERFACE:featline_warnings>)
 
 install(TARGETS render EXPORT featlineTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
