@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs the featline benchmarks and prints the markdown tables of
-# bench/README.md: (a) crease quality, (b) per-stage times of
+# docs/benchmarks.md: (a) crease quality, (b) per-stage times of
 # extract_features, (c) the `featline extract` command read-to-write.
 #
 #   bench/run_bench.sh [--quick] [--build-dir DIR] [--threads T] [--no-build] [--keep DIR]
@@ -154,7 +154,7 @@ echo "Tolerance 1.5 mu (mu: mean density of the result); precision over detected
 echo "recall over the length of the true sharp edges (cube: 12 edges; fandisk: edges over 30 degrees)."
 echo "Noise: standard deviation along the normal in units of the spacing. Default options"
 echo "(k 13, parameters chosen from the noise estimate: rings 2, tau 1.1 on clean clouds, rings 3, tau 0.9"
-echo "and no bridging from noise 0.5 on; see the README), seed 1, one run each; the last columns are that run's"
+echo "and no bridging from noise 0.5 on; see docs/cli.md), seed 1, one run each; the last columns are that run's"
 echo "crease spanning graph, pruning and extract_features times ($THREADS threads)."
 echo
 echo "| shape | N | noise | reading | precision | recall | F1 | crease pts | strips | loops | junctions | ends | corners found | crease MSG ms | pruning ms | total ms |"

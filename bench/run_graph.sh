@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The neighbor-graph table of the README (issue 4): time, peak memory and
+# The neighbor-graph table of docs/benchmarks.md: time, peak memory and
 # edges per point of the kNN graph and the Delaunay-filtered graph at 10k,
 # 50k and 200k points of a cube and a fandisk sampling, with the ratio of
 # the two times taken in the same run.

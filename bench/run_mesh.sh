@@ -2,7 +2,7 @@
 # Mesh benchmark: time and quality of mesh_point_cloud (bench_mesh) on the
 # cube, closed cylinder, open box, sphere and fandisk at 100k points, noise 0
 # and 0.2 spacing, features on; the cube without features; the fandisk at 1M
-# points (one run). Prints a markdown table.
+# points (one run). Prints the markdown table of docs/benchmarks.md (Meshing).
 #
 #   bench/run_mesh.sh [BUILD_DIR] [--build-dir DIR] [--threads T] [--runs R] [--quick]
 #                     [--no-build] [--jobs J]

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Feature recovery benchmark (Sec. 4): line accuracy before and after
-# recovery, and the cost of each recovery stage. Prints markdown tables.
+# recovery, and the cost of each recovery stage. Prints the markdown tables of
+# the recovery part of docs/benchmarks.md.
 #
 #   bench/run_recovery.sh [--quick] [--build-dir DIR] [--threads T] [--no-build]
 #
@@ -158,7 +159,7 @@ for shape in fandisk cube; do
     time_row "$shape" "$shape" "$n" "$reps"
   done
 done
-# The same with a fit at every crease vertex (choice 22), for comparison.
+# The same with a fit at every crease vertex (docs/design.md#fit-stride), for comparison.
 reps=3
 [[ $QUICK == 1 ]] && reps=1
 time_row "fandisk, every vertex fitted" fandisk 1000000 "$reps" --fit-stride 1

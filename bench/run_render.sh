@@ -2,7 +2,8 @@
 # Rendering benchmark (featline render, Sec. 5.3): time of render_points at
 # 1024x768 on fandisk samples of 100k and 1M points with 1 and 2 threads,
 # shading_normals beside it, render_mesh of data/fandisk.off, and whether
-# every thread count drew the same picture. Prints a markdown table.
+# every thread count drew the same picture. Prints the markdown table of
+# docs/benchmarks.md (Rendering).
 #
 #   bench/run_render.sh [BUILD_DIR] [--build-dir DIR] [--runs R] [--threads "T ..."] [--sizes "N ..."]
 #                       [--size WxH] [--out DIR] [--no-build] [--jobs J]

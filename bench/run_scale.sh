@@ -2,7 +2,8 @@
 # Scale benchmark: `featline extract` (detection and recovery, LABELS.ply and
 # LINES.ply written) on fandisk samples of 1M and 10M points, read to write.
 # Prints the median wall time of R runs per size, the peak RSS, and the
-# ratio of the 10M and 1M medians (target: at most 12, and under 8 GB).
+# ratio of the 10M and 1M medians (target: at most 12, and under 8 GB): the
+# scale table of docs/benchmarks.md.
 #
 #   bench/run_scale.sh [BUILD_DIR] [--threads T] [--runs R] [--no-build] [--keep DIR]
 #
