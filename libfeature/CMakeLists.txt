@@ -15,13 +15,25 @@ add_library(feature
   src/patterns.cpp
   src/noise.cpp
   src/pipeline.cpp
-  src/recovery/splines.cpp
-  src/recovery/patches.cpp
-  src/recovery/wedges.cpp
-  src/recovery/corners.cpp
-  src/recovery/refine.cpp
-  src/recovery/line_smoothing.cpp
-  src/recovery.cpp
+  src/geometry/plane.cpp
+  src/geometry/consensus.cpp
+  src/geometry/quadratic_patch.cpp
+  src/recover/splines.cpp
+  src/recover/wedges.cpp
+  src/recover/corners.cpp
+  src/recover/refine.cpp
+  src/recover/line_smoothing.cpp
+  src/recover/mixture.cpp
+  src/recover/neighborhoods.cpp
+  src/recover/junctions.cpp
+  src/recover/junction_models.cpp
+  src/recover/consensus_restart.cpp
+  src/recover/wedge_fits.cpp
+  src/recover/refinement.cpp
+  src/recover/curved_sides.cpp
+  src/recover/gather.cpp
+  src/recover/smooth_lines.cpp
+  src/recover/recover.cpp
   src/feature_lines.cpp
   src/triangles.cpp
   src/enrich.cpp

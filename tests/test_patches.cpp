@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "featline/pipeline.h"
-#include "featline/recovery/patches.h"
-#include "featline/recovery/wedges.h"
+#include "geometry/plane.h"
+#include "geometry/quadratic_patch.h"
 #include "metrics.h"
 #include "shapes.h"
 

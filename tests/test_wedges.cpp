@@ -14,7 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "featline/recovery/wedges.h"
+#include "geometry/plane.h"
+#include "recover/wedges.h"
 #include "shapes.h"
 
 namespace featline {

@@ -12,7 +12,7 @@
 #include "detail/parallel.h"
 #include "featline/feature_lines.h"
 #include "featline/kdtree.h"
-#include "featline/recovery/patches.h"
+#include "geometry/quadratic_patch.h"
 
 namespace featline {
 

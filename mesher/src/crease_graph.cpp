@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <limits>
 
-#include "featline/recovery/plane.h"
+#include "geometry/plane.h"
 
 namespace featline::mesher {
 

@@ -21,8 +21,8 @@
 
 #include "featline/kdtree.h"
 #include "featline/mesher/mesher.h"
-#include "featline/recovery/patches.h"
-#include "featline/recovery/wedges.h"
+#include "geometry/plane.h"
+#include "geometry/quadratic_patch.h"
 #include "walks.h"
 
 namespace featline::mesher {

@@ -9,8 +9,8 @@
 #include "featline/mesher/crease_graph.h"
 #include "featline/feature_lines.h"
 #include "featline/neighbor_graph.h"
-#include "featline/recovery/patches.h"
-#include "featline/recovery/wedges.h"
+#include "geometry/plane.h"
+#include "geometry/quadratic_patch.h"
 
 namespace featline::mesher::detail {
 

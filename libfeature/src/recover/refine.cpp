@@ -126,8 +126,8 @@ double robust_cost(const ceres::LossFunction* loss, double r) {
 
 ceres::Solver::Options solver_options(const RefineOptions& opt) {
   ceres::Solver::Options o;
-  // ~10% faster than DENSE_QR on these problems; in local units J^T J is
-  // well conditioned.
+  // The normal equations of these small problems are cheaper than QR, and
+  // in local units J^T J is well conditioned.
   o.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   o.max_num_iterations = opt.max_iterations;

@@ -1,16 +1,14 @@
 #pragma once
 /// @file wedges.h
 /// Geometric kernels of the wedge fit (paper Sec. 4.1): the closed-form 2x2
-/// eigen-solver, the simplified (apex-at-origin) wedge fit in the normal
-/// plane of a crease, the least-squares plane and the intersection of two
-/// planes.
+/// eigen-solver and the simplified (apex-at-origin) wedge fit in the normal
+/// plane of a crease. The least-squares plane and the intersection of two
+/// planes are in geometry/plane.h.
 
 #include <Eigen/Core>
-#include <cstddef>
 #include <cstdint>
 #include <vector>
 
-#include "featline/recovery/plane.h"
 #include "featline/types.h"
 
 namespace featline {
@@ -75,31 +73,5 @@ struct WedgeSplit {
 /// @param[in] weights  optional, n values >= 0 (default: all 1)
 /// @throws std::invalid_argument if weights has not n values
 WedgeSplit fit_wedge_2d(const std::vector<Eigen::Vector2d>& points, const std::vector<double>* weights = nullptr);
-
-/// Least-squares plane of the points rows ids[0..count) of `points` (Sec. 4.1
-/// "Projection"): the centroid and the eigenvector of the smallest eigenvalue
-/// of the (weighted) correlation matrix about it. The sign of the normal is
-/// unspecified.
-/// @param[in] points   N x 3
-/// @param[in] ids      count row indices into points, or null for rows 0..count
-/// @param[in] count    number of points
-/// @param[out] plane   the fitted plane (left unchanged on failure)
-/// @param[out] rms     optional: RMS (weighted) distance of the points to the plane, length units
-/// @param[in] weights  optional: count values >= 0, weights[k] belongs to ids[k]
-/// @return false when fewer than 3 points have positive weight, or the points
-///         are coincident or collinear (middle eigenvalue <= 1e-10 x largest)
-bool fit_plane(const Points& points, const std::int32_t* ids, std::size_t count, Plane& plane, double* rms = nullptr,
-               const double* weights = nullptr);
-
-/// Intersection line of two planes (Sec. 4.1 "Projection": the crease is the
-/// line where the wedge's two planes meet).
-/// @param[in] a, b       planes with unit normals
-/// @param[in] reference  any point, length units
-/// @param[out] point     the point of the line closest to reference
-/// @param[out] direction unit direction of the line, a.normal x b.normal normalized
-/// @param[in] min_angle  radians; planes whose normals (or their negations) are closer are parallel
-/// @return false (outputs unchanged) when the planes are nearly parallel
-bool intersect_planes(const Plane& a, const Plane& b, const Eigen::Vector3d& reference, Eigen::Vector3d& point,
-                      Eigen::Vector3d& direction, double min_angle = 1e-3);
 
 }  // namespace featline

@@ -1,15 +1,15 @@
 #pragma once
-/// @file patches.h
+/// @file quadratic_patch.h
 /// Quadratic height fields over the planes of a wedge, and the crease point
 /// where two of them meet. This project's addition to Sec. 4.1: a plane
 /// fitted to a curved face over a neighborhood of radius R lies about
-/// kappa R^2 / 4 off the face at the crease, which on fandisk is the larger
-/// part of the recovered lines' error under noise.
+/// kappa R^2 / 4 off the face at the crease, a bias that does not fall
+/// with the number of points.
 
 #include <Eigen/Core>
 #include <cstdint>
 
-#include "featline/recovery/plane.h"
+#include "geometry/plane.h"
 #include "featline/types.h"
 
 namespace featline {
