@@ -23,7 +23,7 @@ void restart_junction(const Context& ctx, JunctionWork& jn, double mu,
   const RecoveryOptions& opt = ctx.opt;
   const std::size_t k = jn.incident.size();
   const std::int32_t c = jn.point;
-  const double band = kConsensusBand * std::max(opt.noise, 0.1) * mu;
+  const double band = kConsensusBand * std::max(opt.noise, kMinBandNoise) * mu;
   std::vector<Plane> alt = jn.planes;
   bool restart = false;
   for (std::size_t t = 0; t < k; ++t)
@@ -54,7 +54,7 @@ void restart_wedge(const Context& ctx, StripWork& w, std::size_t i, std::int32_t
   CreaseVertex& cv = w.v[i];
   std::vector<std::int32_t>& wide = sc.wide;
   auto& side = sc.side;
-  const double band = kConsensusBand * std::max(opt.noise, 0.1) * mu;
+  const double band = kConsensusBand * std::max(opt.noise, kMinBandNoise) * mu;
   const double votes_rms0 = rms0, votes_rms1 = rms1;
   std::array<Plane, 2> planes;
   std::vector<std::int32_t>& rest = wide;
@@ -69,11 +69,11 @@ void restart_wedge(const Context& ctx, StripWork& w, std::size_t i, std::int32_t
     int agree = 0;
     for (std::int32_t q : cv.hood) {
       const int g = group_of(w, q);
-      const int t = nearest_plane(row(points, q), planes.data(), 2, 0.1 * mu);
+      const int t = nearest_plane(row(points, q), planes.data(), 2, kPlaneMargin * mu);
       if (g >= 0 && t >= 0) agree += g == t ? 1 : -1;
     }
     if (agree < 0) std::swap(planes[0], planes[1]);
-    regroup(points, cv.hood, planes.data(), 2, 0.1 * mu, side.data());
+    regroup(points, cv.hood, planes.data(), 2, kPlaneMargin * mu, side.data());
     ok = fit_plane(points, side[0].data(), side[0].size(), planes[0]) &&
          fit_plane(points, side[1].data(), side[1].size(), planes[1]);
   }

@@ -10,6 +10,14 @@ namespace featline::recover {
 
 constexpr double kTwoPi = 6.283185307179586476925;
 
+// --- Groupings (Sec. 4.1, 4.2) ----------------------------------------------
+// A point within this (in mu) of being equally near two planes belongs to
+// neither: there the noise, not the geometry, picks the plane.
+constexpr double kPlaneMargin = 0.1;
+// Neighbors this close to a wedge's apex (in mu) cast no vote: the side of
+// a point on the crease line is undetermined.
+constexpr double kApexRadius = 0.3;
+
 // --- Mixture fits (this project's addition to Sec. 4.1 and 4.2) -------------
 // Largest number of faces of a mixture fit (the sectors of a junction).
 constexpr std::size_t kMaxMixture = 16;
@@ -28,6 +36,9 @@ constexpr double kMinMixtureSigma = 1e-6;
 constexpr double kMinMixtureKurtosis = 2.4;
 
 // --- Junctions (Sec. 4.2) ---------------------------------------------------
+// A junction's axis runs from its neighborhood's centroid to its point;
+// where these are closer than this (in mu) the axis is against the strips.
+constexpr double kMinAxis = 0.05;
 // A junction of 4 or more strips is refined as one corner when the quadric
 // corner lies within this many noise deviations of its planes (RMS);
 // farther, it may hold two corners or a passing crease.
@@ -36,6 +47,9 @@ constexpr double kMergedCornerRms = 1.0;
 // spline points inside its neighborhood at most this share of the squared
 // distance that one corner leaves them: a clear gain, not noise.
 constexpr double kSplitGain = 0.5;
+// The band in which a passing crease's two neighboring faces count as one
+// face is at least this wide (in mu), whatever the noise.
+constexpr double kMinPassingBand = 0.5;
 // A junction is fitted on the grow_rings neighborhood where no sector's RMS
 // residual there exceeds (1 + this) times the narrow fit's: more points
 // lower the corner's variance while every sector stays planar.
@@ -54,6 +68,9 @@ constexpr std::size_t kJunctionWedgeMinPoints = 12;
 // again from consensus planes: points within this many noise deviations
 // (the deviation taken as at least 0.1 mu) support a plane.
 constexpr double kConsensusBand = 2.0;
+// The noise deviation of the consensus band, in mu, is at least this, so
+// that exact data still has a band.
+constexpr double kMinBandNoise = 0.1;
 // Point triples drawn per consensus plane: enough to hit a face that holds
 // a third of the neighborhood with near certainty.
 constexpr int kConsensusTrials = 96;

@@ -7,6 +7,7 @@
 
 #include "detail/parallel.h"
 #include "geometry/plane.h"
+#include "recover/constants.h"
 #include "recover/mixture.h"
 #include "recover/steps.h"
 
@@ -36,7 +37,7 @@ void vote_final_sides(Context& ctx) {
         const double mu = density[strip.vertices[i]] > 0 ? density[strip.vertices[i]] : 1.0;
         for (std::int32_t q : cv.fit_hood()) {
           const Eigen::Vector3d x = row(points, q);
-          const int g = nearest_plane(x, cv.planes.data(), 2, 0.1 * mu);
+          const int g = nearest_plane(x, cv.planes.data(), 2, kPlaneMargin * mu);
           if (g < 0) continue;
           const double wt = vote_weight((x - w.recovered[i]).norm(), mu);
           auto& v = votes[q];

@@ -108,7 +108,7 @@ void find_passing_crease(const Context& ctx, JunctionWork& jn, const Eigen::Vect
                          double corner_move, const std::vector<Eigen::Vector3d>& dirs) {
   const double min_angle = ctx.min_angle;
   const std::size_t k = jn.incident.size();
-  const double band = std::max(kConsensusBand * jsigma, 0.5 * mu);
+  const double band = std::max(kConsensusBand * jsigma, kMinPassingBand * mu);
   // A ray from `corner` per strip, or for the strips `t`, t + 1 their whole line.
   const auto lines_cost = [&](std::size_t t, const Eigen::Vector3d& corner) {
     return strips_cost(

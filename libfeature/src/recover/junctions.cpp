@@ -53,7 +53,7 @@ bool orient_junction(const Context& ctx, JunctionWork& jn, const Eigen::Vector3d
   for (std::int32_t q : jn.hood) centroid += row(points, q);
   centroid /= static_cast<double>(jn.hood.size());
   Eigen::Vector3d axis = pc - centroid;
-  if (axis.norm() < 0.05 * mu) axis = -sum_dirs;
+  if (axis.norm() < kMinAxis * mu) axis = -sum_dirs;
   if (axis.norm() < 1e-12) return false;
   axis.normalize();
   const Eigen::Vector3d u = any_orthogonal(axis), v = axis.cross(u);
@@ -137,7 +137,7 @@ void vote_sectors(const Context& ctx, JunctionWork& jn, const Eigen::Vector3d& p
         const int right_group = excess[0] >= excess[1] ? 0 : 1;
         for (std::size_t m = 0; m < members.size(); ++m) {
           const double r = flat[m].norm();
-          if (r < 0.3 * mu) continue;
+          if (r < kApexRadius * mu) continue;
           const int sec = split.group[m] == right_group ? right : left;
           counter[members[m] * k + static_cast<std::size_t>(sec)] += vote_weight(r, mu);
         }
@@ -186,7 +186,7 @@ const std::vector<std::int32_t>* grow_junction(const Context& ctx, JunctionWork&
     rings.collect(graph, c, first ? opt.grow_rings : opt.widest_rings, into);
     std::vector<Plane> wp = jn.planes;
     std::vector<std::vector<std::int32_t>> wg(k);
-    regroup(points, into, wp.data(), k, 0.1 * mu, wg.data());
+    regroup(points, into, wp.data(), k, kPlaneMargin * mu, wg.data());
     bool fine = true;
     for (std::size_t t = 0; t < k && fine; ++t) fine = fit_plane(points, wg[t].data(), wg[t].size(), wp[t]);
     double wsigma = 0;
@@ -218,7 +218,7 @@ void place_junction_vertices(const Context& ctx, JunctionWork& jn, const Eigen::
   const double min_angle = ctx.min_angle;
   const std::size_t k = jn.incident.size();
   for (std::size_t q = 0; q < jn.hood.size(); ++q)
-    jn.sector[q] = nearest_plane(row(points, jn.hood[q]), jn.planes.data(), k, 0.1 * mu);
+    jn.sector[q] = nearest_plane(row(points, jn.hood[q]), jn.planes.data(), k, kPlaneMargin * mu);
   // Creases near the junction from their own two sectors' planes.
   for (std::size_t i = 0; i < k; ++i) {
     const Plane& a = jn.planes[(i + k - 1) % k];
@@ -340,7 +340,7 @@ void settle_junction(const Context& ctx, const std::vector<std::int32_t>& hood, 
   const bool mixture = ctx.mixture;
   for (int pass = 0; pass < opt.regroup_passes; ++pass) {
     std::vector<std::vector<std::int32_t>> regrouped(k);
-    regroup(points, hood, pls.data(), k, 0.1 * mu, regrouped.data());
+    regroup(points, hood, pls.data(), k, kPlaneMargin * mu, regrouped.data());
     std::vector<Plane> refit = pls;
     bool fine = true;
     for (std::size_t t = 0; t < k && fine; ++t)
@@ -354,7 +354,7 @@ void settle_junction(const Context& ctx, const std::vector<std::int32_t>& hood, 
   // no mixture where the residuals are not Gaussian-like.
   gauss = mixture && k <= kMaxMixture && groups_kurtosis(points, grs.data(), pls.data(), k) >= kMinMixtureKurtosis;
   if (gauss && fit_mixture(points, hood, pls.data(), k, sigma, opt.mixture_outlier, opt.mixture_iterations))
-    regroup(points, hood, pls.data(), k, 0.1 * mu, grs.data());
+    regroup(points, hood, pls.data(), k, kPlaneMargin * mu, grs.data());
 }
 
 bool sectors_meet(const Context& ctx, const std::vector<Plane>& pls) {

@@ -239,7 +239,7 @@ void group_by_votes(Context& ctx) {
         if (!split.valid) continue;
         for (std::size_t j = 0; j < cv.hood.size(); ++j) {
           const double r = flat[j].norm();
-          if (r < 0.3 * mu) continue;  // on the apex: no side
+          if (r < kApexRadius * mu) continue;  // on the apex: no side
           const double wt = vote_weight(r, mu);
           auto& v = votes[cv.hood[j]];
           v.first += split.group[j] == 0 ? wt : -wt;
@@ -283,7 +283,7 @@ bool settle_wedge(const Context& ctx, const CreaseVertex& cv, double mu, WedgeSc
   // then by the planes' bisector, which is not biased by noise.
   for (int pass = 0; pass < 2 * opt.regroup_passes; ++pass) {
     if (pass < opt.regroup_passes)
-      regroup(points, cv.hood, planes.data(), 2, 0.1 * mu, side.data());
+      regroup(points, cv.hood, planes.data(), 2, kPlaneMargin * mu, side.data());
     else
       regroup_wedge(points, cv.hood, planes.data(), side.data());
     std::array<Plane, 2> refit = planes;
