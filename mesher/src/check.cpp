@@ -160,19 +160,15 @@ bool share_vertex(const std::array<Id, 3>& s, const std::array<Id, 3>& t) {
   return false;
 }
 
-// Intersecting pairs among the triangles `ids` (ascending) that share no
-// vertex: uniform grid over their boxes, each pair tested once, in the
-// lowest cell both boxes cover. Returns the count; `first` gets the smallest
-// pair as (i << 32) | j.
-std::size_t count_intersections(const Points& pos, const Triangles& tris, const std::vector<Id>& ids,
-                                std::uint64_t* first, std::vector<std::uint64_t>* pairs) {
+// The geometry of the triangles `ids`, the sum of their edge lengths and
+// the box of them all.
+std::vector<TriGeom> triangle_geoms(const Points& pos, const Triangles& tris, const std::vector<Id>& ids,
+                                    double& edge_sum, Vec3& lo, Vec3& hi) {
   const std::size_t m = ids.size();
-  *first = std::numeric_limits<std::uint64_t>::max();
-  if (m < 2) return 0;
-
   std::vector<TriGeom> g(m);
-  double edge_sum = 0;
-  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  edge_sum = 0;
+  lo = Vec3::Constant(std::numeric_limits<double>::infinity());
+  hi = -lo;
   for (std::size_t i = 0; i < m; ++i) {
     const auto& t = tris[static_cast<std::size_t>(ids[i])];
     TriGeom& x = g[i];
@@ -190,6 +186,22 @@ std::size_t count_intersections(const Points& pos, const Triangles& tris, const 
     lo = lo.cwiseMin(x.lo);
     hi = hi.cwiseMax(x.hi);
   }
+  return g;
+}
+
+// Intersecting pairs among the triangles `ids` (ascending) that share no
+// vertex: uniform grid over their boxes, each pair tested once, in the
+// lowest cell both boxes cover. Returns the count; `first` gets the smallest
+// pair as (i << 32) | j.
+std::size_t count_intersections(const Points& pos, const Triangles& tris, const std::vector<Id>& ids,
+                                std::uint64_t* first, std::vector<std::uint64_t>* pairs) {
+  const std::size_t m = ids.size();
+  *first = std::numeric_limits<std::uint64_t>::max();
+  if (m < 2) return 0;
+
+  double edge_sum = 0;
+  Vec3 lo, hi;
+  const std::vector<TriGeom> g = triangle_geoms(pos, tris, ids, edge_sum, lo, hi);
 
   // Cell size: the mean edge length, coarser if an axis would get too many cells.
   double cell = edge_sum / static_cast<double>(3 * m);
@@ -311,16 +323,12 @@ std::size_t count_intersections(const Points& pos, const Triangles& tris, const 
   return count;
 }
 
-}  // namespace
-
-MeshCheck check_mesh(const Points& positions, const Triangles& tris, const CheckOptions& opt) {
+// The triangles' vertex ids in range and every position finite; per
+// vertex, whether a triangle uses it.
+std::vector<char> used_vertices(const Points& positions, const Triangles& tris) {
   const Eigen::Index n = positions.rows();
   const std::size_t nv = static_cast<std::size_t>(n);
   const std::size_t nt = tris.size();
-  FEATLINE_CHECK(nt <= static_cast<std::size_t>(std::numeric_limits<Id>::max()),
-                 "too many triangles: " + std::to_string(nt));
-
-  // Inputs.
   std::vector<char> used(nv, 0);
   for (std::size_t t = 0; t < nt; ++t) {
     for (Id v : tris[t]) {
@@ -334,21 +342,20 @@ MeshCheck check_mesh(const Points& positions, const Triangles& tris, const Check
   for (Eigen::Index v = 0; v < n; ++v)
     FEATLINE_CHECK(positions.row(v).allFinite(),
                    "vertex " + std::to_string(v) + ": non-finite position (used by no triangle)");
+  return used;
+}
 
-  MeshCheck r;
-  r.triangles = nt;
-  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (std::size_t v = 0; v < nv; ++v) {
-    if (!used[v]) continue;
-    ++r.vertices;
-    const Vec3 p = positions.row(static_cast<Eigen::Index>(v)).transpose();
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  r.unused_vertices = nv - r.vertices;
-  const double diag2 = r.vertices > 0 ? (hi - lo).squaredNorm() : 0.0;
+// Per-triangle geometry: degeneracy and angles; the counts and the smallest
+// angle go to r.
+struct TriangleShapes {
+  std::vector<char> repeated, degenerate, flat;
+  std::vector<Vec3> normal;
+  std::size_t first_degenerate = 0;
+};
 
-  // Per-triangle geometry: degeneracy and angles.
+TriangleShapes triangle_shapes(const Points& positions, const Triangles& tris, const CheckOptions& opt, double diag2,
+                               MeshCheck& r) {
+  const std::size_t nt = tris.size();
   std::vector<char> repeated(nt, 0), degenerate(nt, 0), flat(nt, 0);
   std::vector<Vec3> normal(nt, Vec3::Zero());
   std::size_t first_degenerate = 0;
@@ -376,8 +383,18 @@ MeshCheck check_mesh(const Points& positions, const Triangles& tris, const Check
     if (degenerate[t] && r.degenerate++ == 0) first_degenerate = t;
   }
   r.min_angle_deg = std::isfinite(min_angle) ? min_angle : 0.0;
+  return {std::move(repeated), std::move(degenerate), std::move(flat), std::move(normal), first_degenerate};
+}
 
-  // Half-edges bucketed by their smaller vertex, then sorted by (b, tri).
+// Half-edges bucketed by their smaller vertex (he[start[v], start[v + 1])),
+// then sorted by (b, tri); triangles with a repeated id have none.
+struct HalfEdges {
+  std::vector<std::size_t> start;
+  std::vector<HalfEdge> he;
+};
+
+HalfEdges sorted_half_edges(const Triangles& tris, const std::vector<char>& repeated, std::size_t nv) {
+  const std::size_t nt = tris.size();
   std::vector<std::size_t> start(nv + 1, 0);
   for (std::size_t t = 0; t < nt; ++t) {
     if (repeated[t]) continue;
@@ -399,8 +416,27 @@ MeshCheck check_mesh(const Points& positions, const Triangles& tris, const Check
     std::sort(he.begin() + static_cast<std::ptrdiff_t>(start[v]),
               he.begin() + static_cast<std::ptrdiff_t>(start[v + 1]),
               [](const HalfEdge& x, const HalfEdge& y) { return x.b < y.b || (x.b == y.b && x.tri < y.tri); });
+  return {std::move(start), std::move(he)};
+}
 
-  // Edges: counts, orientation, folds; triangle components and fans (corner sets).
+// What the edges tell: counts, orientation, folds (into r), the border
+// edges, the fans (corner sets) and the triangles of edge problems.
+struct EdgeScan {
+  UnionFind corner_sets;
+  std::vector<std::size_t> border_degree;
+  std::vector<BorderEdge> border;
+  std::vector<char> bad;  // with CheckOptions::list_problems
+  std::string first_inconsistent, first_non_manifold, first_folded;
+};
+
+EdgeScan scan_edges(const Triangles& tris, const HalfEdges& edges, const TriangleShapes& shapes,
+                    const CheckOptions& opt, MeshCheck& r) {
+  const std::size_t nv = edges.start.size() - 1, nt = tris.size();
+  const std::vector<std::size_t>& start = edges.start;
+  const std::vector<HalfEdge>& he = edges.he;
+  const std::vector<char>& degenerate = shapes.degenerate;
+  const std::vector<Vec3>& normal = shapes.normal;
+  // Triangle components and fans (corner sets).
   UnionFind tri_sets(nt), corner_sets(3 * nt);
   std::vector<std::size_t> border_degree(nv, 0);
   std::vector<BorderEdge> border;
@@ -457,61 +493,98 @@ MeshCheck check_mesh(const Points& positions, const Triangles& tris, const Check
   for (std::size_t t = 0; t < nt; ++t)
     if (tri_sets.find(t) == t) ++r.components;
   r.euler = static_cast<long>(r.vertices) - static_cast<long>(r.edges) + static_cast<long>(nt);
+  return {std::move(corner_sets),        std::move(border_degree),      std::move(border),      std::move(bad),
+          std::move(first_inconsistent), std::move(first_non_manifold), std::move(first_folded)};
+}
+
+// Border loops: walk border edges from fan to fan (a bow-tie vertex keeps
+// its two loops apart); counts the walks that close into r.border_loops.
+void count_border_loops(std::vector<BorderEdge>& border, UnionFind& corner_sets, std::size_t nt, MeshCheck& r) {
+  for (auto& e : border) {
+    e.key_a = corner_sets.find(e.key_a);
+    e.key_b = corner_sets.find(e.key_b);
+  }
+  std::vector<std::size_t> off(3 * nt + 1, 0);
+  for (const auto& e : border) {
+    ++off[e.key_a + 1];
+    ++off[e.key_b + 1];
+  }
+  std::partial_sum(off.begin(), off.end(), off.begin());
+  std::vector<std::size_t> at(off.back());
+  {
+    std::vector<std::size_t> fill(off.begin(), off.end() - 1);
+    for (std::size_t i = 0; i < border.size(); ++i) {
+      at[fill[border[i].key_a]++] = i;
+      at[fill[border[i].key_b]++] = i;
+    }
+  }
+  std::vector<std::size_t> cursor(off.begin(), off.end() - 1);
+  std::vector<char> done(border.size(), 0);
+  for (std::size_t e0 = 0; e0 < border.size(); ++e0) {
+    if (done[e0]) continue;
+    done[e0] = 1;
+    const std::size_t home = border[e0].key_a;
+    std::size_t key = border[e0].key_b;
+    while (key != home) {
+      std::size_t& c = cursor[key];
+      while (c < off[key + 1] && done[at[c]]) ++c;
+      if (c == off[key + 1]) break;  // open chain
+      const std::size_t e = at[c];
+      done[e] = 1;
+      key = border[e].key_a == key ? border[e].key_b : border[e].key_a;
+    }
+    if (key == home) ++r.border_loops;
+  }
+}
+
+}  // namespace
+
+MeshCheck check_mesh(const Points& positions, const Triangles& tris, const CheckOptions& opt) {
+  const Eigen::Index n = positions.rows();
+  const std::size_t nv = static_cast<std::size_t>(n);
+  const std::size_t nt = tris.size();
+  FEATLINE_CHECK(nt <= static_cast<std::size_t>(std::numeric_limits<Id>::max()),
+                 "too many triangles: " + std::to_string(nt));
+
+  const std::vector<char> used = used_vertices(positions, tris);
+
+  MeshCheck r;
+  r.triangles = nt;
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (std::size_t v = 0; v < nv; ++v) {
+    if (!used[v]) continue;
+    ++r.vertices;
+    const Vec3 p = positions.row(static_cast<Eigen::Index>(v)).transpose();
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  r.unused_vertices = nv - r.vertices;
+  const double diag2 = r.vertices > 0 ? (hi - lo).squaredNorm() : 0.0;
+
+  const TriangleShapes shapes = triangle_shapes(positions, tris, opt, diag2, r);
+  const std::vector<char>& degenerate = shapes.degenerate;
+  const std::vector<char>& flat = shapes.flat;
+  const HalfEdges edges = sorted_half_edges(tris, shapes.repeated, nv);
+  EdgeScan scan = scan_edges(tris, edges, shapes, opt, r);
+  UnionFind& corner_sets = scan.corner_sets;
+  std::vector<char>& bad = scan.bad;
 
   // Non-manifold vertices: several fans, or more than two border edges.
   std::vector<std::size_t> fans(nv, 0);
   for (std::size_t t = 0; t < nt; ++t) {
-    if (repeated[t]) continue;
+    if (shapes.repeated[t]) continue;
     for (std::size_t k = 0; k < 3; ++k)
       if (corner_sets.find(3 * t + k) == 3 * t + k) ++fans[static_cast<std::size_t>(tris[t][k])];
   }
   std::size_t first_nm_vertex = 0;
   std::vector<char> nm_vertex(nv, 0);
   for (std::size_t v = 0; v < nv; ++v)
-    if (fans[v] > 1 || border_degree[v] > 2) {
+    if (fans[v] > 1 || scan.border_degree[v] > 2) {
       nm_vertex[v] = 1;
       if (r.non_manifold_vertices++ == 0) first_nm_vertex = v;
     }
 
-  // Border loops: walk border edges from fan to fan (a bow-tie vertex
-  // keeps its two loops apart); count the walks that close.
-  {
-    for (auto& e : border) {
-      e.key_a = corner_sets.find(e.key_a);
-      e.key_b = corner_sets.find(e.key_b);
-    }
-    std::vector<std::size_t> off(3 * nt + 1, 0);
-    for (const auto& e : border) {
-      ++off[e.key_a + 1];
-      ++off[e.key_b + 1];
-    }
-    std::partial_sum(off.begin(), off.end(), off.begin());
-    std::vector<std::size_t> at(off.back());
-    {
-      std::vector<std::size_t> fill(off.begin(), off.end() - 1);
-      for (std::size_t i = 0; i < border.size(); ++i) {
-        at[fill[border[i].key_a]++] = i;
-        at[fill[border[i].key_b]++] = i;
-      }
-    }
-    std::vector<std::size_t> cursor(off.begin(), off.end() - 1);
-    std::vector<char> done(border.size(), 0);
-    for (std::size_t e0 = 0; e0 < border.size(); ++e0) {
-      if (done[e0]) continue;
-      done[e0] = 1;
-      const std::size_t home = border[e0].key_a;
-      std::size_t key = border[e0].key_b;
-      while (key != home) {
-        std::size_t& c = cursor[key];
-        while (c < off[key + 1] && done[at[c]]) ++c;
-        if (c == off[key + 1]) break;  // open chain
-        const std::size_t e = at[c];
-        done[e] = 1;
-        key = border[e].key_a == key ? border[e].key_b : border[e].key_a;
-      }
-      if (key == home) ++r.border_loops;
-    }
-  }
+  count_border_loops(scan.border, corner_sets, nt, r);
 
   // Self-intersections among triangles with a well-defined plane.
   std::uint64_t first_pair = 0;
@@ -534,13 +607,13 @@ MeshCheck check_mesh(const Points& positions, const Triangles& tris, const Check
     }
   }
 
-  add_problem(r, r.non_manifold_edges, "non-manifold edge", "non-manifold edges", first_non_manifold);
+  add_problem(r, r.non_manifold_edges, "non-manifold edge", "non-manifold edges", scan.first_non_manifold);
   add_problem(r, r.non_manifold_vertices, "non-manifold vertex", "non-manifold vertices",
               std::to_string(first_nm_vertex));
   add_problem(r, r.inconsistent_edges, "inconsistently oriented edge", "inconsistently oriented edges",
-              first_inconsistent);
-  add_problem(r, r.degenerate, "degenerate triangle", "degenerate triangles", std::to_string(first_degenerate));
-  add_problem(r, r.folded, "folded edge", "folded edges", first_folded);
+              scan.first_inconsistent);
+  add_problem(r, r.degenerate, "degenerate triangle", "degenerate triangles", std::to_string(shapes.first_degenerate));
+  add_problem(r, r.folded, "folded edge", "folded edges", scan.first_folded);
   add_problem(r, r.intersecting, "intersecting triangle pair", "intersecting triangle pairs",
               std::to_string(first_pair >> 32) + " and " + std::to_string(first_pair & 0xffffffffu));
   return r;
