@@ -8,7 +8,7 @@
 #include <iostream>
 #include <vector>
 
-#include "featline/mesher/crease_graph.h"
+#include "crease_graph.h"
 #include "featline/neighbor_graph.h"
 #include "featline/pipeline.h"
 #include "shapes.h"

@@ -1,4 +1,4 @@
-#include "featline/mesher/crease_graph.h"
+#include "crease_graph.h"
 
 #include <algorithm>
 #include <limits>

@@ -1,0 +1,188 @@
+#include "repair.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <unordered_map>
+
+#include "holes.h"
+
+namespace featline::mesher::detail {
+
+// Edge flips that raise the smallest angle of the two triangles of an
+// interior edge (no feature edge, the two nearly coplanar, consistently
+// oriented); sweeps until none is left or `sweeps` ran. Returns the flips.
+std::size_t flip_edges(const std::vector<Vec3>& V, Triangles& T, const std::unordered_set<std::uint64_t>& fixed,
+                       int sweeps) {
+  const auto key = edge_key;
+  std::unordered_map<std::uint64_t, std::vector<std::int32_t>> by_edge;
+  for (std::size_t t = 0; t < T.size(); ++t)
+    for (int c = 0; c < 3; ++c) by_edge[key(T[t][c], T[t][(c + 1) % 3])].push_back(static_cast<std::int32_t>(t));
+  auto normal = [&](std::int32_t a, std::int32_t b, std::int32_t c) {
+    return Vec3((V[static_cast<std::size_t>(b)] - V[static_cast<std::size_t>(a)])
+                    .cross(V[static_cast<std::size_t>(c)] - V[static_cast<std::size_t>(a)]));
+  };
+  auto angle = [&](std::int32_t a, std::int32_t b, std::int32_t c) {
+    return smallest_angle(V[static_cast<std::size_t>(a)], V[static_cast<std::size_t>(b)],
+                          V[static_cast<std::size_t>(c)]);
+  };
+  auto erase = [&](std::uint64_t k, std::int32_t t) {
+    auto& v = by_edge[k];
+    v.erase(std::find(v.begin(), v.end(), t));
+  };
+  std::size_t flips = 0;
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
+    std::size_t before = flips;
+    for (std::size_t t1 = 0; t1 < T.size(); ++t1)
+      for (int c0 = 0; c0 < 3; ++c0) {
+        const std::int32_t a = T[t1][c0], b = T[t1][(c0 + 1) % 3], c = T[t1][(c0 + 2) % 3];
+        const std::uint64_t k = key(a, b);
+        if (fixed.count(k)) continue;
+        const auto& tris = by_edge[k];
+        if (tris.size() != 2) continue;
+        const std::int32_t t2 = tris[0] == static_cast<std::int32_t>(t1) ? tris[1] : tris[0];
+        auto& f2 = T[static_cast<std::size_t>(t2)];
+        int j = 0;
+        while (j < 3 && !(f2[j] == b && f2[(j + 1) % 3] == a)) ++j;
+        if (j == 3) continue;  // not consistently oriented
+        const std::int32_t d = f2[(j + 2) % 3];
+        if (c == d || (by_edge.count(key(c, d)) && !by_edge[key(c, d)].empty())) continue;
+        const Vec3 n1 = normal(a, b, c), n2 = normal(b, a, d);
+        const Vec3 m1 = normal(a, d, c), m2 = normal(d, b, c);
+        // A folded pair (normals over 120 degrees apart) flips when the
+        // flipped pair is not folded; a flat pair when its smallest angle grows.
+        const bool folded = n1.dot(n2) < -0.5 * n1.norm() * n2.norm();
+        if (folded) {
+          if (m1.dot(m2) < 0.5 * m1.norm() * m2.norm()) continue;
+        } else {
+          if (n1.dot(n2) < std::cos(20.0 * kPi / 180.0) * n1.norm() * n2.norm()) continue;
+          const Vec3 ref = n1.normalized() + n2.normalized();
+          if (m1.dot(ref) <= 0.5 * m1.norm() || m2.dot(ref) <= 0.5 * m2.norm()) continue;
+          if (std::min(angle(a, d, c), angle(d, b, c)) <= std::min(angle(a, b, c), angle(b, a, d)) + 1e-9) continue;
+        }
+        const auto t2s = static_cast<std::size_t>(t2);
+        const auto t1i = static_cast<std::int32_t>(t1);
+        erase(k, t1i);
+        erase(k, t2);
+        erase(key(c, a), t1i);
+        erase(key(b, d), t2);
+        T[t1] = {a, d, c};
+        T[t2s] = {d, b, c};
+        by_edge[key(a, d)].push_back(t1i);
+        erase(key(a, d), t2);
+        by_edge[key(c, a)].push_back(t1i);
+        by_edge[key(d, c)].push_back(t1i);
+        by_edge[key(d, c)].push_back(t2);
+        by_edge[key(b, d)].push_back(t2);
+        erase(key(b, c), t1i);
+        by_edge[key(b, c)].push_back(t2);
+        ++flips;
+        break;  // t1 changed
+      }
+    if (flips == before) break;
+  }
+  return flips;
+}
+
+// What check_mesh finds, repaired locally: the triangles of each problem
+// and their neighbors up to `depth` edges away (never across a feature
+// edge) are removed and the holes closed by ears. A round is kept only
+// when it leaves fewer problem triangles and no more holes; after a failed
+// round the region widens, and as a last resort it may cross feature
+// edges. Returns the rounds kept.
+std::size_t repair_problems(const std::vector<Vec3>& V, Triangles& T, const std::unordered_set<std::uint64_t>& features,
+                            const std::unordered_set<std::uint64_t>& borders, int max_hole) {
+  Points P(static_cast<Eigen::Index>(V.size()), 3);
+  for (std::size_t v = 0; v < V.size(); ++v) P.row(static_cast<Eigen::Index>(v)) = V[v].transpose();
+  CheckOptions copt;
+  copt.list_problems = true;
+  std::vector<std::int32_t> bad = check_mesh(P, T, copt).problem_triangles;
+  std::size_t holes = count_holes(T, borders), kept = 0;
+  int depth = 0;
+  bool keep_features = true;
+  const std::unordered_set<std::uint64_t> none;
+  for (int attempt = 0; attempt < 24 && !bad.empty(); ++attempt) {
+    if (depth > 6) {
+      if (!keep_features) break;
+      // What the feature edges pin down cannot be repaired: a spot may
+      // lose a piece of its feature line rather than keep a broken mesh.
+      keep_features = false;
+      depth = 0;
+    }
+    const std::unordered_set<std::uint64_t>& pinned = keep_features ? features : none;
+    std::unordered_map<std::uint64_t, std::vector<std::int32_t>> by_edge;
+    for (std::size_t t = 0; t < T.size(); ++t)
+      for (int c = 0; c < 3; ++c) by_edge[edge_key(T[t][c], T[t][(c + 1) % 3])].push_back(static_cast<std::int32_t>(t));
+    std::vector<char> drop(T.size(), 0);
+    std::vector<std::int32_t> layer = bad, next;
+    for (const std::int32_t t : bad) drop[static_cast<std::size_t>(t)] = 1;
+    for (int d = 0; d < depth; ++d) {
+      next.clear();
+      for (const std::int32_t t : layer)
+        for (int c = 0; c < 3; ++c) {
+          const auto& tri = T[static_cast<std::size_t>(t)];
+          const std::uint64_t k = edge_key(tri[c], tri[(c + 1) % 3]);
+          if (pinned.count(k)) continue;
+          for (const std::int32_t u : by_edge[k])
+            if (!drop[static_cast<std::size_t>(u)]) {
+              drop[static_cast<std::size_t>(u)] = 1;
+              next.push_back(u);
+            }
+        }
+      layer.swap(next);
+    }
+    Triangles trial;
+    trial.reserve(T.size());
+    for (std::size_t t = 0; t < T.size(); ++t)
+      if (!drop[t]) trial.push_back(T[t]);
+    close_small_holes(V, trial, borders, max_hole, &pinned);
+    std::vector<std::int32_t> trial_bad = check_mesh(P, trial, copt).problem_triangles;
+    const std::size_t trial_holes = count_holes(trial, borders);
+    if (trial_holes <= holes && trial_bad.size() < bad.size()) {
+      T = std::move(trial);
+      bad = std::move(trial_bad);
+      holes = trial_holes;
+      ++kept;
+      depth = 0;
+    } else {
+      ++depth;
+    }
+  }
+  return kept;
+}
+
+// Drops the edge-connected pieces with fewer than `share` of the largest
+// piece's triangles: shells the fronts closed off beside the surface (the
+// fronts start from the feature lines of one surface). Returns the pieces
+// dropped.
+std::size_t drop_small_pieces(Triangles& T, double share) {
+  std::vector<std::size_t> parent(T.size());
+  std::iota(parent.begin(), parent.end(), std::size_t{0});
+  const auto find = [&](std::size_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  std::unordered_map<std::uint64_t, std::size_t> first;  // edge -> a triangle on it
+  for (std::size_t t = 0; t < T.size(); ++t)
+    for (int c = 0; c < 3; ++c) {
+      const auto [it, fresh] = first.emplace(edge_key(T[t][c], T[t][(c + 1) % 3]), t);
+      if (!fresh) parent[find(t)] = find(it->second);
+    }
+  std::vector<std::size_t> size(T.size(), 0);
+  std::size_t largest = 0;
+  for (std::size_t t = 0; t < T.size(); ++t) largest = std::max(largest, ++size[find(t)]);
+  const auto min_triangles = static_cast<std::size_t>(std::ceil(share * static_cast<double>(largest)));
+  std::size_t dropped = 0;
+  for (std::size_t t = 0; t < T.size(); ++t)
+    if (find(t) == t && size[t] < min_triangles) ++dropped;
+  if (dropped == 0) return 0;
+  Triangles kept;
+  kept.reserve(T.size());
+  for (std::size_t t = 0; t < T.size(); ++t)
+    if (size[find(t)] >= min_triangles) kept.push_back(T[t]);
+  T = std::move(kept);
+  return dropped;
+}
+
+}  // namespace featline::mesher::detail

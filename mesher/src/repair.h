@@ -1,0 +1,36 @@
+#pragma once
+// Repair of the finished triangle list: edge flips, local re-meshing of
+// what check_mesh finds, and small pieces dropped.
+
+#include <cstddef>
+#include <cstdint>
+#include <unordered_set>
+#include <vector>
+
+#include "common.h"
+#include "featline/mesher/check.h"
+
+namespace featline::mesher::detail {
+
+// Edge flips that raise the smallest angle of the two triangles of an
+// interior edge (no feature edge, the two nearly coplanar, consistently
+// oriented); sweeps until none is left or `sweeps` ran. Returns the flips.
+std::size_t flip_edges(const std::vector<Vec3>& V, Triangles& T, const std::unordered_set<std::uint64_t>& fixed,
+                       int sweeps);
+
+// What check_mesh finds, repaired locally: the triangles of each problem
+// and their neighbors up to `depth` edges away (never across a feature
+// edge) are removed and the holes closed by ears. A round is kept only
+// when it leaves fewer problem triangles and no more holes; after a failed
+// round the region widens, and as a last resort it may cross feature
+// edges. Returns the rounds kept.
+std::size_t repair_problems(const std::vector<Vec3>& V, Triangles& T, const std::unordered_set<std::uint64_t>& features,
+                            const std::unordered_set<std::uint64_t>& borders, int max_hole);
+
+// Drops the edge-connected pieces with fewer than `share` of the largest
+// piece's triangles: shells the fronts closed off beside the surface (the
+// fronts start from the feature lines of one surface). Returns the pieces
+// dropped.
+std::size_t drop_small_pieces(Triangles& T, double share);
+
+}  // namespace featline::mesher::detail
