@@ -28,7 +28,7 @@
 #include "featline/enrich.h"
 #include "featline/io.h"
 #include "featline/pipeline.h"
-#include "featline/triangles.h"
+#include "geometry/triangles.h"
 #include "mesh_metrics.h"
 #include "metrics.h"
 #include "shapes.h"

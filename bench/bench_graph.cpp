@@ -19,10 +19,10 @@
 #include <string>
 #include <vector>
 
-#include "detail/morton.h"
 #include "featline/delaunay.h"
 #include "featline/io.h"
 #include "featline/neighbor_graph.h"
+#include "geometry/morton.h"
 #include "shapes.h"
 
 namespace {

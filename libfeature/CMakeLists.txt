@@ -1,19 +1,19 @@
 add_library(feature
   src/check.cpp
   src/io.cpp
-  src/kdtree.cpp
-  src/morton.cpp
-  src/neighbor_graph.cpp
+  src/geometry/kdtree.cpp
+  src/geometry/morton.cpp
+  src/detect/neighbor_graph.cpp
   src/delaunay.cpp
-  src/density.cpp
-  src/neighborhoods.cpp
-  src/penalties.cpp
-  src/normals.cpp
-  src/edge_weights.cpp
-  src/spanning_graph.cpp
-  src/pruning.cpp
-  src/patterns.cpp
-  src/noise.cpp
+  src/detect/density.cpp
+  src/detect/neighborhoods.cpp
+  src/detect/penalties.cpp
+  src/detect/normals.cpp
+  src/detect/edge_weights.cpp
+  src/detect/spanning_graph.cpp
+  src/detect/pruning.cpp
+  src/detect/patterns.cpp
+  src/detect/noise.cpp
   src/pipeline.cpp
   src/recovery/splines.cpp
   src/recovery/patches.cpp
@@ -22,8 +22,8 @@ add_library(feature
   src/recovery/refine.cpp
   src/recovery/line_smoothing.cpp
   src/recovery.cpp
-  src/feature_lines.cpp
-  src/triangles.cpp
+  src/detect/feature_lines.cpp
+  src/geometry/triangles.cpp
   src/enrich.cpp
 )
 add_library(featline::feature ALIAS feature)

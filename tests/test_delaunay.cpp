@@ -20,7 +20,7 @@
 
 #include "featline/delaunay.h"
 #include "featline/density.h"
-#include "featline/triangles.h"
+#include "geometry/triangles.h"
 #include "shapes.h"
 
 namespace featline {

@@ -14,9 +14,9 @@
 #include <string>
 #include <utility>
 
-#include "detail/morton.h"
 #include "detail/parallel.h"
-#include "featline/kdtree.h"
+#include "geometry/kdtree.h"
+#include "geometry/morton.h"
 
 extern "C" {
 #include <libqhull_r/libqhull_r.h>
@@ -457,9 +457,6 @@ void gabriel_piece(const Points& q, const std::vector<std::int32_t>& ids, const 
     poles->dir[static_cast<std::size_t>(l)] = finite ? Vec3(center - pos(l)) : center;
   }
 }
-
-
-
 
 // Symmetric CSR graph of the edges of `tris` on m vertices.
 NeighborGraph triangle_graph(std::size_t m, const std::vector<Tri>& tris, int threads) {

@@ -11,8 +11,8 @@
 
 #include "detail/parallel.h"
 #include "featline/feature_lines.h"
-#include "featline/kdtree.h"
 #include "featline/recovery/patches.h"
+#include "geometry/kdtree.h"
 
 namespace featline {
 

@@ -7,12 +7,12 @@
 #include <exception>
 #include <limits>
 
-#include "detail/morton.h"
 #include "detail/parallel.h"
 #include "featline/density.h"
 #include "featline/normals.h"
 #include "featline/patterns.h"
 #include "featline/spanning_graph.h"
+#include "geometry/morton.h"
 
 namespace featline {
 namespace {

@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "featline/feature_result.h"
-#include "featline/kdtree.h"
 #include "featline/types.h"
+#include "geometry/kdtree.h"
 
 namespace featline::mesher::detail {
 

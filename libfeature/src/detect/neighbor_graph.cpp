@@ -6,7 +6,7 @@
 #include <numeric>
 
 #include "detail/parallel.h"
-#include "featline/kdtree.h"
+#include "geometry/kdtree.h"
 
 namespace featline {
 namespace {

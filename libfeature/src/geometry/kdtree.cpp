@@ -1,4 +1,4 @@
-#include "featline/kdtree.h"
+#include "geometry/kdtree.h"
 
 #include <nanoflann.hpp>
 

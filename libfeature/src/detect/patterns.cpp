@@ -5,7 +5,7 @@
 #include <limits>
 #include <tuple>
 
-#include "detail/disjoint_set.h"
+#include "detect/disjoint_set.h"
 
 namespace featline {
 namespace {

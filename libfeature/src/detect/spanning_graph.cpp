@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <vector>
 
-#include "detail/disjoint_set.h"
-#include "detail/pattern_search.h"
+#include "detect/disjoint_set.h"
+#include "detect/pattern_search.h"
 
 namespace featline {
 

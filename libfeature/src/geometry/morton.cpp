@@ -1,4 +1,4 @@
-#include "detail/morton.h"
+#include "geometry/morton.h"
 
 #include <omp.h>
 
