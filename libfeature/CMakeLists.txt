@@ -1,6 +1,11 @@
 add_library(feature
   src/check.cpp
-  src/io.cpp
+  src/io/text.cpp
+  src/io/point_readers.cpp
+  src/io/ply_reader.cpp
+  src/io/mesh_io.cpp
+  src/io/feature_writers.cpp
+  src/io/atomic_output.cpp
   src/geometry/kdtree.cpp
   src/geometry/morton.cpp
   src/detect/neighbor_graph.cpp
