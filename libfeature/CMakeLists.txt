@@ -9,7 +9,10 @@ add_library(feature
   src/geometry/kdtree.cpp
   src/geometry/morton.cpp
   src/detect/neighbor_graph.cpp
-  src/delaunay.cpp
+  src/detect/delaunay_qhull.cpp
+  src/detect/delaunay_gabriel.cpp
+  src/detect/delaunay_filters.cpp
+  src/detect/delaunay_graph.cpp
   src/detect/density.cpp
   src/detect/neighborhoods.cpp
   src/detect/penalties.cpp
