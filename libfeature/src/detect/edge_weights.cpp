@@ -23,7 +23,7 @@ bool lighter(const WeightedEdge& x, const WeightedEdge& y) {
 // the unit direction e2 and unit edge u (|e2 x u| = sqrt(1 - c^2)). Along
 // keeps the crease scalar as a floor; for the border it only scales the
 // angle, as the scalar of Eq. (6) does not separate border from interior
-// points of irregular samples (README, quality benchmark).
+// points of irregular samples.
 struct Directional {
   bool printed;
   double crease(double s, double c, double off) const { return printed ? s * std::abs(c) : s + (1.0 - s) * off; }

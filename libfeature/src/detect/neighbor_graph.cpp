@@ -18,28 +18,12 @@ bool short_enough(const Points& points, const std::vector<double>& r2, double f2
   return d2 <= f2 * std::min(r2[i], r2[static_cast<std::size_t>(j)]);
 }
 
-}  // namespace
-
-void KnnOptions::validate() const {
-  FEATLINE_CHECK(k >= 1 && k <= 256, "k must lie in [1, 256]");
-  FEATLINE_CHECK(threads >= 0, "threads must be >= 0");
-  FEATLINE_CHECK(long_edge_factor == 0 || (long_edge_factor >= 1 && std::isfinite(long_edge_factor)),
-                 "long_edge_factor must be 0 or a finite value >= 1");
-}
-
-NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
-  opt.validate();
+// Directed lists: the k nearest other points of each point, sorted by id,
+// n x k in `directed`; with `drop`, r2[i] gets the squared distance to the
+// k-th nearest neighbor of i.
+void knn_lists(const Points& points, const KdTree3& tree, int k, bool drop, int threads,
+               std::vector<std::int32_t>& directed, std::vector<double>& r2) {
   const std::size_t n = static_cast<std::size_t>(points.rows());
-  const int k = opt.k;
-  FEATLINE_CHECK(n > static_cast<std::size_t>(k), "knn_graph needs more than k points");
-  const int threads = detail::resolve_threads(opt.threads);
-
-  const KdTree3 tree(points);
-
-  // Directed lists: the k nearest other points of each point, sorted by id.
-  std::vector<std::int32_t> directed(n * static_cast<std::size_t>(k));
-  const bool drop = opt.long_edge_factor > 0;
-  std::vector<double> r2(drop ? n : 0);  // squared distance to the k-th nearest neighbor
 #pragma omp parallel num_threads(threads)
   {
     const std::size_t want = static_cast<std::size_t>(k) + 2;  // self, k others, one to detect a tie
@@ -80,10 +64,14 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
       std::sort(out, out + k);
     }
   }
+}
 
-  // The edges i -> j whose reverse is not a kNN edge: each adds i to row j.
-  // Collected per block of sources and scattered in block order, so every
-  // extra list comes out sorted by source for any thread count.
+// The edges i -> j of `directed` whose reverse is not a kNN edge: each adds
+// i to row j of (extra_offsets, extra), a CSR graph. Collected per block of
+// sources and scattered in block order, so every extra list comes out sorted
+// by source for any thread count.
+void one_way_edges(const std::vector<std::int32_t>& directed, std::size_t n, int k, int threads,
+                   std::vector<std::int64_t>& extra_offsets, std::vector<std::int32_t>& extra) {
   constexpr std::int64_t kBlock = 4096;
   const std::int64_t blocks = (static_cast<std::int64_t>(n) + kBlock - 1) / kBlock;
   std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> one_way(static_cast<std::size_t>(blocks));
@@ -103,11 +91,11 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
       }
     }
   }
-  std::vector<std::int64_t> extra_offsets(n + 1, 0);
+  extra_offsets.assign(n + 1, 0);
   for (const auto& list : one_way)
     for (const auto& e : list) ++extra_offsets[static_cast<std::size_t>(e.first) + 1];
   std::partial_sum(extra_offsets.begin(), extra_offsets.end(), extra_offsets.begin());
-  std::vector<std::int32_t> extra(static_cast<std::size_t>(extra_offsets[n]));
+  extra.resize(static_cast<std::size_t>(extra_offsets[n]));
   {
     std::vector<std::int64_t> fill(extra_offsets.begin(), extra_offsets.end() - 1);
     for (auto& list : one_way) {
@@ -115,9 +103,37 @@ NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
       std::vector<std::pair<std::int32_t, std::int32_t>>().swap(list);
     }
   }
+}
+
+}  // namespace
+
+void KnnOptions::validate() const {
+  FEATLINE_CHECK(k >= 1 && k <= 256, "k must lie in [1, 256]");
+  FEATLINE_CHECK(threads >= 0, "threads must be >= 0");
+  FEATLINE_CHECK(long_edge_factor == 0 || (long_edge_factor >= 1 && std::isfinite(long_edge_factor)),
+                 "long_edge_factor must be 0 or a finite value >= 1");
+}
+
+NeighborGraph knn_graph(const Points& points, const KnnOptions& opt) {
+  opt.validate();
+  const std::size_t n = static_cast<std::size_t>(points.rows());
+  const int k = opt.k;
+  FEATLINE_CHECK(n > static_cast<std::size_t>(k), "knn_graph needs more than k points");
+  const int threads = detail::resolve_threads(opt.threads);
+
+  const KdTree3 tree(points);
+
+  std::vector<std::int32_t> directed(n * static_cast<std::size_t>(k));
+  const bool drop = opt.long_edge_factor > 0;
+  std::vector<double> r2(drop ? n : 0);  // squared distance to the k-th nearest neighbor
+  knn_lists(points, tree, k, drop, threads, directed, r2);
+  std::vector<std::int64_t> extra_offsets;
+  std::vector<std::int32_t> extra;
+  one_way_edges(directed, n, k, threads, extra_offsets, extra);
+  auto row_of = [&](std::size_t v) { return directed.data() + v * static_cast<std::size_t>(k); };
 
   // Row i = sorted union of its kNN list and its one-way incoming edges:
-  // the kNN list, then each incoming edge moved into place (about 1.6 per
+  // the kNN list, then each incoming edge moved into place (a few per
   // row, so this beats a merge's unpredictable branches). The two lists are
   // disjoint, so row i of the union has k + #incoming entries.
   auto union_row = [&](std::size_t i, std::int32_t* out) {
