@@ -1,8 +1,8 @@
 #pragma once
 /// @file text.h
-/// Shared internals of the readers (io.h): the error messages, a buffered
-/// file reader (text lines or binary windows) and number parsing with
-/// std::from_chars, independent of the C locale.
+/// Shared internals of io.h's readers and writers: the error messages, a
+/// buffered file reader (text lines or binary windows) and number parsing
+/// with std::from_chars, independent of the C locale.
 
 #include <algorithm>
 #include <charconv>
