@@ -1,19 +1,27 @@
 add_library(feature
   src/check.cpp
-  src/io.cpp
-  src/kdtree.cpp
-  src/morton.cpp
-  src/neighbor_graph.cpp
-  src/delaunay.cpp
-  src/density.cpp
-  src/neighborhoods.cpp
-  src/penalties.cpp
-  src/normals.cpp
-  src/edge_weights.cpp
-  src/spanning_graph.cpp
-  src/pruning.cpp
-  src/patterns.cpp
-  src/noise.cpp
+  src/io/text.cpp
+  src/io/point_readers.cpp
+  src/io/ply_reader.cpp
+  src/io/mesh_io.cpp
+  src/io/feature_writers.cpp
+  src/io/atomic_output.cpp
+  src/geometry/kdtree.cpp
+  src/geometry/morton.cpp
+  src/detect/neighbor_graph.cpp
+  src/detect/delaunay_qhull.cpp
+  src/detect/delaunay_gabriel.cpp
+  src/detect/delaunay_filters.cpp
+  src/detect/delaunay_graph.cpp
+  src/detect/density.cpp
+  src/detect/neighborhoods.cpp
+  src/detect/penalties.cpp
+  src/detect/normals.cpp
+  src/detect/edge_weights.cpp
+  src/detect/spanning_graph.cpp
+  src/detect/pruning.cpp
+  src/detect/patterns.cpp
+  src/detect/noise.cpp
   src/pipeline.cpp
   src/geometry/plane.cpp
   src/geometry/consensus.cpp
@@ -34,8 +42,8 @@ add_library(feature
   src/recover/gather.cpp
   src/recover/smooth_lines.cpp
   src/recover/recover.cpp
-  src/feature_lines.cpp
-  src/triangles.cpp
+  src/detect/feature_lines.cpp
+  src/geometry/triangles.cpp
   src/enrich.cpp
 )
 add_library(featline::feature ALIAS feature)

@@ -11,7 +11,7 @@
 
 #include "detail/parallel.h"
 #include "featline/feature_lines.h"
-#include "featline/kdtree.h"
+#include "geometry/kdtree.h"
 #include "geometry/quadratic_patch.h"
 
 namespace featline {

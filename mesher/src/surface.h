@@ -7,9 +7,9 @@
 #include <vector>
 
 #include "common.h"
-#include "featline/kdtree.h"
 #include "featline/mesher/check.h"
 #include "featline/types.h"
+#include "geometry/kdtree.h"
 #include "geometry/quadratic_patch.h"
 
 namespace featline::mesher::detail {

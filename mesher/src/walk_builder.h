@@ -11,7 +11,7 @@
 
 #include "common.h"
 #include "featline/feature_result.h"
-#include "featline/kdtree.h"
+#include "geometry/kdtree.h"
 #include "featline/types.h"
 #include "walks.h"
 
