@@ -39,9 +39,13 @@ target_link_libraries(test_hostile PRIVATE featline::mesher)
 featline_add_test(test_render)
 target_link_libraries(test_render PRIVATE featline::render PNG::PNG)
 
+# The featline command's contract, one test per part of cli/test_cli.sh.
 if(TARGET featline)
-  add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:featline>
-    ${CMAKE_CURRENT_SOURCE_DIR}/data ${PROJECT_SOURCE_DIR}/data)
+  foreach(part errors extract triangulate mesh enrich render)
+    add_test(NAME cli_${part} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh ${part} $<TARGET_FILE:featline>
+      ${CMAKE_CURRENT_SOURCE_DIR}/data ${PROJECT_SOURCE_DIR}/data)
+    set_tests_properties(cli_${part} PROPERTIES TIMEOUT 300)
+  endforeach()
 endif()
 add_test(NAME package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/test_package.sh ${PROJECT_BINARY_DIR}
   ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/data)
