@@ -43,7 +43,7 @@ target_link_libraries(test_render PRIVATE featline::render PNG::PNG)
 if(TARGET featline)
   foreach(part errors extract triangulate mesh enrich render)
     add_test(NAME cli_${part} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh ${part} $<TARGET_FILE:featline>
-      ${CMAKE_CURRENT_SOURCE_DIR}/data ${PROJECT_SOURCE_DIR}/data)
+      ${CMAKE_CURRENT_SOURCE_DIR}/data ${PROJECT_SOURCE_DIR}/data $<TARGET_FILE:jittered_cube>)
     set_tests_properties(cli_${part} PROPERTIES TIMEOUT 300)
   endforeach()
 endif()

@@ -1,12 +1,13 @@
 #pragma once
 // Small helpers shared by the subcommands: option validators with plain
-// messages, timing and extensions.
+// messages, the one-line error, timing and extensions.
 
 #include <CLI/CLI.hpp>
 #include <cctype>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <string>
 
 namespace featline::tools {
@@ -41,6 +42,31 @@ inline CLI::Validator non_negative_int() {
         return "must be an integer >= 0, got '" + v + "'";
       },
       ">= 0");
+}
+
+/// Prints an error as the command's one line on stderr: "featline: error: "
+/// and the message, its line breaks turned into "; " (scripts read one line
+/// per error).
+inline void print_error(const std::string& message) {
+  std::string line;
+  for (const char c : message) {
+    if (c == '\n') {
+      if (!line.empty() && line.back() != ' ') line += "; ";
+    } else if (c != '\r') {
+      line += c;
+    }
+  }
+  while (!line.empty() && (line.back() == ' ' || line.back() == ';')) line.pop_back();
+  std::cerr << "featline: error: " << line << '\n';
+}
+
+/// A parse error of CLI11 as the command's exit code: --help and --version
+/// print to stdout and give 0; any other is a usage error, printed as one
+/// line (without CLI11's "Run with --help" line), exit 2.
+inline int parse_error_exit(const CLI::App& app, const CLI::ParseError& e, int usage_code) {
+  if (e.get_exit_code() == 0) return app.exit(e);
+  print_error(e.what());
+  return usage_code;
 }
 
 /// Milliseconds since t.

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <string>
 
+#include "cli_util.h"
 #include "commands.h"
 #include "featline/types.h"
 
@@ -57,19 +58,19 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? kOk : kUsage;
+    return parse_error_exit(app, e, kUsage);
   }
+  // Every error is one line "featline: error: ..." on stderr.
   try {
     return run();
   } catch (const featline::IoError& e) {
-    std::cerr << "featline: error: " << e.what() << '\n';
+    print_error(e.what());
     return kBadInput;
   } catch (const std::invalid_argument& e) {
-    std::cerr << "featline: error: " << e.what() << '\n';
+    print_error(e.what());
     return kUsage;
   } catch (const std::exception& e) {
-    std::cerr << "featline: internal error: " << e.what() << '\n';
+    print_error(std::string("internal: ") + e.what());
     return kFailure;
   }
 }

@@ -128,7 +128,7 @@ int run_mesh(const MeshArgs& args, const CommonOptions& common) {
     else if (!common.quiet)
       for (const std::string& p : problems) std::cerr << "featline: warning: " << args.output << ": " << p << '\n';
     if (args.strict) {
-      std::cerr << "featline: error: " << args.output << ": the mesh is invalid: " << problems.front() << '\n';
+      print_error(args.output + ": the mesh is invalid: " + problems.front());
       return kFailure;
     }
   }

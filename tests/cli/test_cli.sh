@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The featline command's contract: exit codes, atomic outputs, the report.
 # One part per run, so that each is its own ctest test with its own timeout:
-# Usage: test_cli.sh PART FEATLINE TEST_DATA_DIR DATA_DIR
-# PART: errors, extract, triangulate, mesh, enrich or render.
+# Usage: test_cli.sh PART FEATLINE TEST_DATA_DIR DATA_DIR JITTERED_CUBE
+# PART: errors, extract, triangulate, mesh, enrich or render; JITTERED_CUBE:
+# tests/support's generator of a cube cloud (the errors and mesh parts).
 set -u
-part=$1 featline=$2 tdata=$3 data=$4
+part=$1 featline=$2 tdata=$3 data=$4 cube_gen=${5:-}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0
@@ -18,12 +19,51 @@ check() {  # check NAME EXPECTED_CODE ARGS...
   else
     echo "ok   $name (exit $got) $(head -c 200 "$tmp/err")"
   fi
+  # The error contract: a failed run's error is one line "featline: error: ...",
+  # its last line on stderr; any other line is the command's own progress or
+  # warning ("featline: ..."), never a second line of the error.
+  if [ "$want" -ne 0 ]; then
+    [ "$(grep -c '^featline: error: ' "$tmp/err")" -eq 1 ] && tail -n 1 "$tmp/err" | grep -q '^featline: error: ' &&
+      ! grep -qv '^featline: ' "$tmp/err" || { echo "FAIL $name: the error is not one line 'featline: error: ...'"; fail=1; }
+  fi
+}
+check_one_line() {  # check_one_line NAME EXPECTED_CODE ARGS...: stderr is the error line alone
+  check "$@"
+  [ "$(wc -l <"$tmp/err")" -eq 1 ] || { echo "FAIL $1: stderr has $(wc -l <"$tmp/err") lines, want 1"; fail=1; }
 }
 
 part_errors() {
-  check "usage: no subcommand" 2
-  check "usage: unknown flag" 2 extract "$data/fandisk.off" --no-such-flag
-  check "usage: bad k" 2 extract "$data/fandisk.off" --k 0
+  # Usage errors (2), bad input (3) and failures (1): one line each.
+  check_one_line "usage: no subcommand" 2
+  check_one_line "usage: unknown subcommand" 2 explode "$data/fandisk.off"
+  check_one_line "usage: unknown flag" 2 extract "$data/fandisk.off" --no-such-flag
+  check_one_line "usage: bad k" 2 extract "$data/fandisk.off" --k 0
+  check_one_line "usage: missing input" 2 mesh -o "$tmp/a.off"
+  check_one_line "usage: extra argument" 2 render "$data/fandisk.off" "$data/fandisk.off" -o "$tmp/a.png"
+  check_one_line "usage: bad threads" 2 triangulate "$data/fandisk.off" -o "$tmp/a.off" --threads -2
+  grep -q 'Run with --help' "$tmp/err" && { echo "FAIL: a usage error still points to --help"; fail=1; }
+  check_one_line "bad input: missing file" 3 enrich "$tmp/none.ply" -q -o "$tmp/a.ply"
+  # A failure (exit 1): memory runs out (address space capped at 90 MB, about
+  # twice what the command needs to start, on 240000 points). Not under
+  # AddressSanitizer, whose shadow memory needs the address space.
+  if ! grep -q __asan_init "$featline"; then
+    "$cube_gen" 200 7 >"$tmp/big.xyz"
+    (ulimit -v 90000; OMP_NUM_THREADS=1 check_one_line "failure: out of memory" 1 extract "$tmp/big.xyz" -q \
+      -o "$tmp/a.ply" --threads 1; exit $fail) || fail=1
+    [ -e "$tmp/a.ply" ] && { echo "FAIL: a failed run wrote its output"; fail=1; }
+    rm -f "$tmp/big.xyz"
+  fi
+
+  # --help and --version print to stdout and exit 0.
+  check "help" 0 --help
+  grep -q "extract" "$tmp/out" && grep -q "render" "$tmp/out" && [ ! -s "$tmp/err" ] ||
+    { echo "FAIL: --help does not list the subcommands on stdout"; fail=1; }
+  check "subcommand help" 0 mesh --help
+  grep -q -- "--strict" "$tmp/out" && [ ! -s "$tmp/err" ] || { echo "FAIL: mesh --help lacks its options"; fail=1; }
+  check "version" 0 --version
+  [ "$(cat "$tmp/out")" = "featline 0.1.0" ] && [ ! -s "$tmp/err" ] ||
+    { echo "FAIL: --version printed '$(cat "$tmp/out")'"; fail=1; }
+
   check "missing file" 3 extract "$tmp/none.ply" -o "$tmp/a.ply"
   check "unknown format" 3 extract "$tdata/../cli/test_cli.sh" -o "$tmp/a.ply"
   check "bad token" 3 extract "$tdata/bad_token.xyz" -o "$tmp/a.ply"
@@ -185,10 +225,8 @@ part_mesh() {
 
   # A cube sampled on a jittered 32 x 32 grid per face (6144 points) meshes
   # cleanly: --strict passes and every edge of the OFF has two triangles.
-  awk 'BEGIN { srand(7); n = 32; h = 1.0 / n
-    for (f = 0; f < 6; f++) for (i = 0; i < n; i++) for (j = 0; j < n; j++) {
-      u = (i + 0.5 + 0.4 * (rand() - 0.5)) * h; v = (j + 0.5 + 0.4 * (rand() - 0.5)) * h; w = f % 2
-      if (f < 2) print w, u, v; else if (f < 4) print u, w, v; else print u, v, w } }' >"$tmp/cube.xyz"
+  "$cube_gen" 32 7 >"$tmp/cube.xyz"
+  [ "$(wc -l <"$tmp/cube.xyz")" -eq 6144 ] || { echo "FAIL: jittered_cube wrote no 6144 points"; fail=1; }
   check "mesh cube strict" 0 mesh "$tmp/cube.xyz" -o "$tmp/cube.off" --strict
   [ -s "$tmp/err" ] && { echo "FAIL: the cube mesh has warnings"; fail=1; }
   awk 'NR == 2 { nv = $1 } NR > 2 + nv && NF >= 4 {
