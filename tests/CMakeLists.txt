@@ -46,6 +46,11 @@ if(TARGET featline)
       ${CMAKE_CURRENT_SOURCE_DIR}/data ${PROJECT_SOURCE_DIR}/data $<TARGET_FILE:jittered_cube>)
     set_tests_properties(cli_${part} PROPERTIES TIMEOUT 300)
   endforeach()
+  # Its JSON and mesh outputs read back and checked by value.
+  featline_add_test(test_cli_outputs)
+  target_link_libraries(test_cli_outputs PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_cli_outputs PRIVATE FEATLINE_EXE="$<TARGET_FILE:featline>")
+  add_dependencies(test_cli_outputs featline)
 endif()
 add_test(NAME package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/test_package.sh ${PROJECT_BINARY_DIR}
   ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/data)
