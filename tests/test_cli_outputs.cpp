@@ -179,4 +179,30 @@ TEST_F(CliOutputs, MeshReadsBackTheSameInEveryFormat) {
   EXPECT_LE(worst, tol);
 }
 
+// `featline triangulate` writes the cloud's points as the mesh's vertices:
+// every format reads back with them, in order, and with the same triangles.
+TEST_F(CliOutputs, TriangulationReadsBackWithTheCloudsPoints) {
+  for (const char* ext : {"ply", "off", "obj", "stl"})
+    ASSERT_EQ(featline("triangulate '" + path("cube.xyz") + "' -o '" + path(std::string("t.") + ext) + "'"), 0) << ext;
+  const TriangleMesh ply = featline::read_triangle_mesh(path("t.ply"));
+  const featline::Points& cloud = shape_.cloud.points;
+  ASSERT_EQ(ply.vertices.rows(), cloud.rows());
+  ASSERT_GT(ply.faces.rows(), cloud.rows());  // a closed surface: about 2 triangles per point
+  const double tol = 1e-6;  // float rounding of coordinates of size 1
+  EXPECT_LE((ply.vertices - cloud).cwiseAbs().maxCoeff(), tol);
+  for (const char* ext : {"off", "obj"}) {
+    const TriangleMesh m = featline::read_triangle_mesh(path(std::string("t.") + ext));
+    ASSERT_EQ(m.vertices.rows(), cloud.rows()) << ext;
+    EXPECT_EQ(m.faces, ply.faces) << ext;
+    EXPECT_LE((m.vertices - cloud).cwiseAbs().maxCoeff(), tol) << ext;
+  }
+  const TriangleMesh stl = featline::read_triangle_mesh(path("t.stl"));
+  ASSERT_EQ(stl.faces.rows(), ply.faces.rows());
+  double worst = 0.0;
+  for (Eigen::Index f = 0; f < ply.faces.rows(); ++f)
+    for (int k = 0; k < 3; ++k)
+      worst = std::max(worst, (stl.vertices.row(stl.faces(f, k)) - cloud.row(ply.faces(f, k))).norm());
+  EXPECT_LE(worst, tol);
+}
+
 }  // namespace
