@@ -172,6 +172,13 @@ TEST(Recovery, VeryNoisyCubeLinesStayOnTheEdges) {
   ASSERT_GT(q.measured, q.vertices / 2);
   EXPECT_LT(q.rms_recovered / mu, 0.28);
   EXPECT_LT(q.rms_recovered, 0.4 * q.rms_detected);
+  // Every vertex and junction, the far ones included (seeds 1-4: lines
+  // 0.07-0.19 mu, corners 0.05-0.08 mu).
+  std::cout << "  over all " << q.vertices << " vertices: detected " << q.rms_detected_all / mu << ", recovered "
+            << q.rms_recovered_all / mu << "; all " << q.junctions << " corners " << q.corner_recovered_all / mu << '\n';
+  EXPECT_LT(q.rms_recovered_all / mu, 0.3);
+  EXPECT_LT(q.rms_recovered_all, 0.5 * q.rms_detected_all);
+  EXPECT_LT(q.corner_recovered_all / mu, 0.2);
 }
 
 /// Noise of half a mu (0.73 spacings; mu of the clean sample is 1.47
@@ -200,6 +207,11 @@ TEST(Recovery, NoisyCubeWideFitsKeepTheLinesWithinTheTarget) {
   ASSERT_GT(q.measured, q.vertices / 2);
   EXPECT_LT(q.rms_recovered / mu, 0.15);
   EXPECT_LT(q.rms_recovered, 0.85 * q0.rms_recovered);
+  // Every vertex and junction (seeds 1-4: lines 0.053-0.074 mu, corners 0.09-0.13 mu).
+  std::cout << "  over all " << q.vertices << " vertices: recovered " << q.rms_recovered_all / mu << " mu; all "
+            << q.junctions << " corners " << q.corner_recovered_all / mu << " mu\n";
+  EXPECT_LT(q.rms_recovered_all / mu, 0.12);
+  EXPECT_LT(q.corner_recovered_all / mu, 0.2);
 }
 
 /// Mean offset of the recovered corners of a cube centered at the origin
@@ -286,6 +298,12 @@ TEST(Recovery, FandiskWithNoiseRecoveredLinesAreCloser) {
   EXPECT_LT(q.rms_recovered, 0.75 * q.rms_detected);
   EXPECT_LT(q.rms_smoothed, q.rms_detected);
   EXPECT_LT(q.corner_recovered, q.corner_detected);
+  // Every vertex (seeds 1-4: 0.12-0.18 mu). The junctions far from a true
+  // corner (seeds 1 and 4) put the RMS over all corners at 0.2-5.4 mu: printed, not bounded.
+  std::cout << "  over all " << q.vertices << " vertices: detected " << q.rms_detected_all / mu << ", recovered "
+            << q.rms_recovered_all / mu << "; all " << q.junctions << " corners " << q.corner_recovered_all / mu << '\n';
+  EXPECT_LT(q.rms_recovered_all / mu, 0.3);
+  EXPECT_LT(q.rms_recovered_all, 0.75 * q.rms_detected_all);
 }
 
 /// The noise of 0.5 mu on fandisk: the mixture fits against hard
@@ -306,6 +324,11 @@ TEST(Recovery, FandiskAtHalfAMuOfNoiseMixtureFitsAreCloser) {
   ASSERT_GT(qs.measured, qs.vertices / 2);
   EXPECT_LT(qs.rms_recovered / mu, 0.25);
   EXPECT_LT(qs.rms_recovered, 0.85 * qh.rms_recovered);
+  // Every vertex: the 5-8% left out above lie on crease strips away from
+  // the true creases and dominate (seeds 1-4: 1.13-2.48 mu).
+  std::cout << "  over all " << qs.vertices << " vertices: detected " << qs.rms_detected_all / mu << ", mixture "
+            << qs.rms_recovered_all / mu << '\n';
+  EXPECT_LT(qs.rms_recovered_all / mu, 3.5);
 }
 
 /// Two extractions of one cloud, options `a` and `b`, and their line quality.
@@ -349,6 +372,10 @@ TEST(Recovery, FitStrideKeepsTheLinesOfFittingEveryVertex) {
   ASSERT_GT(r.qa.measured, r.qa.vertices / 2);
   EXPECT_LT(r.qa.rms_recovered, 1.05 * r.qb.rms_recovered);
   EXPECT_LT(r.qa.rms_recovered / r.mu, 0.35);  // 60k points: 0.20
+  // Every vertex, the ones on strips away from the true creases included
+  // (seeds 1-4: 2.25-2.53 mu).
+  std::cout << "  over all " << r.qa.vertices << " vertices: every 8th " << r.qa.rms_recovered_all / r.mu << " mu\n";
+  EXPECT_LT(r.qa.rms_recovered_all / r.mu, 3.5);
 }
 
 TEST(Recovery, LineSmoothingBringsTheNoisyLinesCloser) {

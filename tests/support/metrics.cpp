@@ -6,7 +6,6 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "featline/kdtree.h"
 #include "segment_grid.h"
 
 namespace featline::testing {
@@ -17,6 +16,7 @@ using Vec3 = Eigen::Vector3d;
 
 using grid::cell_key;
 using grid::cell_of;
+using grid::PointGrid;
 using grid::SegmentGrid;
 
 void finish(LineQuality& q) {
@@ -63,8 +63,7 @@ LineQuality line_quality(const Points& points, const std::vector<bool>& detected
   // Recall: length-weighted coverage of the truth by detected points.
   for (const Segment& s : truth) q.true_length += (s.b - s.a).norm();
   if (q.detected > 0 && q.true_length > 0.0) {
-    const KdTree3 tree(hits);
-    const double tol2 = tol * tol;
+    const PointGrid near_hits(hits, tol);
     for (const Segment& s : truth) {
       const Vec3 d = s.b - s.a;
       const double len = d.norm();
@@ -73,10 +72,7 @@ LineQuality line_quality(const Points& points, const std::vector<bool>& detected
       const double piece = len / static_cast<double>(pieces);
       for (std::size_t j = 0; j < pieces; ++j) {
         const Vec3 m = s.a + ((static_cast<double>(j) + 0.5) / static_cast<double>(pieces)) * d;
-        std::int32_t idx = 0;
-        double d2 = 0.0;
-        const double query[3] = {m.x(), m.y(), m.z()};
-        if (tree.nearest(query, 1, &idx, &d2) == 1 && d2 <= tol2) q.covered_length += piece;
+        if (near_hits.near(m, tol)) q.covered_length += piece;
       }
     }
   }
@@ -126,7 +122,7 @@ RecoveryQuality recovery_quality(const Shape& shape, const FeatureResult& result
   RecoveryQuality q;
   if (!result.recovered) throw std::invalid_argument("recovery_quality: the result has no recovery");
   const SegmentGrid grid(shape.creases, tol);
-  double sd = 0, ss = 0, sr = 0;
+  double sd = 0, ss = 0, sr = 0, sd_all = 0, sr_all = 0;
   const auto dist = [&](const Vec3& p) {
     double best = std::numeric_limits<double>::infinity();
     for (const Segment& s : shape.creases) best = std::min(best, point_segment_distance(p, s));
@@ -140,15 +136,21 @@ RecoveryQuality recovery_quality(const Shape& shape, const FeatureResult& result
       if (result.labels[static_cast<std::size_t>(v)] & kLabelJunction) continue;
       ++q.vertices;
       const Vec3 p = shape.cloud.points.row(v).transpose();
+      const double d = dist(p);
+      const double dr = dist(result.recovery.positions.row(v).transpose());
+      sd_all += d * d;
+      sr_all += dr * dr;
       if (!std::isfinite(grid.nearest(p, tol))) continue;
       ++q.measured;
-      const double d = dist(p);
       const double ds = dist(result.recovery.smoothed[s].row(static_cast<Eigen::Index>(i)).transpose());
-      const double dr = dist(result.recovery.positions.row(v).transpose());
       sd += d * d;
       ss += ds * ds;
       sr += dr * dr;
     }
+  }
+  if (q.vertices > 0) {
+    q.rms_detected_all = std::sqrt(sd_all / static_cast<double>(q.vertices));
+    q.rms_recovered_all = std::sqrt(sr_all / static_cast<double>(q.vertices));
   }
   if (q.measured > 0) {
     const double m = static_cast<double>(q.measured);
@@ -156,7 +158,7 @@ RecoveryQuality recovery_quality(const Shape& shape, const FeatureResult& result
     q.rms_smoothed = std::sqrt(ss / m);
     q.rms_recovered = std::sqrt(sr / m);
   }
-  double cd = 0, cr = 0;
+  double cd = 0, cr = 0, ca = 0;
   const auto nearest_corner = [&](const Vec3& p, double& nearest) {
     nearest = std::numeric_limits<double>::infinity();
     Vec3 truth = Vec3::Zero();
@@ -171,9 +173,22 @@ RecoveryQuality recovery_quality(const Shape& shape, const FeatureResult& result
     const Vec3 p = shape.cloud.points.row(result.recovery.junctions[j]).transpose();
     double best = 0;
     const Vec3 truth = nearest_corner(p, best);
-    if (best > 3.0 * tol) continue;
     const std::vector<Vec3>* split =
         j < result.recovery.split_corners.size() ? &result.recovery.split_corners[j] : nullptr;
+    if (split == nullptr || split->empty()) {
+      double d = 0;
+      nearest_corner(result.recovery.corners[j], d);
+      ++q.junctions;
+      ca += d * d;
+    } else {
+      for (const Vec3& c : *split) {
+        double d = 0;
+        nearest_corner(c, d);
+        ++q.junctions;
+        ca += d * d;
+      }
+    }
+    if (best > 3.0 * tol) continue;
     if (split == nullptr || split->empty()) {
       ++q.corners;
       cd += best * best;
@@ -189,6 +204,8 @@ RecoveryQuality recovery_quality(const Shape& shape, const FeatureResult& result
       cr += d * d;
     }
   }
+  if (q.junctions > 0 && !shape.corners.empty())
+    q.corner_recovered_all = std::sqrt(ca / static_cast<double>(q.junctions));
   if (q.corners > 0) {
     q.corner_detected = std::sqrt(cd / static_cast<double>(q.corners));
     q.corner_recovered = std::sqrt(cr / static_cast<double>(q.corners));

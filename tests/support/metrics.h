@@ -38,7 +38,7 @@ struct LineQuality {
 /// - recall: fraction of the true total length within `tol` of some
 ///   detected point; each segment is cut into pieces of length <= tol / 4
 ///   and a piece counts (with its length) when its midpoint has a detected
-///   point within tol (kd-tree over the detected points).
+///   point within tol (a hash grid over the detected points).
 /// @param[in] points   N x 3
 /// @param[in] detected N flags
 /// @param[in] truth    true segments
@@ -77,7 +77,8 @@ CornerQuality corner_quality(const Points& points, const std::vector<std::uint8_
 /// Distance of line vertices to the true feature lines, the measure of
 /// feature recovery (Sec. 4). The vertices measured are the non-junction
 /// vertices of the crease strips whose detected point lies within `tol` of a
-/// true crease (the same set for every variant, so the variants compare).
+/// true crease (the same set for every variant, so the variants compare);
+/// the `_all` fields measure every vertex and every junction.
 struct RecoveryQuality {
   std::size_t vertices = 0;    ///< crease strip vertices that are not junctions
   std::size_t measured = 0;    ///< ... of which measured (detected point within tol)
@@ -89,6 +90,11 @@ struct RecoveryQuality {
   std::size_t corners = 0;
   double corner_detected = 0.0;   ///< RMS distance of those junctions' points to the true corner
   double corner_recovered = 0.0;  ///< ... of their recovered corners
+  /// Over every vertex, the ones left out above included: what a user gets.
+  double rms_detected_all = 0.0;   ///< RMS over all `vertices` of the detected points' distance
+  double rms_recovered_all = 0.0;  ///< ... of the recovered positions
+  std::size_t junctions = 0;       ///< all junctions (a split junction counts twice)
+  double corner_recovered_all = 0.0;  ///< RMS distance of every recovered corner to its nearest true corner
 };
 
 /// Recovery quality of a result with result.recovered set.

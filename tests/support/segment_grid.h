@@ -1,6 +1,7 @@
 #pragma once
-// Segments on a hashed grid, for the line and mesh metrics (private to
-// tests/support).
+// Segments and points on a hashed grid, for the line and mesh metrics
+// (private to tests/support; independent of the library's kd-tree, which the
+// metrics measure).
 
 #include <Eigen/Core>
 #include <cmath>
@@ -66,6 +67,37 @@ class SegmentGrid {
 
  private:
   const std::vector<Segment>& segs_;
+  double cell_;
+  std::unordered_map<std::uint64_t, std::vector<std::int32_t>> cells_;
+};
+
+/// Points bucketed on a grid of cell size tol: every point within tol of p
+/// lies in one of the 27 cells around p.
+class PointGrid {
+ public:
+  PointGrid(const Points& points, double tol) : points_(points), cell_(tol) {
+    for (Eigen::Index i = 0; i < points.rows(); ++i)
+      cells_[cell_key(cell_of(points(i, 0), cell_), cell_of(points(i, 1), cell_), cell_of(points(i, 2), cell_))]
+          .push_back(static_cast<std::int32_t>(i));
+  }
+
+  /// Whether some point lies within `limit` (<= tol) of p (squared distances compared).
+  bool near(const Eigen::Vector3d& p, double limit) const {
+    const double limit2 = limit * limit;
+    const std::int64_t cx = cell_of(p.x(), cell_), cy = cell_of(p.y(), cell_), cz = cell_of(p.z(), cell_);
+    for (std::int64_t dx = -1; dx <= 1; ++dx)
+      for (std::int64_t dy = -1; dy <= 1; ++dy)
+        for (std::int64_t dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find(cell_key(cx + dx, cy + dy, cz + dz));
+          if (it == cells_.end()) continue;
+          for (const std::int32_t i : it->second)
+            if ((points_.row(i).transpose() - p).squaredNorm() <= limit2) return true;
+        }
+    return false;
+  }
+
+ private:
+  const Points& points_;
   double cell_;
   std::unordered_map<std::uint64_t, std::vector<std::int32_t>> cells_;
 };
