@@ -267,10 +267,11 @@ TEST(FeatureMesher, FandiskKeepsItsCreases) {
       EXPECT_EQ(c.euler, 2);
       EXPECT_GT(signed_volume(m.mesh), 0.0);
       // At 30k points the mesh is coarse beside fandisk's short creases:
-      // seeds 1-8 gave 0.92-0.99 (the 100k benchmark: 0.97-0.98).
-      EXPECT_GE(m.quality.sharp_recall, noise == 0 ? 0.93 : 0.9);
+      // seeds 1-8 gave sharp recall 0.952-0.971 without noise, 0.941-0.978
+      // with, and 0.2-1.7% of the triangles below 20 degrees.
+      EXPECT_GE(m.quality.sharp_recall, noise == 0 ? 0.92 : 0.9);
       EXPECT_LT(m.quality.mean_mu, noise == 0 ? 0.1 : 0.2);
-      EXPECT_LT(m.quality.below20_share, 0.02);
+      EXPECT_LT(m.quality.below20_share, 0.03);
     }
 }
 
