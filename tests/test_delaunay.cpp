@@ -21,6 +21,7 @@
 #include "featline/delaunay.h"
 #include "featline/density.h"
 #include "featline/triangles.h"
+#include "gabriel_reference.h"
 #include "shapes.h"
 
 namespace featline {
@@ -133,23 +134,48 @@ DelaunayOptions gabriel_only() {
   return opt;
 }
 
-TEST(IsGabrielBruteForce, SmallCases) {
+TEST(IsGabrielReference, SmallCases) {
   // Equilateral triangle in z = 0 with circumradius 1 (centered at origin),
   // and a probe point.
   Points p(4, 3);
   p << 1, 0, 0, -0.5, std::sqrt(3.0) / 2, 0, -0.5, -std::sqrt(3.0) / 2, 0, 0, 0, 0.9;
-  EXPECT_FALSE(is_gabriel_brute_force(p, 0, 1, 2));  // probe inside the unit sphere
+  EXPECT_FALSE(testing::is_gabriel_reference(p, 0, 1, 2));  // probe inside the unit sphere
   p(3, 2) = 1.1;
-  EXPECT_TRUE(is_gabriel_brute_force(p, 0, 1, 2));
+  EXPECT_TRUE(testing::is_gabriel_reference(p, 0, 1, 2));
   p(3, 2) = 1.0;  // on the sphere: not strictly inside
-  EXPECT_TRUE(is_gabriel_brute_force(p, 0, 1, 2));
+  EXPECT_TRUE(testing::is_gabriel_reference(p, 0, 1, 2));
   p.row(3) = p.row(0);  // a duplicate of a vertex lies on the sphere
-  EXPECT_TRUE(is_gabriel_brute_force(p, 0, 1, 2));
+  EXPECT_TRUE(testing::is_gabriel_reference(p, 0, 1, 2));
   Points line(3, 3);
   line << 0, 0, 0, 1, 0, 0, 2, 0, 0;
-  EXPECT_FALSE(is_gabriel_brute_force(line, 0, 1, 2));  // degenerate
-  EXPECT_THROW(is_gabriel_brute_force(p, 0, 1, 4), std::invalid_argument);
-  EXPECT_THROW(is_gabriel_brute_force(p, 0, 1, 1), std::invalid_argument);
+  EXPECT_FALSE(testing::is_gabriel_reference(line, 0, 1, 2));  // degenerate
+  EXPECT_THROW(testing::is_gabriel_reference(p, 0, 1, 4), std::invalid_argument);
+  EXPECT_THROW(testing::is_gabriel_reference(p, 0, 1, 1), std::invalid_argument);
+}
+
+/// The library's own brute-force test (public API) agrees with the
+/// reference on the triangles of the Delaunay tetrahedralization (most of
+/// them Gabriel) and on random triples (nearly none).
+TEST(IsGabrielReference, LibraryBruteForceAgrees) {
+  const Points p = random_points(200, 41);
+  DelaunayOptions all = gabriel_only();
+  std::vector<Tri> triples = delaunay_graph(p, all).triangles;
+  Rng rng(42);
+  for (int t = 0; t < 2000; ++t) {
+    const auto a = static_cast<std::int32_t>(rng.index(200));
+    const auto b = static_cast<std::int32_t>((a + 1 + rng.index(199)) % 200);
+    std::int32_t c = a;
+    while (c == a || c == b) c = static_cast<std::int32_t>(rng.index(200));
+    triples.push_back({a, b, c});
+  }
+  std::size_t gabriel = 0;
+  for (const Tri& t : triples) {
+    const bool ref = testing::is_gabriel_reference(p, t[0], t[1], t[2]);
+    gabriel += ref ? 1 : 0;
+    EXPECT_EQ(is_gabriel_brute_force(p, t[0], t[1], t[2]), ref) << t[0] << ' ' << t[1] << ' ' << t[2];
+  }
+  EXPECT_GT(gabriel, 100u);  // both answers occur
+  EXPECT_GT(triples.size() - gabriel, 1000u);
 }
 
 /// Every triangle kept before the umbrella and long-triangle filters is
@@ -163,7 +189,7 @@ TEST(DelaunayGraph, GabrielTrianglesMatchBruteForce) {
   EXPECT_EQ(r.gabriel_triangles, r.triangles.size());
   EXPECT_EQ(r.umbrella_triangles, r.triangles.size());
   expect_triangles_match_graph(r, n);
-  for (const Tri& t : r.triangles) EXPECT_TRUE(is_gabriel_brute_force(p, t[0], t[1], t[2]));
+  for (const Tri& t : r.triangles) EXPECT_TRUE(testing::is_gabriel_reference(p, t[0], t[1], t[2]));
 
   // Reference: each point's nearest others first, so that most triples are
   // rejected after a few tests; survivors are confirmed by brute force.
@@ -194,7 +220,7 @@ TEST(DelaunayGraph, GabrielTrianglesMatchBruteForce) {
             inside = true;
             break;
           }
-        if (!inside && is_gabriel_brute_force(p, a, b, c)) expected.push_back({a, b, c});
+        if (!inside && testing::is_gabriel_reference(p, a, b, c)) expected.push_back({a, b, c});
       }
   EXPECT_EQ(r.triangles.size(), expected.size());
   std::vector<Tri> missing, extra;
@@ -345,7 +371,7 @@ TEST(DelaunayGraph, RegularGridDoesNotCrash) {
     EXPECT_FALSE(r.planar);
     for (std::size_t i = 0; i < 216; ++i) EXPECT_GE(r.graph.degree(i), 2) << "vertex " << i;
     const DelaunayResult g = delaunay_graph(p, gabriel_only());
-    for (const Tri& t : g.triangles) EXPECT_TRUE(is_gabriel_brute_force(p, t[0], t[1], t[2]));
+    for (const Tri& t : g.triangles) EXPECT_TRUE(testing::is_gabriel_reference(p, t[0], t[1], t[2]));
   });
 }
 

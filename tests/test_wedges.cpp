@@ -354,13 +354,19 @@ TEST(FitWedge2d, WeightsScaleAndZeroWeightsAreIgnored) {
   EXPECT_THROW(fit_wedge_2d(noisy.points, &weights), std::invalid_argument);
 }
 
-void expect_sane(const WedgeSplit& s, std::size_t n) {
+void expect_sane(const WedgeSplit& s, const std::vector<Eigen::Vector2d>& p) {
   EXPECT_TRUE(std::isfinite(s.residual));
   EXPECT_TRUE(s.line_a.allFinite());
   EXPECT_TRUE(s.line_b.allFinite());
   if (s.valid) {
-    EXPECT_EQ(s.group.size(), n);
-    EXPECT_GE(s.residual, 0.0);
+    ASSERT_EQ(s.group.size(), p.size());
+    // The residual is the sum of squared distances to each group's line.
+    double sum = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double d = cross2(s.group[i] == 0 ? s.line_a : s.line_b, p[i]);
+      sum += d * d;
+    }
+    EXPECT_NEAR(s.residual, sum, 1e-12 * energy(p) + 1e-300);
     EXPECT_NEAR(s.line_a.norm(), 1.0, 1e-14);
     EXPECT_NEAR(s.line_b.norm(), 1.0, 1e-14);
   }
@@ -371,24 +377,24 @@ TEST(FitWedge2d, DegenerateInputs) {
   for (const P& p : {P{}, P{{1, 0}}, P{{1, 0}, {0, 1}}, P{{1, 0}, {0, 1}, {-1, 0.5}}}) {
     const WedgeSplit s = fit_wedge_2d(p);
     EXPECT_FALSE(s.valid) << p.size() << " points";
-    expect_sane(s, p.size());
+    expect_sane(s, p);
   }
   // All at the origin, or all but three.
   const WedgeSplit origin = fit_wedge_2d(P(10, Eigen::Vector2d::Zero()));
   EXPECT_FALSE(origin.valid);
-  expect_sane(origin, 10);
+  expect_sane(origin, P(10, Eigen::Vector2d::Zero()));
   P three(10, Eigen::Vector2d::Zero());
   three.insert(three.end(), {{1, 0}, {0, 1}, {-1, -1}});
   EXPECT_FALSE(fit_wedge_2d(three).valid);
   // All on one ray: no line splits them 2 + 2.
   const WedgeSplit ray = fit_wedge_2d(P{{1, 1}, {2, 2}, {3, 3}, {4, 4}});
   EXPECT_FALSE(ray.valid);
-  expect_sane(ray, 4);
+  expect_sane(ray, P{{1, 1}, {2, 2}, {3, 3}, {4, 4}});
   // One line through the origin, both sides: the two rays, exactly.
   const P line{{1, 2}, {2, 4}, {-1, -2}, {-3, -6}, {-0.5, -1}};
   const WedgeSplit sl = fit_wedge_2d(line);
   ASSERT_TRUE(sl.valid);
-  expect_sane(sl, line.size());
+  expect_sane(sl, line);
   EXPECT_LE(sl.residual, 1e-15 * energy(line));
   EXPECT_EQ(sl.group[0], sl.group[1]);
   EXPECT_EQ(sl.group[2], sl.group[3]);
@@ -399,7 +405,7 @@ TEST(FitWedge2d, DegenerateInputs) {
   for (int i = -5; i <= 5; ++i) off.emplace_back(0.1 * i, 1.0);
   const WedgeSplit so = fit_wedge_2d(off);
   EXPECT_TRUE(so.valid);
-  expect_sane(so, off.size());
+  expect_sane(so, off);
   // Points at the apex belong to neither group: label 0, no influence.
   Rng rng(15);
   Wedge2 w = make_wedge(rng, 6, 6, 2.0, 1.0, 0.0);
