@@ -19,6 +19,7 @@
 #include "mesh_metrics.h"
 #include "metrics.h"
 #include "shapes.h"
+#include "temp_dir.h"
 
 namespace featline {
 namespace {
@@ -292,7 +293,8 @@ TEST(Enrich, RejectsBadInput) {
 TEST(Enrich, WritesAndReadsBack) {
   const Case c = cube(5000, 0.0);
   const EnrichResult e = enrich_point_cloud(c.shape.cloud, c.features);
-  const std::string path = ::testing::TempDir() + "enriched_roundtrip.ply";
+  const testing::TempDir dir("featline_test_enrich_");
+  const std::string path = dir.file("enriched_roundtrip.ply");
   write_enriched_ply(path, e.points, e.normals, e.added);
   const PointCloud back = read_point_cloud(path);
   ASSERT_EQ(back.points.rows(), e.points.rows());

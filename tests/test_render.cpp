@@ -13,10 +13,13 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <memory>
+#include <vector>
 
 #include "featline/pipeline.h"
 #include "featline/render.h"
 #include "shapes.h"
+#include "temp_dir.h"
 
 namespace featline {
 namespace {
@@ -397,11 +400,11 @@ Image read_png_file(const std::string& path) {
   return img;
 }
 
+// A new unique folder (mkdtemp), removed when the test program ends.
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("featline_test_render_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
+  static std::vector<std::unique_ptr<testing::TempDir>> dirs;
+  dirs.push_back(std::make_unique<testing::TempDir>("featline_test_render_" + name + "_"));
+  return dirs.back()->path();
 }
 
 TEST(Render, PngRoundTrip) {
