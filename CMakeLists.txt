@@ -12,7 +12,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(FEATLINE_BUILD_TOOLS "Build the featline command" ON)
 option(FEATLINE_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(FEATLINE_BUILD_BENCH "Build the benchmarks" ON)
+option(FEATLINE_BUILD_BENCH "Build the benchmarks (bench/; scripts/build --bench)" OFF)
 option(FEATLINE_WERROR "Treat warnings as errors" OFF)
 option(FEATLINE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang)" OFF)
 
