@@ -238,6 +238,9 @@ TEST(CurvedSides, CylinderLoopsCloserAndCubeUnchanged) {
       // F test see: most sides keep their planes, and nothing gets worse.
       EXPECT_LE(qa.rms_recovered, qb.rms_recovered + 0.005 * mu);
     }
+    // Every vertex, none left out (seeds 1-5: 0.006-0.007 mu clean, 0.074-0.085 mu with noise).
+    std::cout << "  over all " << qa.vertices << " vertices: " << qa.rms_recovered_all / mu << " mu\n";
+    EXPECT_LT(qa.rms_recovered_all / mu, noise == 0.0 ? 0.012 : 0.12);
   }
   const testing::Shape c = testing::sample_cube_surface(30000, 5, 0.2);
   ExtractOptions on, off;
@@ -245,12 +248,15 @@ TEST(CurvedSides, CylinderLoopsCloserAndCubeUnchanged) {
   const FeatureResult a = extract_features(c.cloud, on);
   const FeatureResult b = extract_features(c.cloud, off);
   const double mu = a.mean_density;
-  const double ra = testing::recovery_quality(c, a, 1.5 * mu).rms_recovered;
+  const testing::RecoveryQuality qc = testing::recovery_quality(c, a, 1.5 * mu);
+  const double ra = qc.rms_recovered;
   const double rb = testing::recovery_quality(c, b, 1.5 * mu).rms_recovered;
   std::cout << "cube, noise 0.2: " << a.recovery.stats.wedges_curved << " points on patches; RMS " << ra / mu
             << " against " << rb / mu << " mu\n";
   EXPECT_LT(a.recovery.stats.wedges_curved, a.recovery.stats.wedges / 20);
   EXPECT_NEAR(ra, rb, 0.01 * mu);
+  // Every vertex of the cube (seeds 1-5: 0.059-0.067 mu).
+  EXPECT_LT(qc.rms_recovered_all / mu, 0.1);
 }
 
 }  // namespace
