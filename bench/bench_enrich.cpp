@@ -24,11 +24,11 @@
 #include <string>
 #include <vector>
 
-#include "featline/delaunay.h"
+#include "detect/delaunay.h"
 #include "featline/enrich.h"
+#include "featline/extract.h"
 #include "featline/io.h"
-#include "featline/pipeline.h"
-#include "featline/triangles.h"
+#include "geometry/triangles.h"
 #include "mesh_metrics.h"
 #include "metrics.h"
 #include "shapes.h"

@@ -35,8 +35,8 @@
 #include <string>
 #include <vector>
 
+#include "featline/extract.h"
 #include "featline/io.h"
-#include "featline/pipeline.h"
 #include "metrics.h"
 #include "shapes.h"
 
@@ -143,9 +143,9 @@ Config parse(int argc, char** argv) {
     } else if (a == "--directional") {
       c.directional = value();
       if (c.directional == "along")
-        c.opt.directional = featline::DirectionalTerm::Along;
+        c.opt.tuning.directional = featline::DirectionalTerm::Along;
       else if (c.directional == "printed")
-        c.opt.directional = featline::DirectionalTerm::Printed;
+        c.opt.tuning.directional = featline::DirectionalTerm::Printed;
       else
         usage_error("--directional must be along or printed");
     } else if (a == "--threads") {
@@ -173,30 +173,30 @@ Config parse(int argc, char** argv) {
     } else if (a == "--alpha") {
       c.opt.alpha = to_double(a, value());
     } else if (a == "--tau-border") {
-      c.opt.tau_border = to_double(a, value());
+      c.opt.tuning.tau_border = to_double(a, value());
     } else if (a == "--bridge") {
-      c.opt.bridge_hops = static_cast<int>(to_int(a, value()));
+      c.opt.tuning.bridge_hops = static_cast<int>(to_int(a, value()));
     } else if (a == "--border-bridge") {
-      c.opt.border_bridge_hops = static_cast<int>(to_int(a, value()));
+      c.opt.tuning.border_bridge_hops = static_cast<int>(to_int(a, value()));
     } else if (a == "--min-component") {
-      c.opt.prune.min_component_factor = to_double(a, value());
+      c.opt.tuning.min_component_factor = to_double(a, value());
     } else if (a == "--curvature") {
       const std::string v = value();
       if (v == "max")
-        c.opt.curvature_scale = featline::CurvatureScale::Max;
+        c.opt.tuning.curvature_scale = featline::CurvatureScale::Max;
       else if (v == "spacing")
-        c.opt.curvature_scale = featline::CurvatureScale::Spacing;
+        c.opt.tuning.curvature_scale = featline::CurvatureScale::Spacing;
       else
         usage_error("--curvature must be max or spacing");
     } else if (a == "--paper") {  // the paper's settings, Sec. 3 as printed
       c.opt.rings = 1;
       c.opt.tau = 1.0;
-      c.opt.tau_border = 1.0;
-      c.opt.curvature_scale = featline::CurvatureScale::Max;
-      c.opt.directional = featline::DirectionalTerm::Printed;
+      c.opt.tuning.tau_border = 1.0;
+      c.opt.tuning.curvature_scale = featline::CurvatureScale::Max;
+      c.opt.tuning.directional = featline::DirectionalTerm::Printed;
       c.directional = "printed";
-      c.opt.bridge_hops = 0;
-      c.opt.border_bridge_hops = 0;
+      c.opt.tuning.bridge_hops = 0;
+      c.opt.tuning.border_bridge_hops = 0;
     } else if (a == "--seed") {
       const long long s = to_int(a, value());
       if (s < 0) usage_error("--seed must be >= 0");
@@ -346,9 +346,9 @@ int run(int argc, char** argv) {
       {"reps", std::to_string(c.reps)},
       {"graph", c.opt.graph == featline::GraphKind::Delaunay ? "delaunay" : "knn"},
       {"k", std::to_string(c.opt.k)},
-      {"rings", std::to_string(c.opt.rings)},
-      {"tau", fixed(c.opt.tau, 3)},
-      {"alpha", fixed(c.opt.alpha, 3)},
+      {"rings", std::to_string(c.opt.rings.value_or(0))},
+      {"tau", fixed(c.opt.tau.value_or(0.0), 3)},
+      {"alpha", fixed(c.opt.alpha.value_or(-1.0), 3)},
       {"seed", std::to_string(c.seed)},
       {"status", ok ? "ok" : "degenerate"},
   };
@@ -389,8 +389,8 @@ int run(int argc, char** argv) {
             << "machine:  " << machine << "\ncompiler: " << compiler() << "\nbuild:    " << build_type()
             << "\ncommit:   " << c.commit << "\nthreads:  " << c.threads << (c.threads == 0 ? " (OpenMP default)" : "")
             << "\n\nconfig: shape " << c.shape << ", N " << c.n << ", noise " << c.noise << " spacing, directional "
-            << c.directional << ", k " << c.opt.k << ", rings " << c.opt.rings << ", tau " << c.opt.tau << ", alpha "
-            << c.opt.alpha << ", seed " << c.seed << "\n\n";
+            << c.directional << ", k " << c.opt.k << ", rings " << c.opt.rings.value_or(0) << ", tau "
+            << c.opt.tau.value_or(0.0) << ", alpha " << c.opt.alpha.value_or(-1.0) << ", seed " << c.seed << "\n\n";
   std::cout << std::left << std::setw(24) << "stage" << std::right << std::setw(12) << "median ms" << std::setw(10)
             << "min" << std::setw(10) << "max" << '\n';
   auto row = [](const std::string& name, const std::vector<double>& v) {

@@ -20,9 +20,9 @@
 #include <vector>
 
 #include "detail/morton.h"
-#include "featline/delaunay.h"
+#include "detect/delaunay.h"
+#include "detect/neighbor_graph.h"
 #include "featline/io.h"
-#include "featline/neighbor_graph.h"
 #include "shapes.h"
 
 namespace {

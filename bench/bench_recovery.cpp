@@ -20,10 +20,10 @@
 #include <string>
 #include <vector>
 
-#include "featline/density.h"
+#include "detect/density.h"
+#include "detect/neighbor_graph.h"
+#include "featline/extract.h"
 #include "featline/io.h"
-#include "featline/neighbor_graph.h"
-#include "featline/pipeline.h"
 #include "metrics.h"
 #include "shapes.h"
 
@@ -116,33 +116,33 @@ Config parse(int argc, char** argv) {
     } else if (a == "--loss") {
       const std::string loss = value();
       if (loss == "huber")
-        c.opt.recovery.refine_options.loss = featline::RobustLoss::Huber;
+        c.opt.tuning.loss = featline::RobustLoss::Huber;
       else if (loss == "cauchy")
-        c.opt.recovery.refine_options.loss = featline::RobustLoss::Cauchy;
+        c.opt.tuning.loss = featline::RobustLoss::Cauchy;
       else
         throw std::invalid_argument("--loss must be huber or cauchy");
     } else if (a == "--junction-rings") {
-      c.opt.recovery.junction_rings = static_cast<int>(number(a, value()));
+      c.opt.tuning.junction_rings = static_cast<int>(number(a, value()));
     } else if (a == "--mixture") {
-      c.opt.recovery.mixture_iterations = static_cast<int>(number(a, value()));
+      c.opt.tuning.mixture_iterations = static_cast<int>(number(a, value()));
     } else if (a == "--grow-rings") {
-      c.opt.recovery.grow_rings = static_cast<int>(number(a, value()));
+      c.opt.tuning.grow_rings = static_cast<int>(number(a, value()));
     } else if (a == "--widest-rings") {
-      c.opt.recovery.widest_rings = static_cast<int>(number(a, value()));
+      c.opt.tuning.widest_rings = static_cast<int>(number(a, value()));
     } else if (a == "--fit-stride") {
-      c.opt.recovery.fit_stride = static_cast<int>(number(a, value()));
+      c.opt.tuning.fit_stride = static_cast<int>(number(a, value()));
     } else if (a == "--line-window") {
-      c.opt.recovery.line_window = number(a, value());
+      c.opt.tuning.line_window = number(a, value());
     } else if (a == "--split") {
-      c.opt.recovery.split_junctions = number(a, value()) != 0;
+      c.opt.tuning.split_junctions = number(a, value()) != 0;
     } else if (a == "--fit-agreement") {
-      c.opt.recovery.fit_agreement = number(a, value());
+      c.opt.tuning.fit_agreement = number(a, value());
     } else if (a == "--grow-tolerance") {
-      c.opt.recovery.grow_tolerance = number(a, value());
+      c.opt.tuning.grow_tolerance = number(a, value());
     } else if (a == "--loss-scale") {
-      c.opt.recovery.refine_options.scale = number(a, value());
+      c.opt.tuning.loss_scale = number(a, value());
     } else if (a == "--recovery-rings") {
-      c.opt.recovery.rings = static_cast<int>(number(a, value()));
+      c.opt.tuning.recovery_rings = static_cast<int>(number(a, value()));
     } else {
       throw std::invalid_argument("unknown argument '" + a + "'\n" + kUsage);
     }
@@ -185,8 +185,9 @@ double spacings_per_mu(const Config& c) {
   Config clean = c;
   clean.noise = 0;
   const featline::testing::Shape s = make_shape(clean);
-  const featline::NeighborGraph g = featline::knn_graph(s.cloud.points, featline::KnnOptions{c.opt.k, c.opt.threads});
-  return featline::sampling_density(s.cloud.points, g, c.opt.threads).mean() / s.spacing;
+  const featline::NeighborGraph g =
+      featline::knn_graph(s.cloud.points, featline::KnnOptions{c.opt.k, c.opt.threads.value_or(0)});
+  return featline::sampling_density(s.cloud.points, g, c.opt.threads.value_or(0)).mean() / s.spacing;
 }
 
 int run(int argc, char** argv) {
@@ -198,7 +199,7 @@ int run(int argc, char** argv) {
                                                         {"noise", fixed(c.noise, 2)},
                                                         {"noise_mu", fixed(std::max(c.noise_mu, 0.0), 2)},
                                                         {"seed", std::to_string(c.seed)},
-                                                        {"threads", std::to_string(c.opt.threads)},
+                                                        {"threads", std::to_string(c.opt.threads.value_or(0))},
                                                         {"reps", std::to_string(c.reps)}};
   std::vector<double> detect_ms;
   std::map<std::string, std::vector<double>> stage_ms;
@@ -215,7 +216,7 @@ int run(int argc, char** argv) {
     detect_ms.push_back(t);
     o.recover = true;
     for (const featline::RefineMethod m : {featline::RefineMethod::None, featline::RefineMethod::Ceres}) {
-      o.recovery.refine = m;
+      o.refine = m;
       const featline::FeatureResult res = featline::extract_features(shape.cloud, o);
       const bool ceres = m == featline::RefineMethod::Ceres;
       double total = 0;

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "featline/recovery/corners.h"
-#include "featline/recovery/wedges.h"
+#include "recover/corners.h"
+#include "recover/wedges.h"
 #include "shapes.h"
 
 namespace featline {

@@ -18,9 +18,9 @@
 #include <utility>
 #include <vector>
 
-#include "featline/delaunay.h"
-#include "featline/density.h"
-#include "featline/triangles.h"
+#include "detect/delaunay.h"
+#include "detect/density.h"
+#include "geometry/triangles.h"
 #include "shapes.h"
 
 namespace featline {

@@ -12,10 +12,10 @@
 #include <iostream>
 #include <vector>
 
-#include "featline/delaunay.h"
+#include "detect/delaunay.h"
 #include "featline/enrich.h"
+#include "featline/extract.h"
 #include "featline/io.h"
-#include "featline/pipeline.h"
 #include "mesh_metrics.h"
 #include "metrics.h"
 #include "shapes.h"

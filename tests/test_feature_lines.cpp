@@ -8,8 +8,8 @@
 #include <map>
 #include <vector>
 
-#include "featline/feature_lines.h"
-#include "featline/pipeline.h"
+#include "featline/extract.h"
+#include "recover/feature_lines.h"
 #include "shapes.h"
 
 namespace featline {

@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "featline/recovery/line_smoothing.h"
+#include "recover/line_smoothing.h"
 
 using featline::LineSmoothingOptions;
 using featline::Points;

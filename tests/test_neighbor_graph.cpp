@@ -13,8 +13,8 @@
 #include <utility>
 #include <vector>
 
-#include "featline/density.h"
-#include "featline/neighbor_graph.h"
+#include "detect/density.h"
+#include "detect/neighbor_graph.h"
 #include "shapes.h"
 
 namespace featline {

@@ -11,10 +11,10 @@
 #include <iostream>
 #include <vector>
 
-#include "featline/pipeline.h"
-#include "featline/recovery/patches.h"
-#include "featline/recovery/wedges.h"
+#include "featline/extract.h"
+#include "geometry/patches.h"
 #include "metrics.h"
+#include "recover/wedges.h"
 #include "shapes.h"
 
 namespace featline {
@@ -218,8 +218,8 @@ TEST(CurvedSides, CylinderLoopsCloserAndCubeUnchanged) {
     SCOPED_TRACE(noise);
     const testing::Shape s = testing::sample_closed_cylinder(40000, 4, noise, 1.0, 2.0);
     ExtractOptions on, off;
-    off.recovery.curved = false;
-    on.recovery.line_window = off.recovery.line_window = 0;  // the patches alone
+    off.tuning.curved = false;
+    on.tuning.line_window = off.tuning.line_window = 0;  // the patches alone
     const FeatureResult a = extract_features(s.cloud, on);
     const FeatureResult b = extract_features(s.cloud, off);
     const double mu = a.mean_density;
@@ -241,7 +241,7 @@ TEST(CurvedSides, CylinderLoopsCloserAndCubeUnchanged) {
   }
   const testing::Shape c = testing::sample_cube_surface(30000, 5, 0.2);
   ExtractOptions on, off;
-  off.recovery.curved = false;
+  off.tuning.curved = false;
   const FeatureResult a = extract_features(c.cloud, on);
   const FeatureResult b = extract_features(c.cloud, off);
   const double mu = a.mean_density;

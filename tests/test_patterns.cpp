@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "featline/patterns.h"
+#include "detect/patterns.h"
 #include "shapes.h"
 
 namespace featline {

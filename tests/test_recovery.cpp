@@ -15,13 +15,14 @@
 #include <string>
 #include <vector>
 
-#include "featline/delaunay.h"
-#include "featline/density.h"
+#include "detect/delaunay.h"
+#include "detect/density.h"
+#include "detect/neighbor_graph.h"
+#include "detect/noise.h"
+#include "featline/extract.h"
 #include "featline/io.h"
-#include "featline/neighbor_graph.h"
-#include "featline/noise.h"
-#include "featline/pipeline.h"
 #include "metrics.h"
+#include "recover/recovery.h"
 #include "shapes.h"
 
 #ifndef FEATLINE_DATA
@@ -182,7 +183,7 @@ TEST(Recovery, NoisyCubeWideFitsKeepTheLinesWithinTheTarget) {
   const Shape s = testing::sample_cube_surface(60000, 7, 0.73);
   const FeatureResult grown = extract_features(s.cloud);
   ExtractOptions o;
-  o.recovery.grow_rings = 0;
+  o.tuning.grow_rings = 0;
   const FeatureResult narrow = extract_features(s.cloud, o);
   const double mu = grown.mean_density;
   const testing::RecoveryQuality q = testing::recovery_quality(s, grown, 1.5 * mu);
@@ -233,7 +234,7 @@ TEST(Recovery, MixtureFitsRemoveTheInwardPullOfTheNoise) {
     const Shape s = testing::sample_cube_surface(60000, seed, 0.73);  // 0.5 mu
     const FeatureResult soft = extract_features(s.cloud);
     ExtractOptions o;
-    o.recovery.mixture_iterations = 0;
+    o.tuning.mixture_iterations = 0;
     const FeatureResult hard = extract_features(s.cloud, o);
     ASSERT_EQ(soft.parameters.mixture_iterations, 3);
     ASSERT_EQ(hard.parameters.mixture_iterations, 0);
@@ -265,9 +266,9 @@ TEST(Recovery, MixtureOptionsAreChecked) {
     EXPECT_THROW(r.validate(), std::invalid_argument) << bad;
   }
   ExtractOptions o;
-  EXPECT_EQ(o.recovery.mixture_iterations, -1);  // auto
+  EXPECT_FALSE(o.tuning.mixture_iterations);  // automatic
   EXPECT_NO_THROW(o.validate());
-  o.recovery.mixture_iterations = -2;
+  o.tuning.mixture_iterations = -1;
   EXPECT_THROW(o.validate(), std::invalid_argument);
 }
 
@@ -293,9 +294,9 @@ TEST(Recovery, FandiskWithNoiseRecoveredLinesAreCloser) {
 TEST(Recovery, FandiskAtHalfAMuOfNoiseMixtureFitsAreCloser) {
   const Shape s = sampled_fandisk(100000, 2, 0.73);  // 0.5 mu
   ExtractOptions o;
-  o.recovery.refine = RefineMethod::None;
+  o.refine = RefineMethod::None;
   const FeatureResult soft = extract_features(s.cloud, o);
-  o.recovery.mixture_iterations = 0;
+  o.tuning.mixture_iterations = 0;
   const FeatureResult hard = extract_features(s.cloud, o);
   const double mu = soft.mean_density;
   const testing::RecoveryQuality qs = testing::recovery_quality(s, soft, 1.5 * mu);
@@ -330,9 +331,9 @@ TEST(Recovery, FitStrideKeepsTheLinesOfFittingEveryVertex) {
   // 8th strip vertex, the vertices between placed between the fits' lines.
   const Shape s = sampled_fandisk(60000, 3, 0.73);
   ExtractOptions strided;
-  strided.recovery.refine = RefineMethod::None;
+  strided.refine = RefineMethod::None;
   ExtractOptions every = strided;
-  every.recovery.fit_stride = 1;
+  every.tuning.fit_stride = 1;
   const TwoRuns r = two_runs(s, strided, every);
   const RecoveryStats& st = r.a.recovery.stats;
   std::cout << std::fixed << std::setprecision(4) << "fandisk 60k, noise 0.5 mu: " << st.wedges_interpolated << " of "
@@ -358,14 +359,14 @@ TEST(Recovery, LineSmoothingBringsTheNoisyLinesCloser) {
   // choice 27 took some of that scatter).
   const Shape s = sampled_fandisk(60000, 4, 0.73);
   ExtractOptions smooth;
-  smooth.recovery.refine = RefineMethod::None;
+  smooth.refine = RefineMethod::None;
   ExtractOptions raw = smooth;
-  raw.recovery.line_window = 0;
+  raw.tuning.line_window = 0;
   const TwoRuns r = two_runs(s, smooth, raw);
   std::cout << std::fixed << std::setprecision(4) << "fandisk 60k, noise 0.5 mu: line RMS in mu "
             << r.qb.rms_recovered / r.mu << " as fitted, " << r.qa.rms_recovered / r.mu
             << " smoothed along the strips\n";
-  EXPECT_DOUBLE_EQ(smooth.recovery.line_window, 8.0);
+  EXPECT_DOUBLE_EQ(*with_defaults().line_window, 8.0);
   ASSERT_GT(r.qa.measured, r.qa.vertices / 2);
   EXPECT_LT(r.qa.rms_recovered, 0.97 * r.qb.rms_recovered);
   // Junctions keep their corners.
@@ -391,9 +392,9 @@ const SplitRuns& fandisk_split_runs() {
     SplitRuns out;
     out.s = sampled_fandisk(60000, 2, 0.73);
     ExtractOptions split;
-    split.recovery.refine = RefineMethod::None;
+    split.refine = RefineMethod::None;
     ExtractOptions merged = split;
-    merged.recovery.split_junctions = false;
+    merged.tuning.split_junctions = false;
     out.r = two_runs(out.s, split, merged);
     return out;
   }();
@@ -463,9 +464,9 @@ TEST(Recovery, WiderJunctionFitsPlaceTheCornersCloser) {
   // the junction's own 6 rings; the corner's error falls with the points.
   const Shape s = testing::sample_cube_surface(60000, 1, 0.73);
   ExtractOptions wide;
-  wide.recovery.refine = RefineMethod::None;
+  wide.refine = RefineMethod::None;
   ExtractOptions narrow = wide;
-  narrow.recovery.grow_rings = 6;  // the junctions' rings: no junction grows (the wedges still do)
+  narrow.tuning.grow_rings = 6;  // the junctions' rings: no junction grows (the wedges still do)
   const TwoRuns r = two_runs(s, wide, narrow);
   const RecoveryStats& sa = r.a.recovery.stats;
   const RecoveryStats& sb = r.b.recovery.stats;
@@ -487,9 +488,9 @@ TEST(Recovery, WidestFitsOnLargeFacesPlaceLinesAndCornersCloser) {
   // wedges and corners alike.
   const Shape s = testing::sample_cube_surface(60000, 1, 0.73);
   ExtractOptions widest;
-  widest.recovery.refine = RefineMethod::None;
+  widest.refine = RefineMethod::None;
   ExtractOptions grown = widest;
-  grown.recovery.widest_rings = 0;
+  grown.tuning.widest_rings = 0;
   const TwoRuns r = two_runs(s, widest, grown);
   const RecoveryStats& sa = r.a.recovery.stats;
   const RecoveryStats& sb = r.b.recovery.stats;
@@ -519,9 +520,9 @@ TEST(Recovery, JunctionVerticesTakeTheirOwnFitsToo) {
   const Shape f = sampled_fandisk(60000, 1, 0.73);
   const Shape c = testing::sample_cube_surface(60000, 1, 0.73);
   ExtractOptions both;
-  both.recovery.refine = RefineMethod::None;
+  both.refine = RefineMethod::None;
   ExtractOptions junction = both;
-  junction.recovery.junction_wedges = false;
+  junction.tuning.junction_wedges = false;
   const TwoRuns rf = two_runs(f, both, junction);
   const TwoRuns rc = two_runs(c, both, junction);
   EXPECT_GT(rf.a.recovery.stats.wedges_beside_junctions, 100u);
@@ -604,9 +605,9 @@ TEST(Recovery, FitStrideWithoutAgreementFitsEveryVertexAlike) {
   // gets its own fit, and the result is that of fitting every vertex.
   const Shape s = testing::sample_cube_surface(20000, 5, 0.73);
   ExtractOptions o;
-  o.recovery.fit_agreement = 0.0;
+  o.tuning.fit_agreement = 0.0;
   const FeatureResult none = extract_features(s.cloud, o);
-  o.recovery.fit_stride = 1;
+  o.tuning.fit_stride = 1;
   const FeatureResult every = extract_features(s.cloud, o);
   EXPECT_EQ(none.recovery.stats.wedges_interpolated, 0u);
   EXPECT_EQ(none.recovery.stats.wedges, every.recovery.stats.wedges);
@@ -725,7 +726,7 @@ TEST(Recovery, SameBytesForOneAndTwoThreads) {
 TEST(Recovery, CeresRefinementChangesSomeFitsOnNoisyData) {
   const Shape s = testing::sample_cube_surface(30000, 6, 0.5);
   ExtractOptions lin;
-  lin.recovery.refine = RefineMethod::None;
+  lin.refine = RefineMethod::None;
   const FeatureResult a = extract_features(s.cloud, lin);
   const FeatureResult b = extract_features(s.cloud);
   EXPECT_EQ(a.recovery.stats.refined, 0u);

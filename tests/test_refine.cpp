@@ -22,7 +22,7 @@
 #include <thread>
 #include <vector>
 
-#include "featline/recovery/refine.h"
+#include "recover/refine.h"
 #include "shapes.h"
 
 namespace featline {

@@ -14,7 +14,7 @@
 #include <iostream>
 #include <limits>
 
-#include "featline/pipeline.h"
+#include "featline/extract.h"
 #include "featline/render.h"
 #include "shapes.h"
 

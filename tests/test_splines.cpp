@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "featline/recovery/splines.h"
+#include "recover/splines.h"
 #include "shapes.h"
 
 namespace featline {

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "featline/recovery/wedges.h"
+#include "recover/wedges.h"
 #include "shapes.h"
 
 namespace featline {

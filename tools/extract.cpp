@@ -1,17 +1,20 @@
 // featline extract: point cloud in; labels, lines and a report out.
 
+#include "featline/extract.h"
+
 #include <chrono>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
+#include <stdexcept>
 
 #include "cli_util.h"
 #include "commands.h"
 #include "extraction.h"
 #include "featline/io.h"
-#include "featline/pipeline.h"
 
 namespace featline::tools {
 namespace {
@@ -25,6 +28,7 @@ struct ExtractArgs {
   std::string refine = "ceres";
   std::string graph = "knn";
   std::string loss = "huber";
+  std::optional<double> rho;  // 0: sqrt(N) / 2, as unset
   ExtractOptions opt;
 };
 
@@ -50,58 +54,115 @@ nlohmann::ordered_json splines_json(const FeatureResult& r) {
           {"splines", list}};
 }
 
+// The options as given. An automatic value left unset is written as in
+// earlier reports: 0 (rings, tau, rho, the recovery and junction rings, the
+// fit stride, the loss scale) or -1 (alpha, bridge, grow and widest rings,
+// grow tolerance, mixture).
 nlohmann::ordered_json options_json(const ExtractArgs& a) {
   const ExtractOptions& o = a.opt;
+  const Tuning& t = o.tuning;
   return {{"graph", a.graph},
           {"k", o.k},
-          {"rings", o.rings},
-          {"alpha", o.alpha},
-          {"gamma", o.gamma},
-          {"tau", o.tau},
-          {"tau_border", o.tau_border},
-          {"rho", o.rho},
+          {"rings", o.rings.value_or(0)},
+          {"alpha", o.alpha.value_or(-1.0)},
+          {"gamma", *t.gamma},
+          {"tau", o.tau.value_or(0.0)},
+          {"tau_border", *t.tau_border},
+          {"rho", a.rho.value_or(0.0)},
           {"directional", a.directional},
           {"curvature", a.curvature},
-          {"kappa_ref", o.kappa_mu_ref},
-          {"bridge", o.bridge_hops},
-          {"merge_junctions", o.merge_junctions},
+          {"kappa_ref", *t.kappa_mu_ref},
+          {"bridge", t.bridge_hops.value_or(-1)},
+          {"merge_junctions", *t.merge_junctions},
           {"auto", a.auto_parameters},
-          {"border_bridge", o.border_bridge_hops},
-          {"branch_factor", o.prune.branch_factor},
-          {"min_component_factor", o.prune.min_component_factor},
+          {"border_bridge", *t.border_bridge_hops},
+          {"branch_factor", *t.branch_factor},
+          {"min_component_factor", *t.min_component_factor},
           {"border", o.border},
           {"recover", o.recover},
-          {"curved", o.recovery.curved},
+          {"curved", *t.curved},
           {"refine", a.refine},
           {"loss", a.loss},
-          {"loss_scale", o.recovery.refine_options.scale},
-          {"recovery_rings", o.recovery.rings},
-          {"junction_rings", o.recovery.junction_rings},
-          {"grow_rings", o.recovery.grow_rings},
-          {"widest_rings", o.recovery.widest_rings},
-          {"grow_tolerance", o.recovery.grow_tolerance},
-          {"mixture", o.recovery.mixture_iterations},
-          {"fit_stride", o.recovery.fit_stride},
-          {"fit_agreement", o.recovery.fit_agreement},
-          {"line_window", o.recovery.line_window},
-          {"split_junctions", o.recovery.split_junctions},
-          {"junction_wedges", o.recovery.junction_wedges},
-          {"wedge_restarts", o.recovery.wedge_restarts},
-          {"drop_spurs", o.recovery.drop_spurs},
-          {"knot_spacing", o.recovery.spline.knot_spacing},
-          {"threads", o.threads}};
+          {"loss_scale", t.loss_scale.value_or(0.0)},
+          {"recovery_rings", t.recovery_rings.value_or(0)},
+          {"junction_rings", t.junction_rings.value_or(0)},
+          {"grow_rings", t.grow_rings.value_or(-1)},
+          {"widest_rings", t.widest_rings.value_or(-1)},
+          {"grow_tolerance", t.grow_tolerance.value_or(-1.0)},
+          {"mixture", t.mixture_iterations.value_or(-1)},
+          {"fit_stride", t.fit_stride.value_or(0)},
+          {"fit_agreement", *t.fit_agreement},
+          {"line_window", *t.line_window},
+          {"split_junctions", *t.split_junctions},
+          {"junction_wedges", *t.junction_wedges},
+          {"wedge_restarts", *t.wedge_restarts},
+          {"drop_spurs", *t.drop_spurs},
+          {"knot_spacing", *t.knot_spacing},
+          {"threads", o.threads.value_or(0)}};
+}
+
+// The report's "parameters": the values used, named by the table's columns.
+nlohmann::ordered_json parameters_json(const AutoParameters& used, const std::string& regime) {
+  nlohmann::ordered_json p;
+  p["regime"] = regime;
+  for (const AutoField& f : auto_fields()) {
+    if (f.integer)
+      p[f.key] = static_cast<int>(f.get(used));
+    else
+      p[f.key] = f.get(used);
+  }
+  return p;
+}
+
+// " [automatic: ...]" for a flag's help: its values in the table, per regime
+// (clean, noisy, very noisy) and graph.
+std::string auto_help(const std::string& key) {
+  const AutoField* field = nullptr;
+  for (const AutoField& f : auto_fields())
+    if (key == f.key) field = &f;
+  if (field == nullptr) throw std::logic_error("no automatic parameter " + key);
+  std::ostringstream os;
+  os << " [automatic (clean/noisy/very noisy): ";
+  if (key == "loss_scale") os << kLossScalePerSigma << " x noise estimate, at least ";
+  for (const GraphKind g : {GraphKind::Knn, GraphKind::Delaunay}) {
+    os << (g == GraphKind::Knn ? "knn " : ", delaunay ");
+    bool first = true;
+    for (const AutoChoice& c : auto_choices()) {
+      if (c.graph != g) continue;
+      os << (first ? "" : "/") << field->get(c.values);
+      first = false;
+    }
+  }
+  os << ']';
+  return os.str();
+}
+
+// The table's clean kNN row, for --no-auto.
+std::string fixed_help() {
+  const AutoParameters& p = auto_choices().front().values;
+  std::ostringstream os;
+  os << "choose the automatic values (every flag whose help says \"automatic\") from the estimated noise where no "
+        "value is given (default); --no-auto: the clean kNN row of the table (";
+  bool first = true;
+  for (const AutoField& f : auto_fields()) {
+    os << (first ? "" : ", ") << f.flag << ' ' << f.get(p);
+    first = false;
+  }
+  os << ')';
+  return os.str();
 }
 
 int run_extract(const ExtractArgs& args, const CommonOptions& common) {
   const auto t_start = std::chrono::steady_clock::now();
   ExtractOptions opt = args.opt;
-  opt.threads = common.threads;
-  opt.directional = args.directional == "printed" ? DirectionalTerm::Printed : DirectionalTerm::Along;
-  opt.curvature_scale = args.curvature == "max" ? CurvatureScale::Max : CurvatureScale::Spacing;
-  if (!args.auto_parameters) opt = with_parameters(opt, AutoParameters{});  // the clean-data values
-  opt.recovery.refine = args.refine == "none" ? RefineMethod::None : RefineMethod::Ceres;
+  if (common.threads > 0) opt.threads = common.threads;  // else OpenMP's default
+  opt.tuning.directional = args.directional == "printed" ? DirectionalTerm::Printed : DirectionalTerm::Along;
+  opt.tuning.curvature_scale = args.curvature == "max" ? CurvatureScale::Max : CurvatureScale::Spacing;
+  opt.automatic = args.auto_parameters;
+  opt.refine = args.refine == "none" ? RefineMethod::None : RefineMethod::Ceres;
   opt.graph = args.graph == "delaunay" ? GraphKind::Delaunay : GraphKind::Knn;
-  opt.recovery.refine_options.loss = args.loss == "cauchy" ? RobustLoss::Cauchy : RobustLoss::Huber;
+  opt.tuning.loss = args.loss == "cauchy" ? RobustLoss::Cauchy : RobustLoss::Huber;
+  if (args.rho && *args.rho > 0) opt.tuning.rho = args.rho;
   if ((!args.splines.empty() || !args.spline_lines.empty()) && !opt.recover)
     throw std::invalid_argument("--splines and --spline-lines need the recovery (drop --no-recover)");
 
@@ -155,21 +216,9 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
                         {"border_strips", c.border_strips},
                         {"border_loops", c.border_loops}};
     report["mean_density"] = result.mean_density;
-    const AutoParameters& used = result.parameters;
     report["noise"] = {{"estimate", result.noise.sigma}, {"samples", result.noise.samples}};
-    report["parameters"] = {{"regime", !args.auto_parameters ? std::string("fixed (--no-auto)") : used.regime},
-                            {"rings", used.rings},
-                            {"alpha", used.alpha},
-                            {"tau", used.tau},
-                            {"bridge", used.bridge_hops},
-                            {"recovery_rings", used.recovery_rings},
-                            {"junction_rings", used.junction_rings},
-                            {"grow_rings", used.grow_rings},
-                            {"widest_rings", used.widest_rings},
-                            {"fit_stride", used.fit_stride},
-                            {"grow_tolerance", used.grow_tolerance},
-                            {"mixture", used.mixture_iterations},
-                            {"loss_scale", used.loss_scale}};
+    report["parameters"] =
+        parameters_json(result.parameters, !args.auto_parameters ? "fixed (--no-auto)" : result.parameters.regime);
     report["rho"] = result.rho;
     report["options"] = options_json(args);
     if (result.recovered) {
@@ -230,10 +279,14 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
 Runner add_extract(CLI::App& app, const CommonOptions& common) {
   auto args = std::make_shared<ExtractArgs>();
   ExtractOptions& o = args->opt;
+  Tuning& t = o.tuning;
+  t = with_defaults();  // the tuning flags bind to the values of their defaults
   app.add_option("input", args->input, "point cloud: .ply .off .obj .xyz .pts .txt")->required();
   app.add_option("-o,--labels", args->labels, "LABELS.ply: per-point normals, penalties and labels");
   app.add_option("--lines", args->lines, "LINES.ply or LINES.obj: the crease and border polylines");
   app.add_option("--report", args->report, "REPORT.json: counts, options and stage times");
+  app.add_option("--splines", args->splines, "SPLINES.json: the smoothing spline of every strip (Sec. 4.1)");
+  app.add_option("--spline-lines", args->spline_lines, "LINES.ply or .obj: the splines sampled every mu/2");
   app.add_option("--format", args->format, "input format, overriding the extension")
       ->check(CLI::IsMember({"ply", "off", "obj", "xyz", "pts", "txt"}, CLI::ignore_case));
   app.add_flag("--drop-invalid", args->drop_invalid, "drop points with NaN/Inf coordinates instead of failing");
@@ -244,119 +297,120 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
   app.add_option("--k", o.k, "neighbors per point of the kNN graph (Sec. 2.1)")
       ->capture_default_str()
       ->check(CLI::Range(1, 256));
-  app.add_flag("--auto,!--no-auto", args->auto_parameters,
-               "choose rings, alpha, tau, bridge, the recovery neighborhoods and the loss scale from the estimated "
-               "noise where no value is given (default); --no-auto: the clean-data values (2, 0.5, 1.1, 2, 3, 4, 0.5)");
+  app.add_flag("--auto,!--no-auto", args->auto_parameters, fixed_help());
   app.add_option("--rings", o.rings,
-                 "neighborhood radius in graph edges (Sec. 3.1; paper: 1 clean, 2-5 noisy) [auto: 2, 3 or 4]")
+                 "neighborhood radius in graph edges (Sec. 3.1; paper: 1 clean, 2-5 noisy)" + auto_help("rings"))
       ->check(CLI::Range(1, 16));
-  app.add_option("--alpha", o.alpha, "crease weight: curvature share vs. direction (Sec. 3.2) [auto: 0.5]")
+  app.add_option("--alpha", o.alpha, "crease weight: curvature share vs. direction (Sec. 3.2)" + auto_help("alpha"))
       ->check(CLI::Range(0.0, 1.0));
-  app.add_option("--gamma", o.gamma, "border weight: angle-gap share vs. direction (Sec. 3.2)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
-  app.add_option("--tau", o.tau,
-                 "crease penalty tolerance: edges above it are dropped (Sec. 3.2) [auto: 1.1, 0.9 or 0.75]")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--tau-border", o.tau_border, "border penalty tolerance (Sec. 3.2)")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  app.add_option("--rho", o.rho, "long-cycle allowance in edges; 0: sqrt(N)/2 (Sec. 3.2)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--directional", args->directional,
-                 "reading of the directional term of Sec. 3.2: along (favors edges along e2) or printed")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"along", "printed"}));
-  app.add_option("--branch-factor", o.prune.branch_factor, "branches shallower than rho * this are pruned (Sec. 3.3)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--min-component", o.prune.min_component_factor,
-                 "components with fewer than rho * this edges are dropped (0 keeps all)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--bridge", o.bridge_hops,
-                 "bridge crease gaps of up to this many graph edges (0: off) [auto: 2 clean, 0 noisy]")
-      ->check(CLI::Range(0, 8));
-  app.add_option("--border-bridge", o.border_bridge_hops, "bridge border-loop gaps of up to this many graph edges")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 8));
-  app.add_option("--curvature", args->curvature,
-                 "curvature penalty (4): spacing (kappa*mu, scale-free) or max (divided by the largest kappa)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"spacing", "max"}));
-  app.add_option("--kappa-ref", o.kappa_mu_ref, "spacing: kappa*mu that makes the curvature penalty 0")
-      ->capture_default_str()
+  app.add_option("--tau", o.tau, "crease penalty tolerance: edges above it are dropped (Sec. 3.2)" + auto_help("tau"))
       ->check(CLI::PositiveNumber);
   app.add_flag("!--no-border", o.border, "skip the border pattern");
   app.add_flag("!--no-recover", o.recover, "skip feature recovery (Sec. 4): lines at the detected points");
-  app.add_flag("!--no-split-junctions", o.recovery.split_junctions,
-               "keep every junction one corner (by default a junction of 4 strips whose planes meet in two "
-               "points is recovered as two corners joined by a short crease)");
-  app.add_flag("!--no-junction-wedges", o.recovery.junction_wedges,
-               "place the crease vertices near a junction on its planes' lines alone (by default each also "
-               "gets a wedge fit of its own, and goes between the two places, weighted by their points)");
-  app.add_flag("!--no-wedge-restarts", o.recovery.wedge_restarts,
-               "leave a crease vertex whose wedge fit gives no line at its spline point (by default the fit "
-               "starts again from the neighborhood's consensus planes)");
-  app.add_flag("!--keep-spurs", o.recovery.drop_spurs,
-               "fit every junction with all its strips (by default a strip between two sectors of one face, a "
-               "spur, is left out and the corner fitted from the others)");
-  app.add_option("--splines", args->splines, "SPLINES.json: the smoothing spline of every strip (Sec. 4.1)");
-  app.add_option("--spline-lines", args->spline_lines, "LINES.ply or .obj: the splines sampled every mu/2");
-  app.add_flag("!--no-curved", o.recovery.curved,
-               "keep the planes of every wedge fit: no quadratic patches over curved sides");
   app.add_option("--refine", args->refine, "refinement of the wedge and corner fits: ceres (robust) or none")
       ->capture_default_str()
       ->check(CLI::IsMember({"ceres", "none"}));
-  app.add_option("--loss", args->loss, "robust loss of the refinement")
+
+  CLI::Option_group* g = app.add_option_group("Tuning", "the expert parameters (ExtractOptions::tuning)");
+  g->add_option("--gamma", *t.gamma, "border weight: angle-gap share vs. direction (Sec. 3.2)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  g->add_option("--tau-border", *t.tau_border, "border penalty tolerance (Sec. 3.2)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  g->add_option("--rho", args->rho, "long-cycle allowance in edges; 0: sqrt(N)/2 (Sec. 3.2) [0]")
+      ->check(CLI::NonNegativeNumber);
+  g->add_option("--directional", args->directional,
+                "reading of the directional term of Sec. 3.2: along (favors edges along e2) or printed")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"along", "printed"}));
+  g->add_option("--branch-factor", *t.branch_factor, "branches shallower than rho * this are pruned (Sec. 3.3)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  g->add_option("--min-component", *t.min_component_factor,
+                "components with fewer than rho * this edges are dropped (0 keeps all)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  g->add_option("--bridge", t.bridge_hops,
+                "bridge crease gaps of up to this many graph edges (0: off)" + auto_help("bridge"))
+      ->check(CLI::Range(0, 8));
+  g->add_option("--border-bridge", *t.border_bridge_hops, "bridge border-loop gaps of up to this many graph edges")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 8));
+  g->add_option("--curvature", args->curvature,
+                "curvature penalty (4): spacing (kappa*mu, scale-free) or max (divided by the largest kappa)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"spacing", "max"}));
+  g->add_option("--kappa-ref", *t.kappa_mu_ref, "spacing: kappa*mu that makes the curvature penalty 0")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  g->add_option("--merge-junctions", *t.merge_junctions,
+                "merge junctions joined by strips shorter than this x rings x mu (0: off)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  g->add_flag("!--no-split-junctions", *t.split_junctions,
+              "keep every junction one corner (by default a junction of 4 strips whose planes meet in two "
+              "points is recovered as two corners joined by a short crease)");
+  g->add_flag("!--no-junction-wedges", *t.junction_wedges,
+              "place the crease vertices near a junction on its planes' lines alone (by default each also "
+              "gets a wedge fit of its own, and goes between the two places, weighted by their points)");
+  g->add_flag("!--no-wedge-restarts", *t.wedge_restarts,
+              "leave a crease vertex whose wedge fit gives no line at its spline point (by default the fit "
+              "starts again from the neighborhood's consensus planes)");
+  g->add_flag("!--keep-spurs", *t.drop_spurs,
+              "fit every junction with all its strips (by default a strip between two sectors of one face, a "
+              "spur, is left out and the corner fitted from the others)");
+  g->add_flag("!--no-curved", *t.curved, "keep the planes of every wedge fit: no quadratic patches over curved sides");
+  g->add_option("--loss", args->loss, "robust loss of the refinement")
       ->capture_default_str()
       ->check(CLI::IsMember({"huber", "cauchy"}));
-  app.add_option("--loss-scale", o.recovery.refine_options.scale,
-                 "distance where the loss turns robust, in mu [auto: max(0.5, 3 x noise estimate)]")
+  g->add_option("--loss-scale", t.loss_scale, "distance where the loss turns robust, in mu" + auto_help("loss_scale"))
       ->check(CLI::PositiveNumber);
-  app.add_option("--recovery-rings", o.recovery.rings,
-                 "neighborhood of a wedge fit in graph edges (Table 1 dist) [auto: 3, 4 or 6]")
+  g->add_option("--recovery-rings", t.recovery_rings,
+                "neighborhood of a wedge fit in graph edges (Table 1 dist)" + auto_help("recovery_rings"))
       ->check(CLI::Range(1, 16));
-  app.add_option("--junction-rings", o.recovery.junction_rings,
-                 "neighborhood of a corner fit in graph edges [auto: 4, 6 or 9]")
+  g->add_option("--junction-rings", t.junction_rings,
+                "neighborhood of a corner fit in graph edges" + auto_help("junction_rings"))
       ->check(CLI::Range(1, 16));
-  app.add_option("--grow-rings", o.recovery.grow_rings,
-                 "wider neighborhood a wedge fit moves to where both faces stay planar, in graph edges "
-                 "(0: never) [auto: 0, 8 or 12]")
+  g->add_option("--grow-rings", t.grow_rings,
+                "wider neighborhood a wedge fit moves to where both faces stay planar, in graph edges "
+                "(0: never)" +
+                    auto_help("grow_rings"))
       ->check(CLI::Range(0, 16));
-  app.add_option("--widest-rings", o.recovery.widest_rings,
-                 "widest neighborhood a grown wedge or corner fit moves on to where its faces stay planar, in "
-                 "graph edges (0: never) [auto: 0, 12 or 18]")
+  g->add_option("--widest-rings", t.widest_rings,
+                "widest neighborhood a grown wedge or corner fit moves on to where its faces stay planar, in "
+                "graph edges (0: never)" +
+                    auto_help("widest_rings"))
       ->check(CLI::Range(0, 24));
-  app.add_option("--grow-tolerance", o.recovery.grow_tolerance,
-                 "a wedge fit moves to the wider neighborhood where both sides' RMS residuals grow by at most "
-                 "this share [auto: 0.3, 1 or 0.3]")
+  g->add_option("--grow-tolerance", t.grow_tolerance,
+                "a wedge fit moves to the wider neighborhood where both sides' RMS residuals grow by at most "
+                "this share" +
+                    auto_help("grow_tolerance"))
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--mixture", o.recovery.mixture_iterations,
-                 "rounds of the mixture fit of every wedge and corner: soft sides from the noise, "
-                 "unbiased where noise carries points across a crease (0: hard sides) [auto: 0, 3 or 3]")
+  g->add_option("--mixture", t.mixture_iterations,
+                "rounds of the mixture fit of every wedge and corner: soft sides from the noise, "
+                "unbiased where noise carries points across a crease (0: hard sides)" +
+                    auto_help("mixture"))
       ->check(CLI::Range(0, 100));
-  app.add_option("--fit-stride", o.recovery.fit_stride,
-                 "wedge fits at every K-th vertex of a crease strip (and its last); the vertices between "
-                 "go between the fits' lines where these agree (1: fit every vertex) [auto: 4, 8 or 8]")
+  g->add_option("--fit-stride", t.fit_stride,
+                "wedge fits at every K-th vertex of a crease strip (and its last); the vertices between "
+                "go between the fits' lines where these agree (1: fit every vertex)" +
+                    auto_help("fit_stride"))
       ->check(CLI::Range(1, 64));
-  app.add_option("--fit-agreement", o.recovery.fit_agreement,
-                 "largest distance, in mu, between two fits' lines at a vertex placed between them")
+  g->add_option("--fit-agreement", *t.fit_agreement,
+                "largest distance, in mu, between two fits' lines at a vertex placed between them")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--line-window", o.recovery.line_window,
-                 "the recovered lines are smoothed along their strips by local quadratic regression over "
-                 "+-X mu (0: off)")
+  g->add_option("--line-window", *t.line_window,
+                "the recovered lines are smoothed along their strips by local quadratic regression over "
+                "+-X mu (0: off)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--merge-junctions", o.merge_junctions,
-                 "merge junctions joined by strips shorter than this x rings x mu (0: off)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--knot-spacing", o.recovery.spline.knot_spacing, "knot spacing of the splines, in mu")
+  g->add_option("--knot-spacing", *t.knot_spacing, "knot spacing of the splines, in mu")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.footer("Automatic choices (the noise estimate's regimes, per graph; extract.h auto_choices):\n\n" +
+             auto_choices_markdown());
   return [args, &common] { return run_extract(*args, common); };
 }
 

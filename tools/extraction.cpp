@@ -11,7 +11,7 @@ namespace featline::tools {
 
 FeatureResult extract_for_command(const std::string& input, const PointCloud& cloud, ExtractOptions opt,
                                   const CommonOptions& common, bool progress) {
-  opt.threads = common.threads;
+  if (common.threads > 0) opt.threads = common.threads;  // else OpenMP's default
   if (progress) opt.progress = [](const std::string& stage) { std::cerr << "featline: " << stage << "...\n"; };
   try {
     return extract_features(cloud, opt);

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "commands.h"
-#include "featline/pipeline.h"
+#include "featline/extract.h"
 
 namespace featline::tools {
 

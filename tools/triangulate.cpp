@@ -6,7 +6,7 @@
 #include <memory>
 
 #include "commands.h"
-#include "featline/delaunay.h"
+#include "detect/delaunay.h"
 #include "featline/io.h"
 
 namespace featline::tools {

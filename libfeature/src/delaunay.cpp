@@ -1,4 +1,4 @@
-#include "featline/delaunay.h"
+#include "detect/delaunay.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -16,7 +16,7 @@
 
 #include "detail/morton.h"
 #include "detail/parallel.h"
-#include "featline/kdtree.h"
+#include "geometry/kdtree.h"
 
 extern "C" {
 #include <libqhull_r/libqhull_r.h>
@@ -457,9 +457,6 @@ void gabriel_piece(const Points& q, const std::vector<std::int32_t>& ids, const 
     poles->dir[static_cast<std::size_t>(l)] = finite ? Vec3(center - pos(l)) : center;
   }
 }
-
-
-
 
 // Symmetric CSR graph of the edges of `tris` on m vertices.
 NeighborGraph triangle_graph(std::size_t m, const std::vector<Tri>& tris, int threads) {

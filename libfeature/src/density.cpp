@@ -1,4 +1,4 @@
-#include "featline/density.h"
+#include "detect/density.h"
 
 #include <algorithm>
 #include <vector>

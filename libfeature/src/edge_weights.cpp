@@ -1,4 +1,4 @@
-#include "featline/edge_weights.h"
+#include "detect/edge_weights.h"
 
 #include <algorithm>
 #include <cmath>

@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "detail/parallel.h"
-#include "featline/feature_lines.h"
-#include "featline/kdtree.h"
-#include "featline/recovery/patches.h"
+#include "geometry/kdtree.h"
+#include "geometry/patches.h"
+#include "recover/feature_lines.h"
 
 namespace featline {
 

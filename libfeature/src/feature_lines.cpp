@@ -1,4 +1,4 @@
-#include "featline/feature_lines.h"
+#include "recover/feature_lines.h"
 
 #include <algorithm>
 #include <cmath>

@@ -7,7 +7,7 @@
 
 #include "featline/io.h"
 
-#include "featline/triangles.h"
+#include "geometry/triangles.h"
 
 // OpenMesh's VectorT default constructor leaves its components uninitialized
 // on purpose; GCC 12 then flags the property containers' push_back(T()).

@@ -1,4 +1,4 @@
-#include "featline/neighbor_graph.h"
+#include "detect/neighbor_graph.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <numeric>
 
 #include "detail/parallel.h"
-#include "featline/kdtree.h"
+#include "geometry/kdtree.h"
 
 namespace featline {
 namespace {

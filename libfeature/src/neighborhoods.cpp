@@ -1,4 +1,4 @@
-#include "featline/neighborhoods.h"
+#include "detect/neighborhoods.h"
 
 #include <algorithm>
 

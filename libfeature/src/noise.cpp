@@ -1,11 +1,15 @@
-#include "featline/noise.h"
+#include "detect/noise.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
+#include <limits>
+#include <sstream>
 
 #include "detail/parallel.h"
-#include "featline/neighborhoods.h"
+#include "detect/neighborhoods.h"
+#include "featline/extract.h"
 
 namespace featline {
 
@@ -53,46 +57,100 @@ NoiseEstimate estimate_noise(const Points& points, const NeighborGraph& graph, c
   return est;
 }
 
-AutoParameters choose_parameters(const NoiseEstimate& noise, GraphKind graph) {
-  const bool sparse = graph == GraphKind::Delaunay;
-  const double unit = sparse ? 1.0 / 0.74 : 1.0;  // the graph's mu against the kNN graph's
+namespace {
+
+// A row's values, in the order of the report's parameters.
+AutoParameters row(const char* regime, int rings, double tau, int bridge_hops, int recovery_rings, int junction_rings,
+                   int grow_rings, int widest_rings, int fit_stride, double grow_tolerance, int mixture_iterations) {
   AutoParameters p;
-  if (noise.sigma < 0.15 * unit) {
-    p.regime = "clean";
-    if (sparse) p.tau = 1.2;
-  } else if (noise.sigma < 0.35 * unit) {
-    p.regime = "noisy";
-    p.rings = 3;
-    p.tau = 0.9;
-    p.bridge_hops = 0;
-    p.recovery_rings = 4;
-    p.junction_rings = 6;
-    p.grow_rings = 8;
-    p.widest_rings = 12;
-    p.fit_stride = 8;
-    p.grow_tolerance = 1.0;
-    p.mixture_iterations = 3;
-  } else {
-    p.regime = "very noisy";
-    p.rings = 4;
-    p.tau = 0.75;
-    p.bridge_hops = 0;
-    p.recovery_rings = 6;
-    p.junction_rings = 9;
-    p.grow_rings = 12;
-    p.widest_rings = 18;
-    p.fit_stride = 8;
-    p.mixture_iterations = 3;
-  }
-  if (sparse) {
-    if (p.regime != "clean") ++p.rings;
-    ++p.recovery_rings;
-    ++p.junction_rings;
-    if (p.grow_rings > 0) ++p.grow_rings;
-    if (p.widest_rings > 0) ++p.widest_rings;
-  }
-  p.loss_scale = std::max(0.5, 3.0 * noise.sigma);
+  p.regime = regime;
+  p.rings = rings;
+  p.alpha = 0.5;
+  p.tau = tau;
+  p.bridge_hops = bridge_hops;
+  p.recovery_rings = recovery_rings;
+  p.junction_rings = junction_rings;
+  p.grow_rings = grow_rings;
+  p.widest_rings = widest_rings;
+  p.fit_stride = fit_stride;
+  p.grow_tolerance = grow_tolerance;
+  p.mixture_iterations = mixture_iterations;
+  p.loss_scale = 0.5;
   return p;
+}
+
+// The Delaunay graph's mu against the kNN graph's on the same cloud.
+constexpr double kDelaunayUnit = 1.0 / 0.74;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+}  // namespace
+
+const std::vector<AutoChoice>& auto_choices() {
+  //                                            rings tau  bridge rec junc grow widest stride grow_tol mixture
+  static const std::vector<AutoChoice> table = {
+      {GraphKind::Knn, 0.15, row("clean", 2, 1.1, 2, 3, 4, 0, 0, 4, 0.3, 0)},
+      {GraphKind::Knn, 0.35, row("noisy", 3, 0.9, 0, 4, 6, 8, 12, 8, 1.0, 3)},
+      {GraphKind::Knn, kInf, row("very noisy", 4, 0.75, 0, 6, 9, 12, 18, 8, 0.3, 3)},
+      {GraphKind::Delaunay, 0.15 * kDelaunayUnit, row("clean", 2, 1.2, 2, 4, 5, 0, 0, 4, 0.3, 0)},
+      {GraphKind::Delaunay, 0.35 * kDelaunayUnit, row("noisy", 4, 0.9, 0, 5, 7, 9, 13, 8, 1.0, 3)},
+      {GraphKind::Delaunay, kInf, row("very noisy", 5, 0.75, 0, 7, 10, 13, 19, 8, 0.3, 3)},
+  };
+  return table;
+}
+
+const std::vector<AutoField>& auto_fields() {
+  static const std::vector<AutoField> fields = {
+      {"rings", "--rings", true, [](const AutoParameters& p) { return double(p.rings); }},
+      {"alpha", "--alpha", false, [](const AutoParameters& p) { return p.alpha; }},
+      {"tau", "--tau", false, [](const AutoParameters& p) { return p.tau; }},
+      {"bridge", "--bridge", true, [](const AutoParameters& p) { return double(p.bridge_hops); }},
+      {"recovery_rings", "--recovery-rings", true, [](const AutoParameters& p) { return double(p.recovery_rings); }},
+      {"junction_rings", "--junction-rings", true, [](const AutoParameters& p) { return double(p.junction_rings); }},
+      {"grow_rings", "--grow-rings", true, [](const AutoParameters& p) { return double(p.grow_rings); }},
+      {"widest_rings", "--widest-rings", true, [](const AutoParameters& p) { return double(p.widest_rings); }},
+      {"fit_stride", "--fit-stride", true, [](const AutoParameters& p) { return double(p.fit_stride); }},
+      {"grow_tolerance", "--grow-tolerance", false, [](const AutoParameters& p) { return p.grow_tolerance; }},
+      {"mixture", "--mixture", true, [](const AutoParameters& p) { return double(p.mixture_iterations); }},
+      {"loss_scale", "--loss-scale", false, [](const AutoParameters& p) { return p.loss_scale; }},
+  };
+  return fields;
+}
+
+AutoParameters choose_parameters(const NoiseEstimate& noise, GraphKind graph) {
+  const AutoChoice* chosen = nullptr;
+  for (const AutoChoice& c : auto_choices()) {
+    if (c.graph != graph) continue;
+    chosen = &c;
+    if (noise.sigma < c.sigma_below) break;  // a NaN estimate takes the last row
+  }
+  FEATLINE_CHECK(chosen != nullptr, "no automatic choices for this graph kind");
+  AutoParameters p = chosen->values;
+  p.loss_scale = std::max(p.loss_scale, kLossScalePerSigma * noise.sigma);
+  return p;
+}
+
+std::string auto_choices_markdown() {
+  std::ostringstream os;
+  os << "| graph | regime | noise below |";
+  for (const AutoField& f : auto_fields()) os << ' ' << f.flag << " |";
+  os << "\n|---|---|---|";
+  for (std::size_t i = 0; i < auto_fields().size(); ++i) os << "---|";
+  os << '\n';
+  for (const AutoChoice& c : auto_choices()) {
+    os << "| " << (c.graph == GraphKind::Delaunay ? "delaunay" : "knn") << " | " << c.values.regime << " | ";
+    if (std::isinf(c.sigma_below))
+      os << '-';
+    else
+      os << std::setprecision(3) << c.sigma_below;
+    os << " |";
+    for (const AutoField& f : auto_fields()) {
+      os << ' ' << std::setprecision(6) << f.get(c.values);
+      if (std::string(f.key) == "loss_scale") os << " or " << kLossScalePerSigma << " x noise, the larger";
+      os << " |";
+    }
+    os << '\n';
+  }
+  return os.str();
 }
 
 }  // namespace featline

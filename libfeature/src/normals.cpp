@@ -1,4 +1,4 @@
-#include "featline/normals.h"
+#include "detect/normals.h"
 
 #include <algorithm>
 #include <cmath>

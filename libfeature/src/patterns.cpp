@@ -1,4 +1,4 @@
-#include "featline/patterns.h"
+#include "detect/patterns.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "featline/penalties.h"
+#include "detect/penalties.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "detail/parallel.h"
-#include "featline/neighborhoods.h"
+#include "detect/neighborhoods.h"
 
 namespace featline {
 namespace {

@@ -1,18 +1,25 @@
-#include "featline/pipeline.h"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <exception>
 #include <limits>
+#include <optional>
 
 #include "detail/morton.h"
 #include "detail/parallel.h"
-#include "featline/density.h"
-#include "featline/normals.h"
-#include "featline/patterns.h"
-#include "featline/spanning_graph.h"
+#include "detect/delaunay.h"
+#include "detect/density.h"
+#include "detect/edge_weights.h"
+#include "detect/neighbor_graph.h"
+#include "detect/noise.h"
+#include "detect/normals.h"
+#include "detect/patterns.h"
+#include "detect/penalties.h"
+#include "detect/pruning.h"
+#include "detect/spanning_graph.h"
+#include "featline/extract.h"
+#include "recover/recovery.h"
 
 namespace featline {
 namespace {
@@ -62,47 +69,143 @@ Eigen::VectorXd to_input_order(const Eigen::VectorXd& v, const std::vector<std::
   return out;
 }
 
+// The stages' options of one run: the one place where ExtractOptions are
+// resolved, the unset automatic fields from `chosen`, the other unset ones
+// at the stages' defaults.
+struct StageOptions {
+  KnnOptions knn{13, 0, 4.0};
+  DelaunayOptions delaunay;
+  PenaltyOptions penalties;
+  EdgeWeightOptions weights;
+  PruneOptions prune;
+  std::optional<double> rho;  // unset: sqrt(N) / 2
+  int bridge_hops = 0;
+  int border_bridge_hops = 3;
+  double merge_junctions = 2.5;
+  RecoveryOptions recovery;
+  AutoParameters used;  // the automatic parameters as resolved
+};
+
+// Calls f(tuning field, stage field) for every field of Tuning that is not
+// automatic and whose default is a value of its stage's options.
+template <class T, class S, class F>
+void for_each_tuned(T& t, S& s, F&& f) {
+  f(t.long_edge_factor, s.knn.long_edge_factor);
+  f(t.delaunay_long_edge_factor, s.delaunay.long_edge_factor);
+  f(t.delaunay_umbrella, s.delaunay.umbrella);
+  f(t.delaunay_long_triangle_filter, s.delaunay.long_triangle_filter);
+  f(t.curvature_scale, s.penalties.curvature_scale);
+  f(t.kappa_mu_ref, s.penalties.kappa_mu_ref);
+  f(t.gamma, s.weights.gamma);
+  f(t.tau_border, s.weights.tau_border);
+  f(t.directional, s.weights.directional);
+  f(t.branch_factor, s.prune.branch_factor);
+  f(t.min_component_factor, s.prune.min_component_factor);
+  f(t.border_bridge_hops, s.border_bridge_hops);
+  f(t.merge_junctions, s.merge_junctions);
+  auto& r = s.recovery;
+  f(t.loss, r.refine_options.loss);
+  f(t.refine_iterations, r.refine_options.max_iterations);
+  f(t.refine_change_tolerance, r.refine_options.change_tolerance);
+  f(t.spline_degree, r.spline.degree);
+  f(t.knot_spacing, r.spline.knot_spacing);
+  f(t.spline_smoothing, r.spline.smoothing);
+  f(t.vote_margin, r.vote_margin);
+  f(t.regroup_passes, r.regroup_passes);
+  f(t.mixture_outlier, r.mixture_outlier);
+  f(t.fit_agreement, r.fit_agreement);
+  f(t.line_window, r.line_window);
+  f(t.line_robust, r.line_robust);
+  f(t.junction_rounds, r.junction_rounds);
+  f(t.split_junctions, r.split_junctions);
+  f(t.junction_wedges, r.junction_wedges);
+  f(t.wedge_restarts, r.wedge_restarts);
+  f(t.drop_spurs, r.drop_spurs);
+  f(t.max_move, r.max_move);
+  f(t.min_plane_rms, r.min_plane_rms);
+  f(t.plane_rms_factor, r.plane_rms_factor);
+  f(t.min_crease_angle, r.min_crease_angle);
+  f(t.curved, r.curved);
+  f(t.curved_max_move, r.curved_max_move);
+  f(t.curved_f, r.curved_f);
+}
+
+StageOptions resolve(const ExtractOptions& o, const AutoParameters& chosen) {
+  StageOptions s;
+  const Tuning& t = o.tuning;
+  for_each_tuned(t, s, [](const auto& given, auto& field) {
+    if (given) field = *given;
+  });
+  const int threads = o.threads.value_or(0);  // 0: OpenMP's default
+  s.knn.k = o.k;
+  s.knn.threads = threads;
+  s.delaunay.threads = threads;
+  s.delaunay.pieces = t.delaunay_pieces.value_or(0);  // 0: by the number of points
+  s.penalties.rings = o.rings.value_or(chosen.rings);
+  s.penalties.threads = threads;
+  s.weights.alpha = o.alpha.value_or(chosen.alpha);
+  s.weights.tau = o.tau.value_or(chosen.tau);
+  s.weights.threads = threads;
+  s.rho = t.rho;
+  s.bridge_hops = t.bridge_hops.value_or(chosen.bridge_hops);
+  RecoveryOptions& r = s.recovery;
+  r.rings = t.recovery_rings.value_or(chosen.recovery_rings);
+  r.junction_rings = t.junction_rings.value_or(chosen.junction_rings);
+  r.grow_rings = t.grow_rings.value_or(chosen.grow_rings);
+  r.widest_rings = t.widest_rings.value_or(chosen.widest_rings);
+  r.fit_stride = t.fit_stride.value_or(chosen.fit_stride);
+  r.grow_tolerance = t.grow_tolerance.value_or(chosen.grow_tolerance);
+  r.mixture_iterations = t.mixture_iterations.value_or(chosen.mixture_iterations);
+  r.refine_options.scale = t.loss_scale.value_or(chosen.loss_scale);
+  r.refine = o.refine;
+  r.threads = threads;
+  AutoParameters& u = s.used;
+  u.regime = chosen.regime;
+  u.rings = s.penalties.rings;
+  u.alpha = s.weights.alpha;
+  u.tau = s.weights.tau;
+  u.bridge_hops = s.bridge_hops;
+  u.recovery_rings = r.rings;
+  u.junction_rings = r.junction_rings;
+  u.grow_rings = r.grow_rings;
+  u.widest_rings = r.widest_rings;
+  u.fit_stride = r.fit_stride;
+  u.grow_tolerance = r.grow_tolerance;
+  u.mixture_iterations = r.mixture_iterations;
+  u.loss_scale = r.refine_options.scale;
+  return s;
+}
+
+// The values extract_features takes when `automatic` is off.
+const AutoParameters& fixed_parameters() { return auto_choices().front().values; }
+
 }  // namespace
 
-ExtractOptions with_parameters(const ExtractOptions& opt, const AutoParameters& p) {
-  ExtractOptions r = opt;
-  if (r.rings <= 0) r.rings = p.rings;
-  if (r.alpha < 0) r.alpha = p.alpha;
-  if (r.tau <= 0) r.tau = p.tau;
-  if (r.bridge_hops < 0) r.bridge_hops = p.bridge_hops;
-  if (r.recovery.rings <= 0) r.recovery.rings = p.recovery_rings;
-  if (r.recovery.junction_rings <= 0) r.recovery.junction_rings = p.junction_rings;
-  if (r.recovery.grow_rings < 0) r.recovery.grow_rings = p.grow_rings;
-  if (r.recovery.widest_rings < 0) r.recovery.widest_rings = p.widest_rings;
-  if (r.recovery.fit_stride <= 0) r.recovery.fit_stride = p.fit_stride;
-  if (r.recovery.grow_tolerance < 0) r.recovery.grow_tolerance = p.grow_tolerance;
-  if (r.recovery.mixture_iterations < 0) r.recovery.mixture_iterations = p.mixture_iterations;
-  if (r.recovery.refine_options.scale <= 0) r.recovery.refine_options.scale = p.loss_scale;
-  return r;
+Tuning with_defaults(const Tuning& tuning) {
+  Tuning t = tuning;
+  const StageOptions s = resolve(ExtractOptions{}, fixed_parameters());
+  for_each_tuned(t, s, [](auto& given, const auto& field) {
+    if (!given) given = field;
+  });
+  return t;
 }
 
 void ExtractOptions::validate() const {
-  const ExtractOptions r = with_parameters(*this, AutoParameters{});
-  FEATLINE_CHECK(recovery.grow_rings >= -1, "the recovery's grow_rings must be >= -1 (-1: auto, 0: off)");
-  FEATLINE_CHECK(recovery.widest_rings >= -1, "the recovery's widest_rings must be >= -1 (-1: auto, 0: off)");
-  FEATLINE_CHECK(recovery.grow_tolerance == -1 || recovery.grow_tolerance >= 0,
-                 "the recovery's grow_tolerance must be >= 0 or -1 (auto)");
-  FEATLINE_CHECK(recovery.mixture_iterations >= -1,
-                 "the recovery's mixture_iterations must be >= -1 (-1: auto, 0: hard groups)");
-  FEATLINE_CHECK(rings >= 0 && tau >= 0 && recovery.rings >= 0 && recovery.junction_rings >= 0 &&
-                     recovery.fit_stride >= 0 && recovery.refine_options.scale >= 0,
-                 "rings, tau, the recovery rings, the fit stride and the loss scale must be >= 0 (0: auto)");
-  KnnOptions{r.k, r.threads}.validate();
-  FEATLINE_CHECK(long_edge_factor == 0 || (long_edge_factor >= 1 && std::isfinite(long_edge_factor)),
+  const StageOptions s = resolve(*this, fixed_parameters());
+  FEATLINE_CHECK(!threads || *threads >= 0, "threads must be >= 0");
+  FEATLINE_CHECK(!tuning.delaunay_pieces || (*tuning.delaunay_pieces >= 1 && *tuning.delaunay_pieces <= 64),
+                 "delaunay_pieces must lie in [1, 64]");
+  KnnOptions{s.knn.k, s.knn.threads}.validate();
+  FEATLINE_CHECK(s.knn.long_edge_factor == 0 || (s.knn.long_edge_factor >= 1 && std::isfinite(s.knn.long_edge_factor)),
                  "long_edge_factor must be 0 (off) or at least 1");
-  PenaltyOptions{r.rings, r.curvature_scale, r.kappa_mu_ref, r.threads}.validate();
-  EdgeWeightOptions{r.alpha, r.gamma, r.tau, r.tau_border, r.directional, r.threads}.validate();
-  r.prune.validate();
-  if (r.graph == GraphKind::Delaunay) r.delaunay.validate();
-  if (r.recover) r.recovery.validate();
-  FEATLINE_CHECK(std::isfinite(rho), "rho must be finite");
-  FEATLINE_CHECK(merge_junctions >= 0 && std::isfinite(merge_junctions), "merge_junctions must be >= 0");
-  FEATLINE_CHECK(r.bridge_hops <= 8 && border_bridge_hops >= 0 && border_bridge_hops <= 8,
+  s.penalties.validate();
+  s.weights.validate();
+  s.prune.validate();
+  if (graph == GraphKind::Delaunay) s.delaunay.validate();
+  if (recover) s.recovery.validate();
+  FEATLINE_CHECK(!s.rho || (*s.rho > 0 && std::isfinite(*s.rho)), "rho must be positive and finite");
+  FEATLINE_CHECK(s.merge_junctions >= 0 && std::isfinite(s.merge_junctions), "merge_junctions must be >= 0");
+  FEATLINE_CHECK(s.bridge_hops >= 0 && s.bridge_hops <= 8 && s.border_bridge_hops >= 0 && s.border_bridge_hops <= 8,
                  "bridge_hops and border_bridge_hops must lie in [0, 8]");
 }
 
@@ -138,64 +241,48 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
 
   FeatureResult result;
   StageClock clock(result, given);
+  const int threads = given.threads.value_or(0);
+  const StageOptions graph_opt = resolve(given, fixed_parameters());  // the stages before the noise estimate
 
   clock.start("spatial order", order_ms);
   Points pts(N, 3);
-#pragma omp parallel for num_threads(detail::resolve_threads(given.threads)) schedule(static)
+#pragma omp parallel for num_threads(detail::resolve_threads(threads)) schedule(static)
   for (Eigen::Index i = 0; i < N; ++i) pts.row(i) = cloud.points.row(order[static_cast<std::size_t>(i)]);
 
   NeighborGraph graph;
   if (given.graph == GraphKind::Delaunay) {
     clock.start("delaunay graph");
-    DelaunayOptions dopt = given.delaunay;
-    dopt.threads = given.threads;
-    graph = std::move(delaunay_graph(pts, dopt).graph);
+    graph = std::move(delaunay_graph(pts, graph_opt.delaunay).graph);
   } else {
     clock.start("knn graph");
-    graph = knn_graph(pts, KnnOptions{given.k, given.threads, given.long_edge_factor});
+    graph = knn_graph(pts, graph_opt.knn);
   }
   result.graph_edges = graph.num_edges();
 
   clock.start("density");
-  const Eigen::VectorXd mu = sampling_density(pts, graph, given.threads);
-  result.density = to_input_order(mu, order, given.threads);
+  const Eigen::VectorXd mu = sampling_density(pts, graph, threads);
+  result.density = to_input_order(mu, order, threads);
   result.mean_density = mu.mean();
 
   clock.start("noise estimate");
   const bool sparse = given.graph == GraphKind::Delaunay;  // about 6 neighbors, not 14
-  result.noise = estimate_noise(pts, graph, mu, 8, given.threads, sparse ? 2 : 1);
+  result.noise = estimate_noise(pts, graph, mu, 8, threads, sparse ? 2 : 1);
   const AutoParameters chosen = choose_parameters(result.noise, given.graph);
-  const ExtractOptions opt = with_parameters(given, chosen);
-  result.parameters = chosen;
-  result.parameters.regime =
-      (opt.rings == chosen.rings && opt.alpha == chosen.alpha && opt.tau == chosen.tau &&
-       opt.bridge_hops == chosen.bridge_hops && opt.recovery.rings == chosen.recovery_rings &&
-       opt.recovery.junction_rings == chosen.junction_rings && opt.recovery.grow_rings == chosen.grow_rings &&
-       opt.recovery.widest_rings == chosen.widest_rings && opt.recovery.grow_tolerance == chosen.grow_tolerance &&
-       opt.recovery.mixture_iterations == chosen.mixture_iterations && opt.recovery.fit_stride == chosen.fit_stride &&
-       opt.recovery.refine_options.scale == chosen.loss_scale)
-          ? chosen.regime
-          : chosen.regime + " (some values given)";
-  result.parameters.rings = opt.rings;
-  result.parameters.alpha = opt.alpha;
-  result.parameters.tau = opt.tau;
-  result.parameters.bridge_hops = opt.bridge_hops;
-  result.parameters.recovery_rings = opt.recovery.rings;
-  result.parameters.junction_rings = opt.recovery.junction_rings;
-  result.parameters.grow_rings = opt.recovery.grow_rings;
-  result.parameters.widest_rings = opt.recovery.widest_rings;
-  result.parameters.fit_stride = opt.recovery.fit_stride;
-  result.parameters.grow_tolerance = opt.recovery.grow_tolerance;
-  result.parameters.mixture_iterations = opt.recovery.mixture_iterations;
-  result.parameters.loss_scale = opt.recovery.refine_options.scale;
+  const StageOptions opt = resolve(given, given.automatic ? chosen : fixed_parameters());
+  result.parameters = opt.used;
+  result.parameters.regime = chosen.regime;
+  for (const AutoField& f : auto_fields())
+    if (f.get(opt.used) != f.get(chosen)) {
+      result.parameters.regime = chosen.regime + " (some values given)";
+      break;
+    }
 
   clock.start("penalties");
-  const PointPenalties pen =
-      compute_penalties(pts, graph, mu, PenaltyOptions{opt.rings, opt.curvature_scale, opt.kappa_mu_ref, opt.threads});
-  result.curvature = to_input_order(pen.curvature, order, opt.threads);
-  result.crease_penalty = to_input_order(pen.crease, order, opt.threads);
-  result.border_penalty = to_input_order(pen.border1.cwiseMin(pen.border2), order, opt.threads);
-  result.corner_penalty = to_input_order(pen.corner, order, opt.threads);
+  const PointPenalties pen = compute_penalties(pts, graph, mu, opt.penalties);
+  result.curvature = to_input_order(pen.curvature, order, threads);
+  result.crease_penalty = to_input_order(pen.crease, order, threads);
+  result.border_penalty = to_input_order(pen.border1.cwiseMin(pen.border2), order, threads);
+  result.corner_penalty = to_input_order(pen.corner, order, threads);
 
   result.normals.resize(N, 3);
   if (cloud.has_normals()) {
@@ -209,7 +296,7 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
     }
   }
   const auto set_oriented = [&](const Points& oriented) {
-#pragma omp parallel for num_threads(detail::resolve_threads(opt.threads)) schedule(static)
+#pragma omp parallel for num_threads(detail::resolve_threads(threads)) schedule(static)
     for (Eigen::Index i = 0; i < N; ++i) result.normals.row(order[static_cast<std::size_t>(i)]) = oriented.row(i);
   };
 
@@ -226,10 +313,8 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
   }
 
   clock.start("edge weights");
-  const EdgeCandidates cand = compute_edge_weights(
-      pts, graph, mu, pen,
-      EdgeWeightOptions{opt.alpha, opt.gamma, opt.tau, opt.tau_border, opt.directional, opt.threads});
-  result.rho = opt.rho > 0 ? opt.rho : std::sqrt(static_cast<double>(n)) / 2.0;
+  const EdgeCandidates cand = compute_edge_weights(pts, graph, mu, pen, opt.weights);
+  result.rho = opt.rho ? *opt.rho : std::sqrt(static_cast<double>(n)) / 2.0;
   const int rho_edges = std::max(1, static_cast<int>(std::lround(result.rho)));
   clock.stop();
 
@@ -237,7 +322,7 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
   // result does not depend on the thread count): the orientation of the
   // normals, which only the output uses, the crease pattern and the border
   // pattern. Their stage times overlap.
-  if (opt.progress) opt.progress("normals and patterns");
+  if (given.progress) given.progress("normals and patterns");
   Points oriented;
   std::vector<Edge> crease, border;
   StageTime t_normals{"normals", 0}, t_crease_msg{"crease spanning graph", 0}, t_border_msg{"border spanning graph", 0},
@@ -247,7 +332,7 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
   const auto since = [](std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
   };
-#pragma omp parallel sections num_threads(std::min(3, detail::resolve_threads(opt.threads)))
+#pragma omp parallel sections num_threads(std::min(3, detail::resolve_threads(threads)))
   {
 #pragma omp section
     try {
@@ -278,7 +363,7 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
         t = std::chrono::steady_clock::now();
         for (int round = 0; round < 3; ++round) {  // a merge can make strands parallel, and back
           std::vector<Edge> merged =
-              merge_junctions(pts, crease, pen.corner, opt.merge_junctions * opt.rings * result.mean_density);
+              merge_junctions(pts, crease, pen.corner, opt.merge_junctions * opt.penalties.rings * result.mean_density);
           if (merged == crease) break;
           crease = std::move(merged);
         }
@@ -289,7 +374,7 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
     }
 #pragma omp section
     try {
-      if (opt.border) {
+      if (given.border) {
         auto t = std::chrono::steady_clock::now();
         const std::vector<Edge> msg = minimum_spanning_graph(n, cand.border, rho_edges);
         t_border_msg.ms = since(t);
@@ -314,10 +399,10 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
     result.timings.push_back(t_normals);
   }
   result.timings.push_back(t_crease_msg);
-  if (opt.border) result.timings.push_back(t_border_msg);
+  if (given.border) result.timings.push_back(t_border_msg);
   if (opt.bridge_hops > 0) result.timings.push_back(t_bridge);
   result.timings.push_back(t_prune);
-  if (opt.border) result.timings.push_back(t_border_prune);
+  if (given.border) result.timings.push_back(t_border_prune);
   if (opt.merge_junctions > 0 && !crease.empty()) result.timings.push_back(t_merge);
 
   clock.start("strips");
@@ -328,8 +413,8 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
   for (Strip& s : decompose_strips(n, result.border_edges, FeatureKind::Border)) result.strips.push_back(std::move(s));
   clock.stop();
 
-  if (opt.recover) {
-    if (opt.progress) opt.progress("recovery");
+  if (given.recover) {
+    if (given.progress) given.progress("recovery");
     std::vector<std::int32_t> rank(n);  // input id -> Morton id
     for (std::size_t i = 0; i < n; ++i) rank[static_cast<std::size_t>(order[i])] = static_cast<std::int32_t>(i);
     std::vector<Strip> strips = result.strips;
@@ -338,7 +423,6 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
     std::vector<std::uint8_t> labels(n);
     for (std::size_t i = 0; i < n; ++i) labels[i] = result.labels[static_cast<std::size_t>(order[i])];
     RecoveryOptions ropt = opt.recovery;
-    ropt.threads = opt.threads;
     ropt.noise = result.noise.sigma;
     RecoveryResult rec = recover_features(pts, graph, mu, strips, labels, ropt);
     RecoveryResult& out = result.recovery;
@@ -456,7 +540,7 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& gi
   // takes its first occurrence's values.
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::uint64_t> codes;
-  const std::vector<std::int32_t> order = detail::morton_order(cloud.points, given.threads, &codes);
+  const std::vector<std::int32_t> order = detail::morton_order(cloud.points, given.threads.value_or(0), &codes);
   const double order_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::vector<std::int32_t> first;
   const std::vector<std::int32_t> index = distinct_points(cloud.points, order, codes, first);

@@ -1,4 +1,4 @@
-#include "featline/pruning.h"
+#include "detect/pruning.h"
 
 #include <algorithm>
 #include <limits>

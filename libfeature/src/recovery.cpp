@@ -1,4 +1,4 @@
-#include "featline/recovery.h"
+#include "recover/recovery.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -10,11 +10,11 @@
 #include <unordered_map>
 
 #include "detail/parallel.h"
-#include "featline/neighborhoods.h"
-#include "featline/recovery/corners.h"
-#include "featline/recovery/line_smoothing.h"
-#include "featline/recovery/patches.h"
-#include "featline/recovery/wedges.h"
+#include "detect/neighborhoods.h"
+#include "geometry/patches.h"
+#include "recover/corners.h"
+#include "recover/line_smoothing.h"
+#include "recover/wedges.h"
 
 namespace featline {
 namespace {

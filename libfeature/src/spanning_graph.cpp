@@ -1,4 +1,4 @@
-#include "featline/spanning_graph.h"
+#include "detect/spanning_graph.h"
 
 #include <algorithm>
 #include <vector>

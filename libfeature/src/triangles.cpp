@@ -1,4 +1,4 @@
-#include "featline/triangles.h"
+#include "geometry/triangles.h"
 
 #include <algorithm>
 #include <cstddef>

@@ -19,10 +19,10 @@
 #include <unordered_set>
 #include <vector>
 
-#include "featline/kdtree.h"
 #include "featline/mesher/mesher.h"
-#include "featline/recovery/patches.h"
-#include "featline/recovery/wedges.h"
+#include "geometry/kdtree.h"
+#include "geometry/patches.h"
+#include "recover/wedges.h"
 #include "walks.h"
 
 namespace featline::mesher {

@@ -6,11 +6,11 @@
 #include <map>
 #include <numeric>
 
+#include "detect/neighbor_graph.h"
 #include "featline/mesher/crease_graph.h"
-#include "featline/feature_lines.h"
-#include "featline/neighbor_graph.h"
-#include "featline/recovery/patches.h"
-#include "featline/recovery/wedges.h"
+#include "geometry/patches.h"
+#include "recover/feature_lines.h"
+#include "recover/wedges.h"
 
 namespace featline::mesher::detail {
 

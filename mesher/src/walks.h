@@ -13,9 +13,9 @@
 #include <functional>
 #include <vector>
 
-#include "featline/feature_result.h"
-#include "featline/kdtree.h"
+#include "featline/result.h"
 #include "featline/types.h"
+#include "geometry/kdtree.h"
 
 namespace featline::mesher::detail {
 

@@ -10,8 +10,8 @@
 #include <cmath>
 #include <limits>
 
-#include "featline/density.h"
-#include "featline/neighbor_graph.h"
+#include "detect/density.h"
+#include "detect/neighbor_graph.h"
 #include "featline/render.h"
 
 namespace featline {

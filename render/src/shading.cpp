@@ -4,8 +4,8 @@
 
 #include <limits>
 
-#include "featline/neighbor_graph.h"
-#include "featline/penalties.h"
+#include "detect/neighbor_graph.h"
+#include "detect/penalties.h"
 #include "featline/render.h"
 
 namespace featline {

@@ -16,10 +16,10 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "featline/delaunay.h"
+#include "detect/delaunay.h"
 #include "featline/enrich.h"
+#include "featline/extract.h"
 #include "featline/io.h"
-#include "featline/pipeline.h"
 #include "fuzz_reader.h"
 
 namespace {

@@ -1,6 +1,6 @@
+#include <featline/featline.h>
 #include <featline/io.h>
 #include <featline/mesher/check.h>
-#include <featline/pipeline.h>
 #include <featline/render.h>
 
 #include <iostream>
@@ -23,6 +23,5 @@ int main(int argc, char** argv) {
   face << 0, 1, 2;
   const featline::Image img = featline::render_mesh(tri, face, {}, ro);
   const bool drawn = img.at(6, 8) == ro.surface && img.at(0, 0) == ro.background;
-  return c.points == cloud.size() && c.crease_points > 0 && m.problems.empty() && m.border_loops == 1 && drawn ? 0
-                                                                                                                : 1;
+  return c.points == cloud.size() && c.crease_points > 0 && m.problems.empty() && m.border_loops == 1 && drawn ? 0 : 1;
 }

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "featline/kdtree.h"
+#include "geometry/kdtree.h"
 #include "segment_grid.h"
 
 namespace featline::testing {

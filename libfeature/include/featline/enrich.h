@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "featline/feature_result.h"
+#include "featline/result.h"
 #include "featline/types.h"
 
 namespace featline {

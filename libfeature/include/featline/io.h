@@ -18,7 +18,7 @@
 #include <utility>
 #include <vector>
 
-#include "featline/feature_result.h"
+#include "featline/result.h"
 #include "featline/types.h"
 
 namespace featline {

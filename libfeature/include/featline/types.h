@@ -1,7 +1,7 @@
 #pragma once
 /// @file types.h
 /// Basic types shared by every stage: point arrays, the CSR neighbor graph,
-/// error types and the stage-entry check macro.
+/// planes, the options' enums, error types and the stage-entry check macro.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -18,6 +18,57 @@ using Points = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 enum class GraphKind {
   Knn,       ///< symmetric k nearest neighbors (the default)
   Delaunay,  ///< edges of the Delaunay-filtered triangles (delaunay.h)
+};
+
+/// How the curvature penalty (4) is normalized.
+enum class CurvatureScale {
+  /// Eq. (4) as printed: w = 1 - kappa / kappa_max over all points. A cloud
+  /// without creases (a sphere) then has small penalties everywhere.
+  Max,
+  /// Scale-free: w = 1 - min(1, kappa mu / kappa_mu_ref); kappa mu is the
+  /// bending over one sample spacing, large on a crease, small on a
+  /// well-sampled smooth surface.
+  Spacing,
+};
+
+/// The two readings of the directional term of Sec. 3.2.
+enum class DirectionalTerm {
+  /// As printed: |w(p) . u| = s(p) |e2 . u|; smallest for an edge across e2.
+  Printed,
+  /// Favoring edges along e2: crease s(p) + (1 - s(p)) |e2 x u|, border
+  /// s(p) |e2 x u|; smallest for an edge along e2.
+  Along,
+};
+
+/// Loss applied to each squared residual s = (distance / unit)^2, with
+/// a = RefineOptions::scale (Ceres' HuberLoss and CauchyLoss).
+enum class RobustLoss {
+  None,    ///< rho(s) = s: plain least squares
+  Huber,   ///< rho(s) = s for s <= a^2, 2 a sqrt(s) - a^2 beyond: convex, bounded influence
+  Cauchy,  ///< rho(s) = a^2 log(1 + s / a^2): redescending, far outliers lose their influence
+};
+
+/// How the linear wedge and corner fits are refined.
+enum class RefineMethod {
+  None,   ///< keep the linear fits
+  Ceres,  ///< robust nonlinear least squares (refine.h)
+};
+
+/// Qhull failed on input that passed the preconditions of delaunay_graph.
+/// The message is one line and ends with Qhull's own error line
+/// ("QHnnnn qhull ... error ...").
+class DelaunayError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The plane { x : normal . x = offset } with a unit normal.
+struct Plane {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double offset = 0.0;
+
+  /// Signed distance of x (positive on the side the normal points to).
+  double signed_distance(const Eigen::Vector3d& x) const { return normal.dot(x) - offset; }
 };
 
 /// A point cloud: positions and, optionally, normals.

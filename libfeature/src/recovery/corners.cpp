@@ -1,4 +1,4 @@
-#include "featline/recovery/corners.h"
+#include "recover/corners.h"
 
 #include <Eigen/Eigenvalues>
 #include <cassert>

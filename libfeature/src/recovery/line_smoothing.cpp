@@ -1,4 +1,4 @@
-#include "featline/recovery/line_smoothing.h"
+#include "recover/line_smoothing.h"
 
 #include <Eigen/Cholesky>
 #include <algorithm>

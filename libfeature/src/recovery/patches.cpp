@@ -1,4 +1,4 @@
-#include "featline/recovery/patches.h"
+#include "geometry/patches.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>

@@ -1,4 +1,4 @@
-#include "featline/recovery/refine.h"
+#include "recover/refine.h"
 
 #include <ceres/ceres.h>
 #include <ceres/sphere_manifold.h>

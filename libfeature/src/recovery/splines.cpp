@@ -1,4 +1,4 @@
-#include "featline/recovery/splines.h"
+#include "recover/splines.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Sparse>

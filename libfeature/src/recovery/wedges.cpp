@@ -1,4 +1,4 @@
-#include "featline/recovery/wedges.h"
+#include "recover/wedges.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-#include "featline/penalties.h"
+#include "detect/penalties.h"
 
 namespace featline {
 namespace {

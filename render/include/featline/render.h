@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "featline/feature_result.h"
+#include "featline/result.h"
 #include "featline/types.h"
 
 namespace featline {

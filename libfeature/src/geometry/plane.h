@@ -7,16 +7,9 @@
 #include <cstddef>
 #include <limits>
 
+#include "featline/types.h"
+
 namespace featline {
-
-/// The plane { x : normal . x = offset } with a unit normal.
-struct Plane {
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
-  double offset = 0.0;
-
-  /// Signed distance of x (positive on the side the normal points to).
-  double signed_distance(const Eigen::Vector3d& x) const { return normal.dot(x) - offset; }
-};
 
 /// Angle between the lines of two directions (e.g. two planes' normals),
 /// in [0, pi / 2] radians.

@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "featline/recovery/plane.h"
+#include "geometry/plane.h"
 
 namespace featline {
 

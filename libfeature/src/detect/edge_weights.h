@@ -4,19 +4,10 @@
 
 #include <vector>
 
-#include "featline/penalties.h"
+#include "detect/penalties.h"
 #include "featline/types.h"
 
 namespace featline {
-
-/// The two readings of the directional term of Sec. 3.2.
-enum class DirectionalTerm {
-  /// As printed: |w(p) . u| = s(p) |e2 . u|; smallest for an edge across e2.
-  Printed,
-  /// Favoring edges along e2: crease s(p) + (1 - s(p)) |e2 x u|, border
-  /// s(p) |e2 x u|; smallest for an edge along e2.
-  Along,
-};
 
 /// Options of the edge weights.
 struct EdgeWeightOptions {

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "featline/edge_weights.h"
+#include "detect/edge_weights.h"
 #include "featline/types.h"
 
 namespace featline {

@@ -9,8 +9,8 @@
 #include <Eigen/Core>
 #include <cstdint>
 
-#include "featline/recovery/plane.h"
 #include "featline/types.h"
+#include "geometry/plane.h"
 
 namespace featline {
 

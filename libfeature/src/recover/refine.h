@@ -15,18 +15,10 @@
 #include <cstdint>
 #include <vector>
 
-#include "featline/recovery/plane.h"
 #include "featline/types.h"
+#include "geometry/plane.h"
 
 namespace featline {
-
-/// Loss applied to each squared residual s = (distance / unit)^2, with
-/// a = RefineOptions::scale (Ceres' HuberLoss and CauchyLoss).
-enum class RobustLoss {
-  None,    ///< rho(s) = s: plain least squares
-  Huber,   ///< rho(s) = s for s <= a^2, 2 a sqrt(s) - a^2 beyond: convex, bounded influence
-  Cauchy,  ///< rho(s) = a^2 log(1 + s / a^2): redescending, far outliers lose their influence
-};
 
 /// Options of refine_wedge and refine_corner.
 struct RefineOptions {

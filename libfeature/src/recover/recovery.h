@@ -6,19 +6,12 @@
 #include <cstdint>
 #include <vector>
 
-#include "featline/feature_result.h"
-#include "featline/recovery/refine.h"
-#include "featline/recovery/splines.h"
-#include "featline/recovery_result.h"
+#include "featline/result.h"
 #include "featline/types.h"
+#include "recover/refine.h"
+#include "recover/splines.h"
 
 namespace featline {
-
-/// How the linear wedge and corner fits are refined.
-enum class RefineMethod {
-  None,   ///< keep the linear fits
-  Ceres,  ///< robust nonlinear least squares (refine.h)
-};
 
 struct RecoveryOptions {
   SplineOptions spline;  ///< spline smoothing of the strips (Sec. 4.1); knot spacing in units of mu

@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "featline/feature_result.h"
+#include "featline/result.h"
 #include "featline/types.h"
 
 namespace featline {

@@ -13,14 +13,6 @@
 
 namespace featline {
 
-/// Qhull failed on input that passed the preconditions of delaunay_graph.
-/// The message is one line and ends with Qhull's own error line
-/// ("QHnnnn qhull ... error ...").
-class DelaunayError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
 /// Options of delaunay_graph.
 struct DelaunayOptions {
   /// Long-triangle filter (paper Sec. 2.1, ALGORITHM.md Sec. 1.4): a

@@ -8,17 +8,6 @@
 
 namespace featline {
 
-/// How the curvature penalty (4) is normalized.
-enum class CurvatureScale {
-  /// Eq. (4) as printed: w = 1 - kappa / kappa_max over all points. A cloud
-  /// without creases (a sphere) then has small penalties everywhere.
-  Max,
-  /// Scale-free: w = 1 - min(1, kappa mu / kappa_mu_ref); kappa mu is the
-  /// bending over one sample spacing, large on a crease, small on a
-  /// well-sampled smooth surface.
-  Spacing,
-};
-
 /// Options of compute_penalties.
 struct PenaltyOptions {
   int rings = 1;  ///< neighborhood radius in graph edges (Sec. 3.1: 1 clean, 2-5 noisy)

@@ -10,8 +10,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "featline/recovery/plane.h"
 #include "featline/types.h"
+#include "geometry/plane.h"
 
 namespace featline {
 

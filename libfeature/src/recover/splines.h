@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "featline/result.h"
 #include "featline/types.h"
 
 namespace featline {
@@ -20,35 +21,6 @@ struct SplineOptions {
   /// vertices well posed; values below 1e-9 act as 1e-9.
   double smoothing = 1e-3;
   void validate() const;
-};
-
-/// A uniform B-spline curve on the parameter domain [t_begin, t_end].
-///
-/// With m spans of length h = (t_end - t_begin) / m and degree p, `knots`
-/// always holds m + 2p + 1 ascending values:
-/// - open (clamped): p + 1 copies of t_begin, t_begin + i h (i = 1..m-1),
-///   p + 1 copies of t_end; m + p control points.
-/// - closed (periodic): knots[j] = t_begin + (j - p) h, j = 0..m+2p; m control
-///   points, the j-th B-spline (j = 0..m+p-1) weighs control.row(j mod m), so
-///   the curve is C^(p-1) across the seam t_begin == t_end.
-/// A curve of zero length (all vertices coincident) has degree 0, one
-/// control point and t_begin == t_end; it is that constant point. (If the
-/// least-squares solve ever failed, fit_spline returns the same constant at
-/// the centroid over the full domain.)
-struct Spline {
-  int degree = 3;                 ///< p
-  bool closed = false;            ///< periodic (a loop)
-  std::vector<double> knots;      ///< m + 2p + 1 values, see above
-  Points control;                 ///< (m + p) x 3 (open) or m x 3 (closed)
-  double t_begin = 0, t_end = 0;  ///< parameter domain (chord length); closed: period = t_end - t_begin
-
-  /// Number of spans m.
-  int spans() const { return static_cast<int>(knots.size()) - 2 * degree - 1; }
-  /// s(t). Closed: t wraps around the period; open: t is clamped to the domain.
-  Eigen::Vector3d position(double t) const;
-  /// First derivative ds/dt (about unit length for chord-length parameters),
-  /// with the same handling of t as position(). Zero for a constant curve.
-  Eigen::Vector3d derivative(double t) const;
 };
 
 /// Result of fit_spline.
@@ -75,14 +47,5 @@ struct SplineFit {
 /// @param[in] closed   fit a periodic spline (loop)
 /// @param[in] unit     > 0, length unit of opt.knot_spacing (the sampling density mu)
 SplineFit fit_spline(const Points& vertices, bool closed, double unit, const SplineOptions& opt = {});
-
-/// Points along the spline about `step` apart in arc length: an integer
-/// number of equal arc-length pieces, the count rounded from length / step.
-/// Open curves include both ends (at least 2 points); closed curves do not
-/// repeat the first point (at least 3 points). A zero-length curve gives
-/// its one point.
-/// @param[in] step > 0, length units
-/// @return K x 3 positions in curve order, starting at s(t_begin)
-Points sample_spline(const Spline& spline, double step);
 
 }  // namespace featline
