@@ -230,6 +230,178 @@ FeatureCounts count_features(const FeatureResult& result) {
 
 namespace {
 
+// The patterns of Sec. 3.2-3.3 from the candidate edges, and the normals'
+// orientation when `orient`.
+struct Patterns {
+  Points oriented;
+  std::vector<Edge> crease, border;
+  std::vector<StageTime> timings;  // in the order of the report
+};
+
+// Three independent tasks side by side (each single-threaded, so the
+// result does not depend on the thread count): the orientation of the
+// normals, which only the output uses, the crease pattern and the border
+// pattern. Their stage times overlap.
+Patterns find_patterns(const Points& pts, const NeighborGraph& graph, const PointPenalties& pen,
+                       const EdgeCandidates& cand, const StageOptions& opt, bool orient, bool border_pattern,
+                       double rho, int rho_edges, double mean_density, int threads) {
+  const std::size_t n = static_cast<std::size_t>(pts.rows());
+  Patterns out;
+  Points& oriented = out.oriented;
+  std::vector<Edge>&crease = out.crease, &border = out.border;
+  StageTime t_normals{"normals", 0}, t_crease_msg{"crease spanning graph", 0}, t_border_msg{"border spanning graph", 0},
+      t_bridge{"gap bridging", 0}, t_prune{"pruning", 0}, t_border_prune{"border pruning", 0},
+      t_merge{"junction merging", 0};
+  std::exception_ptr failure[3];
+  const auto since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+  };
+#pragma omp parallel sections num_threads(std::min(3, detail::resolve_threads(threads)))
+  {
+#pragma omp section
+    try {
+      if (orient) {
+        const auto t = std::chrono::steady_clock::now();
+        oriented = orient_normals(pts, graph, pen.normal);
+        t_normals.ms = since(t);
+      }
+    } catch (...) {
+      failure[0] = std::current_exception();
+    }
+#pragma omp section
+    try {
+      auto t = std::chrono::steady_clock::now();
+      std::vector<Edge> msg = minimum_spanning_graph(n, cand.crease, rho_edges);
+      t_crease_msg.ms = since(t);
+      // Crease gaps are bridged before pruning, so that a piece cut off
+      // near a corner is still attached when the spurs are judged.
+      if (opt.bridge_hops > 0) {
+        t = std::chrono::steady_clock::now();
+        msg = bridge_gaps(graph, pts, msg, rho_edges, opt.bridge_hops);
+        t_bridge.ms = since(t);
+      }
+      t = std::chrono::steady_clock::now();
+      crease = prune_pattern(n, msg, cand.crease, rho, opt.prune, &graph);
+      t_prune.ms = since(t);
+      if (opt.merge_junctions > 0 && !crease.empty()) {
+        t = std::chrono::steady_clock::now();
+        for (int round = 0; round < 3; ++round) {  // a merge can make strands parallel, and back
+          std::vector<Edge> merged =
+              merge_junctions(pts, crease, pen.corner, opt.merge_junctions * opt.penalties.rings * mean_density);
+          if (merged == crease) break;
+          crease = std::move(merged);
+        }
+        t_merge.ms = since(t);
+      }
+    } catch (...) {
+      failure[1] = std::current_exception();
+    }
+#pragma omp section
+    try {
+      if (border_pattern) {
+        auto t = std::chrono::steady_clock::now();
+        const std::vector<Edge> msg = minimum_spanning_graph(n, cand.border, rho_edges);
+        t_border_msg.ms = since(t);
+        // Border gaps are bridged after pruning, once the fragments on
+        // smooth parts are gone; bridging may leave a spur beside its
+        // target, so the bridged pattern is pruned again.
+        t = std::chrono::steady_clock::now();
+        border = prune_pattern(n, msg, cand.border, rho, opt.prune, &graph);
+        if (opt.border_bridge_hops > 0 && !border.empty())
+          border = prune_pattern(n, bridge_gaps(graph, pts, border, rho_edges, opt.border_bridge_hops), cand.border,
+                                 rho, opt.prune, &graph);
+        t_border_prune.ms = since(t);
+      }
+    } catch (...) {
+      failure[2] = std::current_exception();
+    }
+  }
+  for (const std::exception_ptr& f : failure)
+    if (f) std::rethrow_exception(f);
+  if (orient) out.timings.push_back(t_normals);
+  out.timings.push_back(t_crease_msg);
+  if (border_pattern) out.timings.push_back(t_border_msg);
+  if (opt.bridge_hops > 0) out.timings.push_back(t_bridge);
+  out.timings.push_back(t_prune);
+  if (border_pattern) out.timings.push_back(t_border_prune);
+  if (opt.merge_junctions > 0 && !crease.empty()) out.timings.push_back(t_merge);
+  return out;
+}
+
+// Recovery (Sec. 4) on the Morton-ordered points `pts`; its result goes to
+// `result` in input order, junctions in ascending input id.
+void recover_in_input_order(const Points& pts, const NeighborGraph& graph, const Eigen::VectorXd& mu,
+                            const std::vector<std::int32_t>& order, const RecoveryOptions& options,
+                            FeatureResult& result) {
+  const std::size_t n = order.size();
+  const auto N = static_cast<Eigen::Index>(n);
+  std::vector<std::int32_t> rank(n);  // input id -> Morton id
+  for (std::size_t i = 0; i < n; ++i) rank[static_cast<std::size_t>(order[i])] = static_cast<std::int32_t>(i);
+  std::vector<Strip> strips = result.strips;
+  for (Strip& s : strips)
+    for (std::int32_t& v : s.vertices) v = rank[static_cast<std::size_t>(v)];
+  std::vector<std::uint8_t> labels(n);
+  for (std::size_t i = 0; i < n; ++i) labels[i] = result.labels[static_cast<std::size_t>(order[i])];
+  RecoveryOptions ropt = options;
+  ropt.noise = result.noise.sigma;
+  RecoveryResult rec = recover_features(pts, graph, mu, strips, labels, ropt);
+  RecoveryResult& out = result.recovery;
+  out.positions.resize(N, 3);
+  out.side.assign(n, -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    out.positions.row(order[i]) = rec.positions.row(static_cast<Eigen::Index>(i));
+    out.side[static_cast<std::size_t>(order[i])] = rec.side[i];
+  }
+  out.splines = std::move(rec.splines);
+  out.lines = std::move(rec.lines);
+  out.smoothed = std::move(rec.smoothed);
+  // Junctions in ascending input id, their sector labels renumbered to match.
+  const std::size_t J = rec.junctions.size();
+  std::vector<std::size_t> by_id(J);
+  for (std::size_t j = 0; j < J; ++j) by_id[j] = j;
+  std::sort(by_id.begin(), by_id.end(), [&](std::size_t a, std::size_t b) {
+    return order[static_cast<std::size_t>(rec.junctions[a])] < order[static_cast<std::size_t>(rec.junctions[b])];
+  });
+  const auto first_sector = static_cast<std::int32_t>(2 * result.strips.size());
+  std::vector<std::int32_t> degree(J), new_base(J);
+  for (std::size_t j = 0; j < J; ++j) {
+    const std::int32_t end = j + 1 < J ? rec.sector_base[j + 1] : std::numeric_limits<std::int32_t>::max();
+    degree[j] = j + 1 < J ? end - rec.sector_base[j] : 0;
+  }
+  if (J > 0) {  // the last junction's degree: its planes, else its incident strip ends
+    std::int32_t ends = 0;
+    const std::int32_t last = rec.junctions[J - 1];
+    for (const Strip& st : strips)
+      if (!st.closed && st.vertices.size() >= 2 && st.kind == FeatureKind::Crease)
+        ends += (st.vertices.front() == last) + (st.vertices.back() == last);
+    const auto planes = static_cast<std::int32_t>(rec.corner_planes[J - 1].size());
+    degree[J - 1] = planes > 0 ? planes : ends;
+  }
+  std::int32_t base = first_sector;
+  for (const std::size_t j : by_id) {
+    new_base[j] = base;
+    base += degree[j];
+  }
+  for (std::int32_t& side : out.side) {
+    if (side < first_sector) continue;
+    const auto j = static_cast<std::size_t>(std::upper_bound(rec.sector_base.begin(), rec.sector_base.end(), side) -
+                                            rec.sector_base.begin() - 1);
+    side = new_base[j] + (side - rec.sector_base[j]);
+  }
+  for (const std::size_t j : by_id) {
+    out.junctions.push_back(order[static_cast<std::size_t>(rec.junctions[j])]);
+    out.sector_base.push_back(new_base[j]);
+    out.corners.push_back(rec.corners[j]);
+    out.corner_planes.push_back(std::move(rec.corner_planes[j]));
+    out.split_corners.push_back(std::move(rec.split_corners[j]));
+    out.passing_points.push_back(std::move(rec.passing_points[j]));
+  }
+  out.stats = rec.stats;
+  out.timings = rec.timings;
+  for (const auto& [name, ms] : rec.timings) result.timings.push_back({name, ms});
+  result.recovered = true;
+}
+
 // Detection on a cloud without exact duplicates; `order` is its Morton
 // order, which took `order_ms`.
 FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& given,
@@ -318,92 +490,12 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
   const int rho_edges = std::max(1, static_cast<int>(std::lround(result.rho)));
   clock.stop();
 
-  // Three independent tasks side by side (each single-threaded, so the
-  // result does not depend on the thread count): the orientation of the
-  // normals, which only the output uses, the crease pattern and the border
-  // pattern. Their stage times overlap.
   if (given.progress) given.progress("normals and patterns");
-  Points oriented;
-  std::vector<Edge> crease, border;
-  StageTime t_normals{"normals", 0}, t_crease_msg{"crease spanning graph", 0}, t_border_msg{"border spanning graph", 0},
-      t_bridge{"gap bridging", 0}, t_prune{"pruning", 0}, t_border_prune{"border pruning", 0},
-      t_merge{"junction merging", 0};
-  std::exception_ptr failure[3];
-  const auto since = [](std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
-  };
-#pragma omp parallel sections num_threads(std::min(3, detail::resolve_threads(threads)))
-  {
-#pragma omp section
-    try {
-      if (!cloud.has_normals()) {
-        const auto t = std::chrono::steady_clock::now();
-        oriented = orient_normals(pts, graph, pen.normal);
-        t_normals.ms = since(t);
-      }
-    } catch (...) {
-      failure[0] = std::current_exception();
-    }
-#pragma omp section
-    try {
-      auto t = std::chrono::steady_clock::now();
-      std::vector<Edge> msg = minimum_spanning_graph(n, cand.crease, rho_edges);
-      t_crease_msg.ms = since(t);
-      // Crease gaps are bridged before pruning, so that a piece cut off
-      // near a corner is still attached when the spurs are judged.
-      if (opt.bridge_hops > 0) {
-        t = std::chrono::steady_clock::now();
-        msg = bridge_gaps(graph, pts, msg, rho_edges, opt.bridge_hops);
-        t_bridge.ms = since(t);
-      }
-      t = std::chrono::steady_clock::now();
-      crease = prune_pattern(n, msg, cand.crease, result.rho, opt.prune, &graph);
-      t_prune.ms = since(t);
-      if (opt.merge_junctions > 0 && !crease.empty()) {
-        t = std::chrono::steady_clock::now();
-        for (int round = 0; round < 3; ++round) {  // a merge can make strands parallel, and back
-          std::vector<Edge> merged =
-              merge_junctions(pts, crease, pen.corner, opt.merge_junctions * opt.penalties.rings * result.mean_density);
-          if (merged == crease) break;
-          crease = std::move(merged);
-        }
-        t_merge.ms = since(t);
-      }
-    } catch (...) {
-      failure[1] = std::current_exception();
-    }
-#pragma omp section
-    try {
-      if (given.border) {
-        auto t = std::chrono::steady_clock::now();
-        const std::vector<Edge> msg = minimum_spanning_graph(n, cand.border, rho_edges);
-        t_border_msg.ms = since(t);
-        // Border gaps are bridged after pruning, once the fragments on
-        // smooth parts are gone; bridging may leave a spur beside its
-        // target, so the bridged pattern is pruned again.
-        t = std::chrono::steady_clock::now();
-        border = prune_pattern(n, msg, cand.border, result.rho, opt.prune, &graph);
-        if (opt.border_bridge_hops > 0 && !border.empty())
-          border = prune_pattern(n, bridge_gaps(graph, pts, border, rho_edges, opt.border_bridge_hops), cand.border,
-                                 result.rho, opt.prune, &graph);
-        t_border_prune.ms = since(t);
-      }
-    } catch (...) {
-      failure[2] = std::current_exception();
-    }
-  }
-  for (const std::exception_ptr& f : failure)
-    if (f) std::rethrow_exception(f);
-  if (!cloud.has_normals()) {
-    set_oriented(oriented);
-    result.timings.push_back(t_normals);
-  }
-  result.timings.push_back(t_crease_msg);
-  if (given.border) result.timings.push_back(t_border_msg);
-  if (opt.bridge_hops > 0) result.timings.push_back(t_bridge);
-  result.timings.push_back(t_prune);
-  if (given.border) result.timings.push_back(t_border_prune);
-  if (opt.merge_junctions > 0 && !crease.empty()) result.timings.push_back(t_merge);
+  const Patterns found = find_patterns(pts, graph, pen, cand, opt, !cloud.has_normals(), given.border, result.rho,
+                                       rho_edges, result.mean_density, threads);
+  if (!cloud.has_normals()) set_oriented(found.oriented);
+  result.timings.insert(result.timings.end(), found.timings.begin(), found.timings.end());
+  const std::vector<Edge>&crease = found.crease, &border = found.border;
 
   clock.start("strips");
   result.crease_edges = to_input_ids(crease, order);
@@ -415,71 +507,7 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
 
   if (given.recover) {
     if (given.progress) given.progress("recovery");
-    std::vector<std::int32_t> rank(n);  // input id -> Morton id
-    for (std::size_t i = 0; i < n; ++i) rank[static_cast<std::size_t>(order[i])] = static_cast<std::int32_t>(i);
-    std::vector<Strip> strips = result.strips;
-    for (Strip& s : strips)
-      for (std::int32_t& v : s.vertices) v = rank[static_cast<std::size_t>(v)];
-    std::vector<std::uint8_t> labels(n);
-    for (std::size_t i = 0; i < n; ++i) labels[i] = result.labels[static_cast<std::size_t>(order[i])];
-    RecoveryOptions ropt = opt.recovery;
-    ropt.noise = result.noise.sigma;
-    RecoveryResult rec = recover_features(pts, graph, mu, strips, labels, ropt);
-    RecoveryResult& out = result.recovery;
-    out.positions.resize(N, 3);
-    out.side.assign(n, -1);
-    for (std::size_t i = 0; i < n; ++i) {
-      out.positions.row(order[i]) = rec.positions.row(static_cast<Eigen::Index>(i));
-      out.side[static_cast<std::size_t>(order[i])] = rec.side[i];
-    }
-    out.splines = std::move(rec.splines);
-    out.lines = std::move(rec.lines);
-    out.smoothed = std::move(rec.smoothed);
-    // Junctions in ascending input id, their sector labels renumbered to match.
-    const std::size_t J = rec.junctions.size();
-    std::vector<std::size_t> by_id(J);
-    for (std::size_t j = 0; j < J; ++j) by_id[j] = j;
-    std::sort(by_id.begin(), by_id.end(), [&](std::size_t a, std::size_t b) {
-      return order[static_cast<std::size_t>(rec.junctions[a])] < order[static_cast<std::size_t>(rec.junctions[b])];
-    });
-    const auto first_sector = static_cast<std::int32_t>(2 * result.strips.size());
-    std::vector<std::int32_t> degree(J), new_base(J);
-    for (std::size_t j = 0; j < J; ++j) {
-      const std::int32_t end = j + 1 < J ? rec.sector_base[j + 1] : std::numeric_limits<std::int32_t>::max();
-      degree[j] = j + 1 < J ? end - rec.sector_base[j] : 0;
-    }
-    if (J > 0) {  // the last junction's degree: its planes, else its incident strip ends
-      std::int32_t ends = 0;
-      const std::int32_t last = rec.junctions[J - 1];
-      for (const Strip& st : strips)
-        if (!st.closed && st.vertices.size() >= 2 && st.kind == FeatureKind::Crease)
-          ends += (st.vertices.front() == last) + (st.vertices.back() == last);
-      const auto planes = static_cast<std::int32_t>(rec.corner_planes[J - 1].size());
-      degree[J - 1] = planes > 0 ? planes : ends;
-    }
-    std::int32_t base = first_sector;
-    for (const std::size_t j : by_id) {
-      new_base[j] = base;
-      base += degree[j];
-    }
-    for (std::int32_t& side : out.side) {
-      if (side < first_sector) continue;
-      const auto j = static_cast<std::size_t>(std::upper_bound(rec.sector_base.begin(), rec.sector_base.end(), side) -
-                                              rec.sector_base.begin() - 1);
-      side = new_base[j] + (side - rec.sector_base[j]);
-    }
-    for (const std::size_t j : by_id) {
-      out.junctions.push_back(order[static_cast<std::size_t>(rec.junctions[j])]);
-      out.sector_base.push_back(new_base[j]);
-      out.corners.push_back(rec.corners[j]);
-      out.corner_planes.push_back(std::move(rec.corner_planes[j]));
-      out.split_corners.push_back(std::move(rec.split_corners[j]));
-      out.passing_points.push_back(std::move(rec.passing_points[j]));
-    }
-    out.stats = rec.stats;
-    out.timings = rec.timings;
-    for (const auto& [name, ms] : rec.timings) result.timings.push_back({name, ms});
-    result.recovered = true;
+    recover_in_input_order(pts, graph, mu, order, opt.recovery, result);
   }
   return result;
 }
