@@ -26,8 +26,8 @@
 
 #include "detect/delaunay.h"
 #include "featline/enrich.h"
-#include "featline/extract.h"
 #include "featline/io.h"
+#include "featline/extract.h"
 #include "geometry/triangles.h"
 #include "mesh_metrics.h"
 #include "metrics.h"

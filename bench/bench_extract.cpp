@@ -35,8 +35,8 @@
 #include <string>
 #include <vector>
 
-#include "featline/extract.h"
 #include "featline/io.h"
+#include "featline/extract.h"
 #include "metrics.h"
 #include "shapes.h"
 

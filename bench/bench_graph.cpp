@@ -21,8 +21,8 @@
 
 #include "detail/morton.h"
 #include "detect/delaunay.h"
-#include "detect/neighbor_graph.h"
 #include "featline/io.h"
+#include "detect/neighbor_graph.h"
 #include "shapes.h"
 
 namespace {

@@ -34,9 +34,9 @@
 #include <utility>
 #include <vector>
 
-#include "featline/extract.h"
 #include "featline/io.h"
 #include "featline/mesher/mesher.h"
+#include "featline/extract.h"
 #include "mesh_metrics.h"
 #include "shapes.h"
 
@@ -202,10 +202,8 @@ void print(const std::vector<Field>& fields, bool json) {
     for (std::size_t i = 0; i < fields.size(); ++i) {
       const Field& f = fields[i];
       std::string v = f.text;
-      if (!f.is_number)
-        v = json_string(v);
-      else if (v == "inf" || v == "nan")
-        v = "null";
+      if (!f.is_number) v = json_string(v);
+      else if (v == "inf" || v == "nan") v = "null";
       std::cout << (i ? ", " : "") << json_string(f.key) << ": " << v;
     }
     std::cout << "}\n";

@@ -21,9 +21,9 @@
 #include <vector>
 
 #include "detect/density.h"
+#include "featline/io.h"
 #include "detect/neighbor_graph.h"
 #include "featline/extract.h"
-#include "featline/io.h"
 #include "metrics.h"
 #include "shapes.h"
 

@@ -25,8 +25,8 @@
 #include <string>
 #include <vector>
 
-#include "featline/extract.h"
 #include "featline/io.h"
+#include "featline/extract.h"
 #include "featline/render.h"
 #include "shapes.h"
 

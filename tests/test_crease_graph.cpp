@@ -8,9 +8,9 @@
 #include <iostream>
 #include <vector>
 
+#include "featline/mesher/crease_graph.h"
 #include "detect/neighbor_graph.h"
 #include "featline/extract.h"
-#include "featline/mesher/crease_graph.h"
 #include "shapes.h"
 
 namespace featline::mesher {
@@ -83,7 +83,8 @@ TEST(CreaseGraph, CubeEdgesAcrossFacesAreCut) {
     std::cout << "cube noise " << noise << ": " << st.edges << " edges, cut " << st.cut_crease << " crease, "
               << st.cut_sector << " sector, " << st.cut_mixed << " mixed; across faces " << c.cross << ", kept "
               << c.cross_kept << " (" << c.cross_kept_far << " with both ends over " << far / r.mean_density
-              << " mu from the edges); within a face " << c.same << ", cut " << c.same_cut << '\n';
+              << " mu from the edges); within a face "
+              << c.same << ", cut " << c.same_cut << '\n';
     EXPECT_EQ(st.edges, g.num_edges());
     EXPECT_EQ(st.edges - st.cut_crease - st.cut_sector - st.cut_mixed, cut.num_edges());
     EXPECT_GT(st.cut_sector, 0u);

@@ -14,8 +14,8 @@
 
 #include "detect/delaunay.h"
 #include "featline/enrich.h"
-#include "featline/extract.h"
 #include "featline/io.h"
+#include "featline/extract.h"
 #include "mesh_metrics.h"
 #include "metrics.h"
 #include "shapes.h"

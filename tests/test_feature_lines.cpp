@@ -8,8 +8,8 @@
 #include <map>
 #include <vector>
 
-#include "featline/extract.h"
 #include "recover/feature_lines.h"
+#include "featline/extract.h"
 #include "shapes.h"
 
 namespace featline {

@@ -12,8 +12,8 @@
 #include <string>
 
 #include "featline/enrich.h"
-#include "featline/extract.h"
 #include "featline/mesher/mesher.h"
+#include "featline/extract.h"
 #include "metrics.h"
 #include "shapes.h"
 

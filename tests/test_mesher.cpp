@@ -10,9 +10,9 @@
 #include <iostream>
 #include <map>
 
-#include "featline/extract.h"
 #include "featline/io.h"
 #include "featline/mesher/mesher.h"
+#include "featline/extract.h"
 #include "mesh_metrics.h"
 #include "shapes.h"
 

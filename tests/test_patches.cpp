@@ -13,8 +13,8 @@
 
 #include "featline/extract.h"
 #include "geometry/patches.h"
-#include "metrics.h"
 #include "recover/wedges.h"
+#include "metrics.h"
 #include "shapes.h"
 
 namespace featline {

@@ -2,10 +2,16 @@
 /// The 3x3 eigen-solver, the angular gap of Eq. (7) and the point
 /// penalties (1)-(8) on shapes with known features (paper Sec. 3.1).
 
+#include "detect/density.h"
+#include "detect/neighbor_graph.h"
+#include "detect/penalties.h"
+#include "shapes.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -16,11 +22,6 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include "detect/density.h"
-#include "detect/neighbor_graph.h"
-#include "detect/penalties.h"
-#include "shapes.h"
 
 namespace featline {
 namespace {
@@ -159,14 +160,15 @@ Points ring_points(const std::vector<double>& angles, const Eigen::Matrix3d& r, 
   p.row(0).setZero();  // the center itself
   for (std::size_t j = 0; j < angles.size(); ++j) {
     const double rad = 1.0 + 0.1 * static_cast<double>(j % 3);
-    const Eigen::Vector3d v =
-        r * Eigen::Vector3d(rad * std::cos(angles[j]), rad * std::sin(angles[j]), lift * (j % 2 ? 1.0 : -1.0));
+    const Eigen::Vector3d v = r * Eigen::Vector3d(rad * std::cos(angles[j]), rad * std::sin(angles[j]),
+                                                  lift * (j % 2 ? 1.0 : -1.0));
     p.row(static_cast<Eigen::Index>(j) + 1) = v.transpose();
   }
   return p;
 }
 
-double gap_of(const std::vector<double>& angles, const Eigen::Matrix3d& r, double lift, bool include_center) {
+double gap_of(const std::vector<double>& angles, const Eigen::Matrix3d& r, double lift,
+              bool include_center) {
   const Points p = ring_points(angles, r, lift);
   std::vector<std::int32_t> ids;
   if (include_center) ids.push_back(0);
@@ -268,9 +270,9 @@ std::vector<std::size_t> points_where(const Points& p, Pred pred) {
 }
 
 void report(const std::string& what, const std::vector<double>& v) {
-  std::cout << std::fixed << std::setprecision(3) << "  " << std::left << std::setw(34) << what << " n=" << std::setw(5)
-            << v.size() << " q10=" << quantile(v, 0.1) << " median=" << quantile(v, 0.5) << " q90=" << quantile(v, 0.9)
-            << "\n";
+  std::cout << std::fixed << std::setprecision(3) << "  " << std::left << std::setw(34) << what
+            << " n=" << std::setw(5) << v.size() << " q10=" << quantile(v, 0.1)
+            << " median=" << quantile(v, 0.5) << " q90=" << quantile(v, 0.9) << "\n";
 }
 
 void expect_ranges(const PointPenalties& pen, Eigen::Index n) {
@@ -329,8 +331,8 @@ void expect_matches_reference(const Analysis& a, std::size_t i, int rings) {
     EXPECT_NEAR(a.pen.curvature[ii] * mu, 2.0 * std::abs(e.col(0).dot(p - c)) / mu, tol);  // Eq. (3)
   }
   EXPECT_NEAR(a.pen.crease[ii], std::max(l[1] - l[0], std::abs(l[2] - (l[0] + l[1]))) / l[2], tol);  // Eq. (5)
-  EXPECT_NEAR(a.pen.border1[ii], std::abs(l[2] - 2.0 * l[1]) / l[2], tol);                           // Eq. (6)
-  EXPECT_NEAR(a.pen.corner[ii], (l[2] - l[0]) / l[2], tol);                                          // Eq. (8)
+  EXPECT_NEAR(a.pen.border1[ii], std::abs(l[2] - 2.0 * l[1]) / l[2], tol);  // Eq. (6)
+  EXPECT_NEAR(a.pen.corner[ii], (l[2] - l[0]) / l[2], tol);                // Eq. (8)
   // Vectors are the solver's columns (up to sign) when the values are apart.
   if (l[1] - l[0] > 1e-3 * l[2]) {
     EXPECT_NEAR(std::abs(a.pen.normal.row(ii).dot(e.col(0).transpose())), 1.0, 1e-6);
@@ -434,8 +436,7 @@ TEST(ComputePenalties, RightAngleWedgeApex) {
     const std::vector<double> co_flat = select(a.pen.corner, flat);
     std::vector<double> angle;
     for (const std::size_t i : apex)
-      angle.push_back(std::acos(std::min(1.0, std::abs(a.pen.direction(static_cast<Eigen::Index>(i), 0)))) * 180.0 /
-                      kPi);
+      angle.push_back(std::acos(std::min(1.0, std::abs(a.pen.direction(static_cast<Eigen::Index>(i), 0)))) * 180.0 / kPi);
     report("crease (5), apex" + r, cr_apex);
     report("crease (5), flat" + r, cr_flat);
     report("corner (8), apex" + r, co_apex);
@@ -471,9 +472,7 @@ TEST(ComputePenalties, NoisyWedgeWithTwoRings) {
     const std::vector<double> cr_flat = select(a.pen.crease, flat);
     report("crease, apex, rings=" + std::to_string(rings), cr_apex);
     report("crease, flat, rings=" + std::to_string(rings), cr_flat);
-    if (rings == 2) {
-      EXPECT_LT(quantile(cr_apex, 0.5), quantile(cr_flat, 0.5) - 0.2);
-    }
+    if (rings == 2) { EXPECT_LT(quantile(cr_apex, 0.5), quantile(cr_flat, 0.5) - 0.2); }
   }
 }
 
@@ -566,10 +565,8 @@ TEST(ComputePenalties, SpacingCurvatureScaleOnSphereAndCube) {
     for (Eigen::Index i = 0; i < pen.w_kappa.size(); ++i)
       ASSERT_NEAR(pen.w_kappa[i], std::clamp(1.0 - pen.curvature[i] * mu[i] / po.kappa_mu_ref, 0.0, 1.0), 1e-12);
     std::cout << (sphere ? "sphere" : "cube") << ": w_kappa min " << pen.w_kappa.minCoeff() << "\n";
-    if (sphere)
-      EXPECT_GT(pen.w_kappa.minCoeff(), 0.4);
-    else
-      EXPECT_LT(pen.w_kappa.minCoeff(), 0.2);  // points on the cube's edges
+    if (sphere) EXPECT_GT(pen.w_kappa.minCoeff(), 0.4);
+    else EXPECT_LT(pen.w_kappa.minCoeff(), 0.2);  // points on the cube's edges
   }
 }
 

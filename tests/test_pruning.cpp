@@ -3,6 +3,8 @@
 /// All cases use rho = 20: branches shallower than 10 edges are short;
 /// the component filter is tested with an explicit factor and the default.
 
+#include "detect/pruning.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,8 +13,6 @@
 #include <ostream>
 #include <stdexcept>
 #include <vector>
-
-#include "detect/pruning.h"
 
 namespace featline {
 /// Readable Edge values in failure messages.
@@ -183,11 +183,11 @@ TEST(PrunePattern, ShortIsolatedComponents) {
 
 TEST(PrunePattern, CleanPatternsAreUnchanged) {
   Builder b;
-  b.path(-1, 40);            // a path
-  const int first = b.next;  // a loop
+  b.path(-1, 40);                  // a path
+  const int first = b.next;        // a loop
   const int last = b.path(-1, 29);
   b.edge(last, first);
-  const int c = b.next++;  // a junction of three long branches
+  const int c = b.next++;          // a junction of three long branches
   for (int i = 0; i < 3; ++i) b.path(c, 12);
   EXPECT_TRUE(same_edges(prune(b), sorted(b.edges)));
   EXPECT_TRUE(prune_pattern(10, {}, {}, kRho).empty());

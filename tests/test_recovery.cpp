@@ -17,12 +17,12 @@
 
 #include "detect/delaunay.h"
 #include "detect/density.h"
+#include "featline/io.h"
 #include "detect/neighbor_graph.h"
 #include "detect/noise.h"
 #include "featline/extract.h"
-#include "featline/io.h"
-#include "metrics.h"
 #include "recover/recovery.h"
+#include "metrics.h"
 #include "shapes.h"
 
 #ifndef FEATLINE_DATA

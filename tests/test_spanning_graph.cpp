@@ -2,18 +2,18 @@
 /// The Kruskal-like minimum spanning graph with the long-cycle allowance
 /// rho (paper Sec. 3.2) on hand-made graphs and against a reference.
 
-#include <gtest/gtest.h>
-
-#include <algorithm>
-#include <deque>
-#include <ostream>
-#include <set>
-#include <utility>
-#include <vector>
-
 #include "detect/neighbor_graph.h"
 #include "detect/spanning_graph.h"
 #include "shapes.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <ostream>
+#include <deque>
+#include <set>
+#include <utility>
+#include <vector>
 
 namespace featline {
 /// Readable Edge values in failure messages.
@@ -27,7 +27,9 @@ WeightedEdge we(int a, int b, float w) {
   return {static_cast<std::int32_t>(std::min(a, b)), static_cast<std::int32_t>(std::max(a, b)), w};
 }
 
-Edge ed(int a, int b) { return {static_cast<std::int32_t>(std::min(a, b)), static_cast<std::int32_t>(std::max(a, b))}; }
+Edge ed(int a, int b) {
+  return {static_cast<std::int32_t>(std::min(a, b)), static_cast<std::int32_t>(std::max(a, b))};
+}
 
 /// A ring 0-1-...-(n-1)-0 whose closing edge (0, n-1) is the heaviest.
 std::vector<WeightedEdge> ring(int n) {
@@ -61,8 +63,8 @@ TEST(MinimumSpanningGraph, RhoBoundaryIsThePathLength) {
 
 TEST(MinimumSpanningGraph, TreeInputIsKeptWhole) {
   // Two trees on 0..6 and 7..9 (a forest); vertex 10 is isolated.
-  const std::vector<WeightedEdge> forest = {we(0, 1, 0.1f),  we(7, 8, 0.15f), we(1, 2, 0.2f), we(1, 3, 0.3f),
-                                            we(8, 9, 0.35f), we(3, 4, 0.4f),  we(4, 5, 0.5f), we(4, 6, 0.6f)};
+  const std::vector<WeightedEdge> forest = {we(0, 1, 0.1f), we(7, 8, 0.15f), we(1, 2, 0.2f), we(1, 3, 0.3f),
+                                            we(8, 9, 0.35f), we(3, 4, 0.4f), we(4, 5, 0.5f), we(4, 6, 0.6f)};
   const std::vector<Edge> out = minimum_spanning_graph(11, forest, 3);
   std::vector<Edge> expected;
   for (const WeightedEdge& e : forest) expected.push_back({e.a, e.b});
@@ -156,6 +158,7 @@ TEST(MinimumSpanningGraph, EmptyInputs) {
   EXPECT_TRUE(minimum_spanning_graph(0, {}, 10).empty());
   EXPECT_TRUE(minimum_spanning_graph(5, {}, 10).empty());
 }
+
 
 // Points on the x axis, one every 1.0, with two pattern lines along it:
 // 0-1-...-9 and 12-13-...-30, leaving 10 and 11 off the pattern.

@@ -13,8 +13,8 @@
 #include "cli_util.h"
 #include "commands.h"
 #include "extraction.h"
-#include "featline/extract.h"
 #include "featline/io.h"
+#include "featline/extract.h"
 
 namespace featline::tools {
 namespace {

@@ -17,9 +17,9 @@
 #include "cli_util.h"
 #include "commands.h"
 #include "extraction.h"
-#include "featline/extract.h"
 #include "featline/io.h"
 #include "featline/mesher/mesher.h"
+#include "featline/extract.h"
 
 namespace featline::tools {
 namespace {

@@ -458,6 +458,9 @@ void gabriel_piece(const Points& q, const std::vector<std::int32_t>& ids, const 
   }
 }
 
+
+
+
 // Symmetric CSR graph of the edges of `tris` on m vertices.
 NeighborGraph triangle_graph(std::size_t m, const std::vector<Tri>& tris, int threads) {
   std::vector<std::int64_t> start(m + 1, 0);

@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "detail/parallel.h"
+#include "recover/feature_lines.h"
 #include "geometry/kdtree.h"
 #include "geometry/patches.h"
-#include "recover/feature_lines.h"
 
 namespace featline {
 

@@ -19,8 +19,8 @@ struct PointsAdaptor {
   }
 };
 
-using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointsAdaptor>, PointsAdaptor, 3,
-                                                 std::int32_t>;
+using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointsAdaptor>, PointsAdaptor,
+                                                 3, std::int32_t>;
 
 // A result set that stops at the first point closer than the limit.
 struct AnyCloser {

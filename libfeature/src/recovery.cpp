@@ -11,9 +11,9 @@
 
 #include "detail/parallel.h"
 #include "detect/neighborhoods.h"
-#include "geometry/patches.h"
 #include "recover/corners.h"
 #include "recover/line_smoothing.h"
+#include "geometry/patches.h"
 #include "recover/wedges.h"
 
 namespace featline {

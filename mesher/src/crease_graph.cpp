@@ -21,8 +21,8 @@ NeighborGraph crease_aware_graph(const Points& points, const NeighborGraph& grap
                  "points, graph and result differ in size");
   const RecoveryResult& rec = result.recovery;
   const std::vector<std::int32_t>& side = rec.side;
-  const std::int32_t strip_ids =
-      rec.sector_base.empty() ? std::numeric_limits<std::int32_t>::max() : rec.sector_base.front();
+  const std::int32_t strip_ids = rec.sector_base.empty() ? std::numeric_limits<std::int32_t>::max()
+                                                         : rec.sector_base.front();
   // Junction of a sector label: the last base not above it.
   auto junction_of = [&](std::int32_t label) {
     const auto it = std::upper_bound(rec.sector_base.begin(), rec.sector_base.end(), label);
@@ -30,8 +30,8 @@ NeighborGraph crease_aware_graph(const Points& points, const NeighborGraph& grap
   };
   // Junction index of each junction point id, for the strips' ends.
   std::vector<std::int32_t> junction_at(n, -1);
-  for (std::size_t j = 0; j < rec.junctions.size(); ++j)
-    junction_at[static_cast<std::size_t>(rec.junctions[j])] = static_cast<std::int32_t>(j);
+  for (std::size_t j = 0; j < rec.junctions.size(); ++j) junction_at[static_cast<std::size_t>(rec.junctions[j])] =
+      static_cast<std::int32_t>(j);
   auto strip_ends_at = [&](std::size_t s, std::size_t j) {
     const Strip& st = result.strips[s];
     if (st.vertices.empty() || st.closed) return false;

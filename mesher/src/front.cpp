@@ -19,8 +19,8 @@
 #include <unordered_set>
 #include <vector>
 
-#include "featline/mesher/mesher.h"
 #include "geometry/kdtree.h"
+#include "featline/mesher/mesher.h"
 #include "geometry/patches.h"
 #include "recover/wedges.h"
 #include "walks.h"

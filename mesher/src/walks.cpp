@@ -6,10 +6,10 @@
 #include <map>
 #include <numeric>
 
-#include "detect/neighbor_graph.h"
 #include "featline/mesher/crease_graph.h"
-#include "geometry/patches.h"
 #include "recover/feature_lines.h"
+#include "detect/neighbor_graph.h"
+#include "geometry/patches.h"
 #include "recover/wedges.h"
 
 namespace featline::mesher::detail {

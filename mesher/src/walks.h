@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "featline/result.h"
-#include "featline/types.h"
 #include "geometry/kdtree.h"
+#include "featline/types.h"
 
 namespace featline::mesher::detail {
 

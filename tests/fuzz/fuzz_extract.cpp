@@ -18,8 +18,8 @@
 
 #include "detect/delaunay.h"
 #include "featline/enrich.h"
-#include "featline/extract.h"
 #include "featline/io.h"
+#include "featline/extract.h"
 #include "fuzz_reader.h"
 
 namespace {

@@ -3,7 +3,7 @@
 /// Point-cloud enrichment along the recovered features (paper Sec. 5.2):
 /// new points on the feature lines, on the two fitted planes beside each
 /// crease and on the planes of each corner, so that an ordinary
-/// reconstruction (the Delaunay filter of delaunay.h) keeps the creases.
+/// reconstruction (the Delaunay filter of Sec. 2.1) keeps the creases.
 
 #include <cstddef>
 #include <cstdint>
@@ -31,7 +31,7 @@ struct EnrichOptions {
   /// recovery gave a side, RecoveryResult::side) onto their fitted plane.
   bool snap = false;
   /// Sample each side of a crease on a quadratic height field over its plane
-  /// (recovery/patches.h), which follows a curved face; false: the plane.
+  /// (the quadratic patches of the recovery), which follows a curved face; false: the plane.
   bool curved = true;
   int threads = 0;  ///< threads of the per-vertex fits (0: OpenMP's default); the result does not depend on it
   /// Throws std::invalid_argument unless 0 < line_spacing <= band, band is finite and threads >= 0.

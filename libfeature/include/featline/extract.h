@@ -131,8 +131,7 @@ struct AutoChoice {
 inline constexpr double kLossScalePerSigma = 3.0;
 
 /// The table: the clean, noisy and very noisy rows of the kNN graph, then
-/// those of the Delaunay graph. Calibrated on sampled cubes and fandisks
-/// (docs): the wedge and junction neighborhoods grow with the noise, since
+/// those of the Delaunay graph. The wedge and junction neighborhoods grow with the noise, since
 /// the plane fits' variance falls with their size; a wedge fit grows where
 /// both faces stay planar. alpha stays 0.5: with the spacing-scaled
 /// curvature penalty the paper's lower alpha for noisy data loses creases.

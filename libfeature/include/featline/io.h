@@ -124,7 +124,7 @@ class OutputBatch {
 void write_labels_ply(const std::string& path, const PointCloud& cloud, const FeatureResult& result);
 
 /// Writes ENRICHED.ply (binary little endian, `comment featline enriched`):
-/// per point float x y z, float nx ny nz and uchar added (enrich.h's
+/// per point float x y z, float nx ny nz and uchar added (enum
 /// Added: 0 input, 1 line, 2 crease plane, 3 corner plane), 25 bytes, in
 /// the order given. Written atomically.
 /// @throws IoError when writing fails; std::invalid_argument when the

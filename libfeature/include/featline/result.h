@@ -59,19 +59,19 @@ struct RecoveryStats {
   std::size_t splines = 0;        ///< strips and loops smoothed
   std::size_t wedges = 0;         ///< crease points with a two-plane fit
   std::size_t wedges_failed = 0;  ///< crease points left at their spline position
-  std::size_t wedges_grown = 0;   ///< crease points fitted on the wider neighborhood (RecoveryOptions::grow_rings)
-  std::size_t wedges_widest = 0;  ///< ... of wedges_grown: grown on to RecoveryOptions::widest_rings
-  /// crease points of `wedges` placed between the fits about them (RecoveryOptions::fit_stride)
+  std::size_t wedges_grown = 0;   ///< crease points fitted on the wider neighborhood (Tuning::grow_rings)
+  std::size_t wedges_widest = 0;  ///< ... of wedges_grown: grown on to Tuning::widest_rings
+  /// crease points of `wedges` placed between the fits about them (Tuning::fit_stride)
   std::size_t wedges_interpolated = 0;
   /// crease points of `wedges` placed on the line of a neighbor's fit,
   /// their own having failed (within 4 strip vertices, moving at most 1.2 mu)
   std::size_t wedges_borrowed = 0;
-  std::size_t wedges_curved = 0;  ///< crease points moved onto curved side patches (recovery/patches.h)
+  std::size_t wedges_curved = 0;  ///< crease points moved onto curved side patches (Tuning::curved)
   /// crease points whose fit from the votes' groups gave no line, fitted
-  /// again from consensus planes (RecoveryOptions; choice 28 of the README)
+  /// again from consensus planes (Tuning::wedge_restarts)
   std::size_t wedges_restarted = 0;
   /// crease points a junction placed, moved between that place and a wedge
-  /// fit of their own (RecoveryOptions::junction_wedges)
+  /// fit of their own (Tuning::junction_wedges)
   std::size_t wedges_beside_junctions = 0;
   std::size_t corners = 0;          ///< junctions with a corner fit
   std::size_t corners_failed = 0;   ///< junctions left at their detected position
@@ -80,8 +80,8 @@ struct RecoveryStats {
   /// ... of `corners`: fitted without the strips found to be no crease at
   /// the corner (spurs: two sectors of one face about them)
   std::size_t corners_spurs = 0;
-  std::size_t corners_grown = 0;   ///< ... of `corners`: fitted on the wider neighborhood (RecoveryOptions::grow_rings)
-  std::size_t corners_widest = 0;  ///< ... of corners_grown: grown on to RecoveryOptions::widest_rings
+  std::size_t corners_grown = 0;   ///< ... of `corners`: fitted on the wider neighborhood (Tuning::grow_rings)
+  std::size_t corners_widest = 0;  ///< ... of corners_grown: grown on to Tuning::widest_rings
   std::size_t refined = 0;         ///< Ceres refinements that were usable
   std::size_t refine_changed = 0;  ///< ... of which moved the feature by more than the change tolerance
   double refine_initial_cost = 0;  ///< sum of the robust costs at the linear fits
@@ -145,7 +145,8 @@ struct NoiseEstimate {
   std::size_t samples = 0;  ///< points the median was taken over
 };
 
-/// Parameters chosen from a noise estimate (the `--auto` of the tool).
+/// The parameters the noise estimate chooses (a row of auto_choices(),
+/// extract.h), or those a run used (FeatureResult::parameters).
 struct AutoParameters {
   std::string regime;           ///< "clean", "noisy" or "very noisy"
   int rings = 2;                ///< penalty neighborhood (Sec. 3.1)
@@ -154,12 +155,12 @@ struct AutoParameters {
   int bridge_hops = 2;          ///< crease gap bridging
   int recovery_rings = 3;       ///< neighborhood of the wedge fits (Sec. 4.1)
   int junction_rings = 4;       ///< neighborhood of the corner fits (Sec. 4.2)
-  int grow_rings = 0;           ///< wider wedge neighborhood where the faces stay planar (recovery.h; 0: none)
-  int widest_rings = 0;         ///< ... and the widest, tried by the grown fits (recovery.h; 0: none)
-  int fit_stride = 4;           ///< wedge fits at every fit_stride-th crease vertex (recovery.h)
+  int grow_rings = 0;           ///< wider wedge neighborhood where the faces stay planar (0: none)
+  int widest_rings = 0;         ///< ... and the widest, tried by the grown fits (0: none)
+  int fit_stride = 4;           ///< wedge fits at every fit_stride-th crease vertex (Sec. 4.1)
   double grow_tolerance = 0.3;  ///< ... taken where both sides' RMS residuals grow by at most this share
-  int mixture_iterations = 0;   ///< rounds of the wedge and junction mixture fits (recovery.h; 0: hard groups)
-  double loss_scale = 0.5;      ///< robust loss scale of the refinement, in mu (refine.h)
+  int mixture_iterations = 0;   ///< rounds of the wedge and junction mixture fits (0: hard groups)
+  double loss_scale = 0.5;      ///< robust loss scale of the refinement, in mu
 };
 
 /// Bits of the per-point label (the `label` property of LABELS.ply).
@@ -214,7 +215,7 @@ struct FeatureResult {
   RecoveryResult recovery;  ///< its result, point ids in input order; empty when it did not run
 
   NoiseEstimate noise;             ///< the cloud's estimated noise
-  AutoParameters parameters;       ///< the rings, alpha, tau, ... used: the given ones or the auto choice
+  AutoParameters parameters;       ///< the automatic parameters used: given, or chosen from `noise`
   std::size_t graph_edges = 0;     ///< undirected edges of the neighbor graph
   double mean_density = 0.0;       ///< mean of mu over all points
   double rho = 0.0;                ///< long-cycle allowance used (Sec. 3.2)

@@ -17,7 +17,7 @@ using Points = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 /// Which neighbor graph every stage works on (Sec. 2.1).
 enum class GraphKind {
   Knn,       ///< symmetric k nearest neighbors (the default)
-  Delaunay,  ///< edges of the Delaunay-filtered triangles (delaunay.h)
+  Delaunay,  ///< edges of the Delaunay-filtered triangles (Sec. 2.1)
 };
 
 /// How the curvature penalty (4) is normalized.
@@ -41,7 +41,7 @@ enum class DirectionalTerm {
 };
 
 /// Loss applied to each squared residual s = (distance / unit)^2, with
-/// a = RefineOptions::scale (Ceres' HuberLoss and CauchyLoss).
+/// a = Tuning::loss_scale (Ceres' HuberLoss and CauchyLoss).
 enum class RobustLoss {
   None,    ///< rho(s) = s: plain least squares
   Huber,   ///< rho(s) = s for s <= a^2, 2 a sqrt(s) - a^2 beyond: convex, bounded influence
@@ -51,7 +51,7 @@ enum class RobustLoss {
 /// How the linear wedge and corner fits are refined.
 enum class RefineMethod {
   None,   ///< keep the linear fits
-  Ceres,  ///< robust nonlinear least squares (refine.h)
+  Ceres,  ///< robust nonlinear least squares (Sec. 4)
 };
 
 /// Qhull failed on input that passed the preconditions of delaunay_graph.

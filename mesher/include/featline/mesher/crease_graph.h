@@ -14,10 +14,10 @@ namespace featline::mesher {
 
 /// Counts of crease_aware_graph.
 struct CreaseGraphStats {
-  std::size_t edges = 0;       ///< undirected edges of the input graph
-  std::size_t cut_crease = 0;  ///< cut between the two sides of one crease strip
-  std::size_t cut_sector = 0;  ///< cut between two sectors of one junction
-  std::size_t cut_mixed = 0;   ///< cut between a strip side and a junction sector at that strip's end
+  std::size_t edges = 0;        ///< undirected edges of the input graph
+  std::size_t cut_crease = 0;   ///< cut between the two sides of one crease strip
+  std::size_t cut_sector = 0;   ///< cut between two sectors of one junction
+  std::size_t cut_mixed = 0;    ///< cut between a strip side and a junction sector at that strip's end
 };
 
 /// `graph` (N vertices, input order) without the edges whose end points the

@@ -10,13 +10,14 @@
 /// only, so the creases stay sharp. mesh_surface meshes without features
 /// from one seed triangle.
 
-#include <array>
 #include <cstddef>
 #include <string>
+
+#include <array>
 #include <vector>
 
-#include "featline/mesher/check.h"
 #include "featline/result.h"
+#include "featline/mesher/check.h"
 #include "featline/types.h"
 
 namespace featline::mesher {
@@ -30,9 +31,9 @@ struct MeshOptions {
   /// Chordal error bound (sagitta of an edge over a circle of the patch's
   /// largest curvature), in mu.
   double max_error = 0.05;
-  double min_edge = 1.0;  ///< edge length clamp, in mu
-  double max_edge = 6.0;  ///< edge length clamp, in mu
-  int neighbors = 24;     ///< points of each local patch fit
+  double min_edge = 1.0;   ///< edge length clamp, in mu
+  double max_edge = 6.0;   ///< edge length clamp, in mu
+  int neighbors = 24;      ///< points of each local patch fit
   /// Safety cap on the triangles, as a multiple of the input points
   /// (the front stops and reports when it is reached).
   double max_triangles_per_point = 8.0;
@@ -53,18 +54,18 @@ struct MeshOptions {
 
 /// What mesh_surface produced.
 struct MeshResult {
-  Points vertices;                 ///< M x 3
-  Triangles triangles;             ///< oriented consistently, outward for the seed's normal
-  MeshCheck check;                 ///< check_mesh of the result
-  double mu = 0.0;                 ///< the mean spacing used for the relative options
-  std::size_t patches = 0;         ///< local patch fits
-  std::size_t closed_fronts = 0;   ///< front loops closed
-  std::size_t open_fronts = 0;     ///< holes left: groups of mesh border edges off the feature borders
-  bool capped = false;             ///< stopped at the triangle cap
-  std::size_t faces = 0;           ///< face walks the fronts started from (0 without features)
-  std::size_t holes_filled = 0;    ///< leftover front loops closed at the end
-  std::size_t repaired = 0;        ///< spots check_mesh found that were cut out and closed again
-  std::size_t pieces_dropped = 0;  ///< pieces with under 5% of the largest piece's triangles, dropped
+  Points vertices;      ///< M x 3
+  Triangles triangles;  ///< oriented consistently, outward for the seed's normal
+  MeshCheck check;      ///< check_mesh of the result
+  double mu = 0.0;      ///< the mean spacing used for the relative options
+  std::size_t patches = 0;        ///< local patch fits
+  std::size_t closed_fronts = 0;  ///< front loops closed
+  std::size_t open_fronts = 0;    ///< holes left: groups of mesh border edges off the feature borders
+  bool capped = false;            ///< stopped at the triangle cap
+  std::size_t faces = 0;          ///< face walks the fronts started from (0 without features)
+  std::size_t holes_filled = 0;   ///< leftover front loops closed at the end
+  std::size_t repaired = 0;       ///< spots check_mesh found that were cut out and closed again
+  std::size_t pieces_dropped = 0; ///< pieces with under 5% of the largest piece's triangles, dropped
   /// Mesh edges on the feature lines (vertex ids), with their kind.
   std::vector<std::array<std::int32_t, 2>> feature_edges;
   std::vector<FeatureKind> feature_kind;
