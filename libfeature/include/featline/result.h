@@ -146,21 +146,22 @@ struct NoiseEstimate {
 };
 
 /// The parameters the noise estimate chooses (a row of auto_choices(),
-/// extract.h), or those a run used (FeatureResult::parameters).
+/// extract.h, which holds their values), or those a run used
+/// (FeatureResult::parameters).
 struct AutoParameters {
   std::string regime;           ///< "clean", "noisy" or "very noisy"
-  int rings = 2;                ///< penalty neighborhood (Sec. 3.1)
-  double alpha = 0.5;           ///< crease weight mix (Sec. 3.2)
-  double tau = 1.1;             ///< crease penalty tolerance (Sec. 3.2)
-  int bridge_hops = 2;          ///< crease gap bridging
-  int recovery_rings = 3;       ///< neighborhood of the wedge fits (Sec. 4.1)
-  int junction_rings = 4;       ///< neighborhood of the corner fits (Sec. 4.2)
+  int rings = 0;                ///< penalty neighborhood (Sec. 3.1)
+  double alpha = 0.0;           ///< crease weight mix (Sec. 3.2)
+  double tau = 0.0;             ///< crease penalty tolerance (Sec. 3.2)
+  int bridge_hops = 0;          ///< crease gap bridging
+  int recovery_rings = 0;       ///< neighborhood of the wedge fits (Sec. 4.1)
+  int junction_rings = 0;       ///< neighborhood of the corner fits (Sec. 4.2)
   int grow_rings = 0;           ///< wider wedge neighborhood where the faces stay planar (0: none)
   int widest_rings = 0;         ///< ... and the widest, tried by the grown fits (0: none)
-  int fit_stride = 4;           ///< wedge fits at every fit_stride-th crease vertex (Sec. 4.1)
-  double grow_tolerance = 0.3;  ///< ... taken where both sides' RMS residuals grow by at most this share
+  int fit_stride = 0;           ///< wedge fits at every fit_stride-th crease vertex (Sec. 4.1)
+  double grow_tolerance = 0.0;  ///< ... taken where both sides' RMS residuals grow by at most this share
   int mixture_iterations = 0;   ///< rounds of the wedge and junction mixture fits (0: hard groups)
-  double loss_scale = 0.5;      ///< robust loss scale of the refinement, in mu
+  double loss_scale = 0.0;      ///< robust loss scale of the refinement, in mu
 };
 
 /// Bits of the per-point label (the `label` property of LABELS.ply).
