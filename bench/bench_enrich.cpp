@@ -24,10 +24,10 @@
 #include <string>
 #include <vector>
 
-#include "featline/delaunay.h"
+#include "detect/delaunay.h"
 #include "featline/enrich.h"
 #include "featline/io.h"
-#include "featline/pipeline.h"
+#include "featline/extract.h"
 #include "geometry/triangles.h"
 #include "mesh_metrics.h"
 #include "metrics.h"

@@ -19,9 +19,9 @@
 #include <string>
 #include <vector>
 
-#include "featline/delaunay.h"
+#include "detect/delaunay.h"
 #include "featline/io.h"
-#include "featline/neighbor_graph.h"
+#include "detect/neighbor_graph.h"
 #include "geometry/morton.h"
 #include "shapes.h"
 

@@ -26,7 +26,7 @@
 #include <vector>
 
 #include "featline/io.h"
-#include "featline/pipeline.h"
+#include "featline/extract.h"
 #include "featline/render.h"
 #include "shapes.h"
 

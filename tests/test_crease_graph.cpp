@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "crease_graph.h"
-#include "featline/neighbor_graph.h"
-#include "featline/pipeline.h"
+#include "detect/neighbor_graph.h"
+#include "featline/extract.h"
 #include "shapes.h"
 
 namespace featline::mesher {

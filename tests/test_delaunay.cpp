@@ -18,8 +18,8 @@
 #include <utility>
 #include <vector>
 
-#include "featline/delaunay.h"
-#include "featline/density.h"
+#include "detect/delaunay.h"
+#include "detect/density.h"
 #include "gabriel_reference.h"
 #include "geometry/triangles.h"
 #include "shapes.h"

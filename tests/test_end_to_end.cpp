@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "featline/io.h"
-#include "featline/pipeline.h"
+#include "featline/extract.h"
 #include "metrics.h"
 #include "shapes.h"
 

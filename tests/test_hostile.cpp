@@ -13,7 +13,7 @@
 
 #include "featline/enrich.h"
 #include "featline/mesher/mesher.h"
-#include "featline/pipeline.h"
+#include "featline/extract.h"
 #include "metrics.h"
 #include "shapes.h"
 

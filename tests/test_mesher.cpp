@@ -12,7 +12,7 @@
 
 #include "featline/io.h"
 #include "featline/mesher/mesher.h"
-#include "featline/pipeline.h"
+#include "featline/extract.h"
 #include "mesh_metrics.h"
 #include "shapes.h"
 

@@ -2,9 +2,9 @@
 /// The 3x3 eigen-solver, the angular gap of Eq. (7) and the point
 /// penalties (1)-(8) on shapes with known features (paper Sec. 3.1).
 
-#include "featline/density.h"
-#include "featline/neighbor_graph.h"
-#include "featline/penalties.h"
+#include "detect/density.h"
+#include "detect/neighbor_graph.h"
+#include "detect/penalties.h"
 #include "shapes.h"
 
 #include <gtest/gtest.h>

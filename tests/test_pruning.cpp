@@ -3,7 +3,7 @@
 /// All cases use rho = 20: branches shallower than 10 edges are short;
 /// the component filter is tested with an explicit factor and the default.
 
-#include "featline/pruning.h"
+#include "detect/pruning.h"
 
 #include <gtest/gtest.h>
 

@@ -16,7 +16,7 @@
 #include <memory>
 #include <vector>
 
-#include "featline/pipeline.h"
+#include "featline/extract.h"
 #include "featline/render.h"
 #include "shapes.h"
 #include "temp_dir.h"

@@ -2,8 +2,8 @@
 /// The Kruskal-like minimum spanning graph with the long-cycle allowance
 /// rho (paper Sec. 3.2) on hand-made graphs and against a reference.
 
-#include "featline/neighbor_graph.h"
-#include "featline/spanning_graph.h"
+#include "detect/neighbor_graph.h"
+#include "detect/spanning_graph.h"
 #include "shapes.h"
 
 #include <gtest/gtest.h>

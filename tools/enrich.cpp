@@ -14,7 +14,7 @@
 #include "commands.h"
 #include "extraction.h"
 #include "featline/io.h"
-#include "featline/pipeline.h"
+#include "featline/extract.h"
 
 namespace featline::tools {
 namespace {

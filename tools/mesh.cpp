@@ -19,7 +19,7 @@
 #include "extraction.h"
 #include "featline/io.h"
 #include "featline/mesher/mesher.h"
-#include "featline/pipeline.h"
+#include "featline/extract.h"
 
 namespace featline::tools {
 namespace {

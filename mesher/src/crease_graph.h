@@ -7,7 +7,7 @@
 
 #include <cstddef>
 
-#include "featline/feature_result.h"
+#include "featline/result.h"
 #include "featline/types.h"
 
 namespace featline::mesher {

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "common.h"
-#include "featline/feature_result.h"
+#include "featline/result.h"
 #include "geometry/kdtree.h"
 #include "featline/types.h"
 #include "walks.h"

@@ -7,7 +7,7 @@
 #include <numeric>
 
 #include "crease_graph.h"
-#include "featline/neighbor_graph.h"
+#include "detect/neighbor_graph.h"
 #include "walk_builder.h"
 
 namespace featline::mesher::detail {

@@ -13,7 +13,7 @@
 #include <functional>
 #include <vector>
 
-#include "featline/feature_result.h"
+#include "featline/result.h"
 #include "featline/types.h"
 #include "geometry/kdtree.h"
 

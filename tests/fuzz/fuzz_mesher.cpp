@@ -16,9 +16,9 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "featline/delaunay.h"
+#include "detect/delaunay.h"
 #include "featline/mesher/mesher.h"
-#include "featline/pipeline.h"
+#include "featline/extract.h"
 #include "fuzz_reader.h"
 
 namespace {

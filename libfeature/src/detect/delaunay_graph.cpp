@@ -15,7 +15,7 @@
 
 #include "detail/parallel.h"
 #include "detect/delaunay_internal.h"
-#include "featline/delaunay.h"
+#include "detect/delaunay.h"
 
 namespace featline {
 namespace detect {

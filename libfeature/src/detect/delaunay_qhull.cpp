@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "detect/delaunay_internal.h"
-#include "featline/delaunay.h"
+#include "detect/delaunay.h"
 
 extern "C" {
 #include <libqhull_r/libqhull_r.h>

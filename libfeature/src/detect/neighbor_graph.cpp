@@ -1,4 +1,4 @@
-#include "featline/neighbor_graph.h"
+#include "detect/neighbor_graph.h"
 
 #include <algorithm>
 #include <cmath>

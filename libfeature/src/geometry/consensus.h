@@ -7,7 +7,6 @@
 #include <cstdint>
 #include <vector>
 
-#include "featline/recovery/plane.h"
 #include "featline/types.h"
 
 namespace featline {

@@ -4,7 +4,7 @@
 #include <cassert>
 #include <cmath>
 
-#include "featline/penalties.h"
+#include "detect/penalties.h"
 
 namespace featline {
 

@@ -3,7 +3,7 @@
 /// Plane helpers of the wedge and corner fits (Sec. 4) and of the mesher:
 /// the least-squares plane, the intersection line of two planes, the angle
 /// between two directions' lines and the nearest of several planes. The
-/// Plane itself is public (featline/recovery/plane.h): results hold planes.
+/// Plane itself is public (featline/types.h): results hold planes.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -12,7 +12,6 @@
 #include <cstdint>
 #include <limits>
 
-#include "featline/recovery/plane.h"
 #include "featline/types.h"
 
 namespace featline {

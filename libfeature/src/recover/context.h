@@ -12,9 +12,9 @@
 #include <tuple>
 #include <vector>
 
-#include "featline/recovery.h"
-#include "featline/recovery/plane.h"
-#include "featline/recovery/splines.h"
+#include "recover/recovery.h"
+#include "featline/types.h"
+#include "recover/splines.h"
 #include "geometry/quadratic_patch.h"
 
 namespace featline::recover {

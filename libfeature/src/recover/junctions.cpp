@@ -4,7 +4,7 @@
 #include <unordered_map>
 
 #include "detail/parallel.h"
-#include "featline/neighborhoods.h"
+#include "detect/neighborhoods.h"
 #include "geometry/plane.h"
 #include "recover/constants.h"
 #include "recover/corners.h"

@@ -10,7 +10,6 @@
 #include <utility>
 #include <vector>
 
-#include "featline/recovery/plane.h"
 #include "featline/types.h"
 #include "geometry/quadratic_patch.h"
 #include "recover/context.h"

@@ -1,7 +1,7 @@
 #include <cmath>
 
 #include "detail/parallel.h"
-#include "featline/recovery.h"
+#include "recover/recovery.h"
 #include "recover/context.h"
 #include "recover/steps.h"
 

@@ -1,7 +1,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "featline/recovery/refine.h"
+#include "recover/refine.h"
 #include "recover/mixture.h"
 #include "recover/steps.h"
 

@@ -12,8 +12,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "featline/neighborhoods.h"
-#include "featline/recovery/refine.h"
+#include "detect/neighborhoods.h"
+#include "recover/refine.h"
 #include "recover/context.h"
 #include "recover/corners.h"
 

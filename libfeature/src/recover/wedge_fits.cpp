@@ -5,7 +5,7 @@
 #include <utility>
 
 #include "detail/parallel.h"
-#include "featline/neighborhoods.h"
+#include "detect/neighborhoods.h"
 #include "geometry/plane.h"
 #include "recover/constants.h"
 #include "recover/mixture.h"

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "featline/types.h"
+#include "geometry/plane.h"
 
 namespace featline {
 

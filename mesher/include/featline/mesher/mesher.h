@@ -16,7 +16,7 @@
 #include <array>
 #include <vector>
 
-#include "featline/feature_result.h"
+#include "featline/result.h"
 #include "featline/mesher/check.h"
 #include "featline/types.h"
 
