@@ -54,6 +54,12 @@ struct Spline {
 /// @return K x 3 positions in curve order, starting at s(t_begin)
 Points sample_spline(const Spline& spline, double step);
 
+/// Wall time of one stage.
+struct StageTime {
+  std::string name;
+  double ms = 0.0;
+};
+
 /// Counters of a recovery run, in the manner of a solver summary.
 struct RecoveryStats {
   std::size_t splines = 0;        ///< strips and loops smoothed
@@ -128,8 +134,7 @@ struct RecoveryResult {
   /// corner, where those two strips end.
   std::vector<std::vector<Eigen::Vector3d>> passing_points;
   RecoveryStats stats;
-  /// Wall time of each recovery stage, ms, in the order they ran.
-  std::vector<std::pair<std::string, double>> timings;
+  std::vector<StageTime> timings;  ///< the recovery's stages in the order they ran
 };
 
 /// Estimated noise of a cloud.
@@ -187,12 +192,6 @@ struct Strip {
 enum class Status {
   Ok,          ///< features computed
   Degenerate,  ///< valid but degenerate input (e.g. all points coincide); no features
-};
-
-/// Wall time of one stage.
-struct StageTime {
-  std::string name;
-  double ms = 0.0;
 };
 
 /// Result of feature detection. Every per-point array is in input order.

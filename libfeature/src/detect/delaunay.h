@@ -87,8 +87,8 @@ struct DelaunayResult {
 ///    `Qbb` scales the paraboloid coordinate, `QJ` joggles the input by 1e-7
 ///    of the extent, which makes every facet simplicial and every point a
 ///    vertex for cospherical input (a sampled sphere, a regular grid) and
-///    coplanar subsets (the faces of a cube), with no facet merging (the
-///    merging alternative `Qt` took minutes on 50k cube points); the amount
+///    coplanar subsets (planar faces), with no facet merging (the merging
+///    alternative `Qt` is far slower on large coplanar subsets); the amount
 ///    is above what Qhull's automatic joggle escalates to on surface samples,
 ///    so Qhull does not restart. `Qc` keeps points Qhull would leave out.
 ///    Four points are their own tetrahedron (Qhull needs five). Coplanar

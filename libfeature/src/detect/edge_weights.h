@@ -13,9 +13,9 @@ namespace featline {
 struct EdgeWeightOptions {
   double alpha = 0.5;       ///< crease: curvature vs. directional share (Sec. 3.2)
   double gamma = 0.5;       ///< border: angle-gap vs. directional share (Sec. 3.2)
-  double tau = 1.1;         ///< drop crease edges whose penalty part exceeds tau (Sec. 3.2: 1; see README)
-  double tau_border = 0.9;  ///< the same for border edges (the paper uses tau; see README)
-  DirectionalTerm directional = DirectionalTerm::Along;  ///< by the quality benchmark
+  double tau = 1.1;         ///< drop crease edges whose penalty part exceeds tau (Sec. 3.2: 1; docs/design.md#rings-tau)
+  double tau_border = 0.9;  ///< the same for border edges (the paper uses tau; docs/design.md#border-tolerance)
+  DirectionalTerm directional = DirectionalTerm::Along;  ///< docs/design.md#directional-term
   int threads = 0;
   void validate() const;
 };

@@ -11,8 +11,8 @@ namespace featline {
 /// Options of compute_penalties.
 struct PenaltyOptions {
   int rings = 1;  ///< neighborhood radius in graph edges (Sec. 3.1: 1 clean, 2-5 noisy)
-  CurvatureScale curvature_scale = CurvatureScale::Spacing;  ///< by the quality benchmark
-  double kappa_mu_ref = 0.75;  ///< Spacing: kappa * mu that gives a zero penalty (quality benchmark)
+  CurvatureScale curvature_scale = CurvatureScale::Spacing;  ///< see CurvatureScale (docs/design.md#curvature-penalty)
+  double kappa_mu_ref = 0.75;  ///< Spacing: kappa * mu that gives a zero penalty
   int threads = 0;             ///< 0: OpenMP's default
   void validate() const;
 };

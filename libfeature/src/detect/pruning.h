@@ -14,8 +14,8 @@ struct PruneOptions {
   /// Branches of depth below rho * branch_factor are short (Sec. 3.3: rho/2).
   double branch_factor = 0.5;
   /// Components with fewer edges than rho * min_component_factor are
-  /// removed after pruning (the paper is silent; 0 keeps all; the default
-  /// by the quality benchmark, see README).
+  /// removed after pruning (the paper is silent; 0 keeps all;
+  /// docs/design.md#short-components).
   double min_component_factor = 0.5;
   void validate() const;
 };
