@@ -13,8 +13,8 @@ int main(int argc, char** argv) {
   using namespace featline::tools;
   // Keep freed memory for reuse instead of returning every large block to
   // the kernel: the stages allocate and free arrays of N elements in turn,
-  // and fresh pages cost about 10 us each on a virtual machine (1M points,
-  // 2 threads: 5.4 s before, 4.3 s after).
+  // and fresh pages are costly on virtual machines (the timings are in
+  // docs/benchmarks.md).
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   CLI::App app{"featline: crease, border and corner features of point clouds"};
