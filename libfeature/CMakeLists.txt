@@ -42,7 +42,7 @@ add_library(feature
   src/recover/gather.cpp
   src/recover/smooth_lines.cpp
   src/recover/recover.cpp
-  src/detect/feature_lines.cpp
+  src/feature_lines.cpp
   src/geometry/triangles.cpp
   src/enrich.cpp
 )

@@ -8,8 +8,8 @@
 #include <map>
 #include <vector>
 
-#include "recover/feature_lines.h"
 #include "featline/extract.h"
+#include "featline/feature_lines.h"
 #include "shapes.h"
 
 namespace featline {

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "detail/parallel.h"
-#include "recover/feature_lines.h"
+#include "featline/feature_lines.h"
 #include "geometry/kdtree.h"
 #include "geometry/quadratic_patch.h"
 

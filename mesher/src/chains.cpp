@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "recover/feature_lines.h"
+#include "featline/feature_lines.h"
 #include "geometry/plane.h"
 #include "geometry/quadratic_patch.h"
 #include "walk_builder.h"

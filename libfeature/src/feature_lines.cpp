@@ -1,4 +1,4 @@
-#include "recover/feature_lines.h"
+#include "featline/feature_lines.h"
 
 #include <algorithm>
 #include <cmath>
