@@ -22,7 +22,7 @@ add_library(feature
   src/detect/pruning.cpp
   src/detect/patterns.cpp
   src/detect/noise.cpp
-  src/pipeline.cpp
+  src/extract.cpp
   src/geometry/plane.cpp
   src/geometry/consensus.cpp
   src/geometry/quadratic_patch.cpp
