@@ -39,7 +39,7 @@ struct RecoveryOptions {
   /// lines and corners more points; extract_features takes it from the noise).
   int widest_rings = 0;
   /// Rounds of the mixture fit that follows the hard regrouping of every
-  /// wedge and junction fit (recovery.cpp mixture_weights; this project's
+  /// wedge and junction fit (recover/mixture.cpp; this project's
   /// addition): soft weights from the estimated noise, so that the noise
   /// carrying points across a crease does not pull the planes together.
   /// 0: hard groups only.
