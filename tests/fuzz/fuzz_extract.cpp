@@ -16,10 +16,10 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "detect/delaunay.h"
 #include "featline/enrich.h"
-#include "featline/io.h"
 #include "featline/extract.h"
+#include "featline/io.h"
+#include "featline/types.h"
 #include "fuzz_reader.h"
 
 namespace {

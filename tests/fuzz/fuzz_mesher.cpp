@@ -16,9 +16,9 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "detect/delaunay.h"
-#include "featline/mesher/mesher.h"
 #include "featline/extract.h"
+#include "featline/mesher/mesher.h"
+#include "featline/types.h"
 #include "fuzz_reader.h"
 
 namespace {
