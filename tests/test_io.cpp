@@ -694,6 +694,31 @@ TEST(ReadTriangleMesh, Failures) {
   EXPECT_CONTAINS(io_error([&] { read_triangle_mesh(empty); }), empty + ":2: unexpected end of file: missing counts");
 }
 
+// OBJ faces are checked against the elements read before them: OpenMesh's
+// reader aborts on an index out of range (a fuzz_mesh_reader finding).
+TEST(ReadTriangleMesh, ObjFaceIndicesOutOfRangeAreRejected) {
+  const TempDir dir;
+  const std::string head = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n";
+  const std::string good = dir.write("good.obj", head + "f 1/1/1 2//1 -1/1\n");
+  EXPECT_EQ(read_triangle_mesh(good).faces.rows(), 1);
+  const struct {
+    const char* face;
+    const char* token;
+  } bad[] = {{"f 1 2 4", "'4'"},   {"f 1 2 -4", "'-4'"}, {"f 0 1 2", "'0'"},        {"f /1/ 1 2", "'/1/'"},
+             {"f 1/2 2 3", "'1/2'"}, {"f 1//2 2 3", "'1//2'"}, {"f 1/1/1/1 2 3", "'1/1/1/1'"}, {"f a 2 3", "'a'"}};
+  for (const auto& b : bad) {
+    const std::string path = dir.write("bad.obj", head + "# a comment\n" + b.face + "\n");
+    EXPECT_CONTAINS(io_error([&] { read_triangle_mesh(path); }),
+                    path + ":7: face vertex " + b.token + " names no element read before it")
+        << b.face;
+  }
+  // OpenMesh's OFF reader reserved gigabytes for the counts it failed to read here.
+  const std::string none = dir.write("none.off", "OFF 0\n");
+  EXPECT_CONTAINS(io_error([&] { read_triangle_mesh(none); }), none + ": cannot read mesh: no vertices");
+  const std::string two = dir.write("two.obj", head + "f 1 2\n");
+  EXPECT_CONTAINS(io_error([&] { read_triangle_mesh(two); }), two + ":6: a face needs at least 3 vertices");
+}
+
 // ---------------------------------------------------------------------------
 // Atomic output
 

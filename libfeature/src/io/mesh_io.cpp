@@ -10,6 +10,7 @@
 #endif
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <cstdint>
 #include <exception>
 #include <sstream>
 #include <string_view>
@@ -48,6 +49,50 @@ struct MeshTraits : OpenMesh::DefaultTraits {
 };
 using OmMesh = OpenMesh::TriMesh_ArrayKernelT<MeshTraits>;
 
+/// One index of an OBJ face vertex ("v", "v/t", "v//n" or "v/t/n"): a
+/// non-zero integer, negative counting back from the last element read.
+bool obj_index_ok(std::string_view tok, std::uint64_t count) {
+  if (tok.empty()) return false;
+  const bool negative = tok.front() == '-';
+  if (negative) tok.remove_prefix(1);
+  std::uint64_t v = 0;
+  return !tok.empty() && io::parse_count(tok, v) && v >= 1 && v <= count;
+}
+
+/// Checks every face of an OBJ file against the vertices, texture
+/// coordinates and normals read before it (OpenMesh's OBJ reader asserts
+/// on an index out of range): path:line and the face vertex at fault.
+void check_obj_faces(const std::string& path) {
+  io::InputFile in(path);
+  std::string_view line;
+  std::vector<std::string_view> tokens;
+  std::uint64_t counts[3] = {0, 0, 0};  // v, vt, vn
+  while (in.next_line(line)) {
+    io::split(io::strip_comment(line), tokens);
+    if (tokens.empty()) continue;
+    const std::string_view key = tokens[0];
+    if (key == "v") ++counts[0];
+    if (key == "vt") ++counts[1];
+    if (key == "vn") ++counts[2];
+    if (key != "f") continue;
+    if (tokens.size() < 4) io::fail_line(path, in.line(), "a face needs at least 3 vertices");
+    for (std::size_t k = 1; k < tokens.size(); ++k) {
+      std::string_view rest = tokens[k];
+      for (int part = 0; part < 3 && !rest.empty(); ++part) {
+        const std::size_t slash = rest.find('/');
+        const std::string_view index = rest.substr(0, slash);
+        rest = slash == std::string_view::npos ? std::string_view() : rest.substr(slash + 1);
+        // The vertex index is required; a texture index may be left empty ("v//n").
+        const bool ok = (part > 0 && index.empty()) || obj_index_ok(index, counts[part]);
+        if (!ok || (part == 2 && !rest.empty()))
+          io::fail_line(path, in.line(), "face vertex " + io::quote(tokens[k]) + " names no element read before it");
+        if (slash == std::string_view::npos) break;
+        if (part == 2) break;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 using io::extension_of;
@@ -61,7 +106,12 @@ TriangleMesh read_triangle_mesh(const std::string& path) {
   // files (an OFF without its counts line hangs now and then): check the
   // file with our own reader first, which also gives the path:line message.
   const std::string ext = extension_of(path);
-  if (ext == ".off" || ext == ".ply" || ext == ".obj") read_point_cloud(path);
+  if (ext == ".off" || ext == ".ply" || ext == ".obj") {
+    // A file of no vertices is no mesh; OpenMesh's OFF reader would go on
+    // to reserve for the face count it failed to read.
+    if (read_point_cloud(path).size() == 0) throw IoError(path + ": cannot read mesh: no vertices");
+    if (ext == ".obj") check_obj_faces(path);
+  }
   OmMesh mesh;
   bool ok = false;
   try {
