@@ -30,3 +30,7 @@ add_executable(bench_render bench_render.cpp)
 target_link_libraries(bench_render PRIVATE featline::feature featline::render featline_testing OpenMP::OpenMP_CXX
   featline_warnings)
 target_compile_definitions(bench_render PRIVATE FEATLINE_DATA="${PROJECT_SOURCE_DIR}/data")
+
+# The yardstick of issue 24 (bench/run_eval.sh): detection and recovery on meshes and analytic shapes.
+add_executable(eval eval.cpp)
+target_link_libraries(eval PRIVATE featline::feature featline_internal featline_testing featline_warnings)
