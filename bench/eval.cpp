@@ -59,11 +59,13 @@ using featline::testing::Shape;
 using Vec3 = Eigen::Vector3d;
 
 constexpr const char* kUsage =
-    "usage: eval [--points N] [--noise a,b,...] [--seed S] [--threads T] [--tsv] MODEL...\n"
+    "usage: eval [--points N] [--noise a,b,...] [--seed S] [--threads T] [--no-auto] [--no-sheets] [--tsv] MODEL...\n"
     "  MODEL     a triangle mesh (OFF, PLY, OBJ, STL) or shape:NAME (shape:list for the names)\n"
     "  --points  points sampled per model (default 50000)\n"
     "  --noise   noise levels, per-axis standard deviation in units of h (default 0,0.2,0.5)\n"
     "  --seed    sampling seed (default 1); the noise uses seed + 1\n"
+    "  --no-auto the fixed parameters (ExtractOptions::automatic off) instead of the noise's choice\n"
+    "  --no-sheets  keep the edges between the sides of thin sheets (Tuning::separate_sheets off)\n"
     "  --tsv     tab-separated key=value lines instead of a markdown table\n";
 
 struct Config {
@@ -72,6 +74,8 @@ struct Config {
   std::uint64_t seed = 1;
   int threads = 0;
   bool tsv = false;
+  bool automatic = true;
+  bool sheets = true;
   std::vector<std::string> models;
 };
 
@@ -95,6 +99,8 @@ const std::map<std::string, Generator>& analytic_shapes() {
       {"sphere", [](std::size_t n, std::uint64_t s) { return t::sample_sphere(n, s); }},
       {"open-box", [](std::size_t n, std::uint64_t s) { return t::sample_open_box(n, s); }},
       {"plane-hole", [](std::size_t n, std::uint64_t s) { return t::sample_plane_with_hole(n, s); }},
+      // Two large faces 1.5 spacings (about 1 mu) apart: a thin wall.
+      {"slab", [](std::size_t n, std::uint64_t s) { return t::sample_slab(n, s, 1.5); }},
   };
   return shapes;
 }
@@ -202,9 +208,11 @@ struct Row {
   double border_p = -1, border_r = -1;
   double line_cov = 0, line_prec = 0, line_rms = 0, line_p95 = 0;  // in h
   std::size_t line_vertices = 0;
+  double detected_rms = 0;  // in h, the strips' detected points
   double corner_r = -1, corner_p = -1;  // -1: undefined
   std::size_t true_corners = 0, corners = 0;
   std::size_t crease_points = 0;
+  std::size_t sheet_cut = 0;
   double seconds = 0;
 };
 
@@ -253,6 +261,20 @@ Row measure(const Truth& t, const Points& pts, const featline::FeatureResult& re
     for (Eigen::Index i = 0; i < L.rows(); ++i)
       d.push_back(nearest_segment_distance(L.row(i).transpose(), t.allowed) / h);
   r.line_vertices = d.size();
+  {
+    // The same measure on the detected points of the crease strips.
+    double ss = 0;
+    std::size_t m = 0;
+    for (const featline::Strip& st : res.strips) {
+      if (st.kind != featline::FeatureKind::Crease) continue;
+      for (std::int32_t v : st.vertices) {
+        const double x = nearest_segment_distance(pts.row(v).transpose(), t.allowed) / h;
+        ss += x * x;
+        ++m;
+      }
+    }
+    r.detected_rms = m ? std::sqrt(ss / static_cast<double>(m)) : 0.0;
+  }
   if (!d.empty()) {
     double ss = 0;
     for (double x : d) ss += x * x;
@@ -268,6 +290,7 @@ Row measure(const Truth& t, const Points& pts, const featline::FeatureResult& re
       if (split.empty()) found.push_back(res.recovery.corners[j]);
       else found.insert(found.end(), split.begin(), split.end());
     }
+  r.sheet_cut = res.sheet_edges_cut;
   r.true_corners = t.clean.corners.size();
   r.corners = found.size();
   auto near_any = [&](const Vec3& p, const std::vector<Vec3>& set) {
@@ -315,9 +338,9 @@ void print_tsv(const Row& r) {
   std::cout << "model=" << r.model << "\tpoints=" << r.points << "\tnoise_h=" << r.noise << "\th=" << r.h
             << "\tmu=" << r.mu << "\tlabel_p=" << r.label_p << "\tlabel_r=" << r.label_r << "\tlabel_f1=" << r.label_f1
             << "\tborder_f1=" << r.border_f1 << "\tborder_p=" << r.border_p << "\tborder_r=" << r.border_r << "\tline_cov=" << r.line_cov << "\tline_prec=" << r.line_prec
-            << "\tline_rms_h=" << r.line_rms << "\tline_p95_h=" << r.line_p95 << "\tline_vertices=" << r.line_vertices
+            << "\tline_rms_h=" << r.line_rms << "\tline_p95_h=" << r.line_p95 << "\tdetected_rms_h=" << r.detected_rms << "\tline_vertices=" << r.line_vertices
             << "\tcorner_r=" << r.corner_r << "\tcorner_p=" << r.corner_p << "\tcorners=" << r.corners
-            << "\ttrue_corners=" << r.true_corners << "\tcrease_points=" << r.crease_points << "\tseconds=" << r.seconds
+            << "\ttrue_corners=" << r.true_corners << "\tcrease_points=" << r.crease_points << "\tsheet_cut=" << r.sheet_cut << "\tseconds=" << r.seconds
             << '\n';
 }
 
@@ -403,6 +426,10 @@ Config parse(int argc, char** argv) {
       c.seed = std::stoull(value());
     } else if (a == "--threads") {
       c.threads = std::stoi(value());
+    } else if (a == "--no-sheets") {
+      c.sheets = false;
+    } else if (a == "--no-auto") {
+      c.automatic = false;
     } else if (a == "--tsv") {
       c.tsv = true;
     } else if (a.rfind("--", 0) == 0) {
@@ -423,6 +450,8 @@ int run(int argc, char** argv) {
   const Config c = parse(argc, argv);
   featline::ExtractOptions opt;
   if (c.threads > 0) opt.threads = c.threads;
+  opt.automatic = c.automatic;
+  opt.tuning.separate_sheets = c.sheets;
   std::vector<Row> rows;
   if (!c.tsv) print_header();
   for (const std::string& model : c.models) {

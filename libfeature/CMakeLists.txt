@@ -9,6 +9,7 @@ add_library(feature
   src/geometry/kdtree.cpp
   src/geometry/morton.cpp
   src/detect/neighbor_graph.cpp
+  src/detect/sheets.cpp
   src/detect/delaunay_qhull.cpp
   src/detect/delaunay_gabriel.cpp
   src/detect/delaunay_filters.cpp

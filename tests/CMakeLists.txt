@@ -20,6 +20,7 @@ endfunction()
 
 featline_add_test(test_io QUICK)
 featline_add_test(test_neighbor_graph QUICK)
+featline_add_test(test_sheets)
 featline_add_test(test_penalties QUICK)
 featline_add_test(test_spanning_graph QUICK)
 featline_add_test(test_pruning QUICK)

@@ -63,6 +63,7 @@ nlohmann::ordered_json options_json(const ExtractArgs& a) {
   const Tuning& t = o.tuning;
   return {{"graph", a.graph},
           {"k", o.k},
+          {"separate_sheets", *t.separate_sheets},
           {"rings", o.rings.value_or(0)},
           {"alpha", o.alpha.value_or(-1.0)},
           {"gamma", *t.gamma},
@@ -207,6 +208,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
     report["counts"] = {{"points", c.points},
                         {"dropped_invalid", dropped_invalid},
                         {"graph_edges", c.graph_edges},
+                        {"sheet_edges_cut", result.sheet_edges_cut},
                         {"crease_points", c.crease_points},
                         {"border_points", c.border_points},
                         {"junctions", c.junctions},
@@ -348,6 +350,9 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
                 "merge junctions joined by strips shorter than this x rings x mu (0: off)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  g->add_flag("!--no-separate-sheets", *t.separate_sheets,
+              "keep the graph's edges between the two sides of thin sheets (by default an edge whose ends' "
+              "local planes are nearly parallel and each well off the other's is cut)");
   g->add_flag("!--no-split-junctions", *t.split_junctions,
               "keep every junction one corner (by default a junction of 4 strips whose planes meet in two "
               "points is recovered as two corners joined by a short crease)");

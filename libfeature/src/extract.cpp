@@ -17,6 +17,7 @@
 #include "detect/neighbor_graph.h"
 #include "detect/noise.h"
 #include "detect/penalties.h"
+#include "detect/sheets.h"
 #include "detect/pruning.h"
 #include "featline/extract.h"
 #include "recover/recovery.h"
@@ -75,6 +76,8 @@ Eigen::VectorXd to_input_order(const Eigen::VectorXd& v, const std::vector<std::
 struct StageOptions {
   KnnOptions knn{13, 0, 4.0};
   DelaunayOptions delaunay;
+  bool separate_sheets = true;
+  SheetOptions sheets;
   PenaltyOptions penalties;
   EdgeWeightOptions weights;
   PruneOptions prune;
@@ -92,6 +95,7 @@ template <class T, class S, class F>
 void for_each_tuned(T& t, S& s, F&& f) {
   f(t.long_edge_factor, s.knn.long_edge_factor);
   f(t.delaunay_long_edge_factor, s.delaunay.long_edge_factor);
+  f(t.separate_sheets, s.separate_sheets);
   f(t.delaunay_umbrella, s.delaunay.umbrella);
   f(t.delaunay_long_triangle_filter, s.delaunay.long_triangle_filter);
   f(t.curvature_scale, s.penalties.curvature_scale);
@@ -429,16 +433,29 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
     clock.start("knn graph");
     graph = knn_graph(pts, graph_opt.knn);
   }
-  result.graph_edges = graph.num_edges();
 
   clock.start("density");
-  const Eigen::VectorXd mu = sampling_density(pts, graph, threads);
-  result.density = to_input_order(mu, order, threads);
-  result.mean_density = mu.mean();
+  Eigen::VectorXd mu = sampling_density(pts, graph, threads);
 
   clock.start("noise estimate");
   const bool sparse = given.graph == GraphKind::Delaunay;  // about 6 neighbors, not 14
   result.noise = estimate_noise(pts, graph, mu, 8, threads, sparse ? 2 : 1);
+  if (graph_opt.separate_sheets) {
+    // The noise is judged from each side's own plane fits: the cloud's
+    // estimate mixes the two sides of the sheets it is to find.
+    clock.start("sheet separation");
+    SheetOptions sheet_opt = graph_opt.sheets;
+    sheet_opt.threads = threads;
+    graph = separate_sheets(pts, graph, mu, 0.0, sheet_opt, &result.sheet_edges_cut);
+    if (result.sheet_edges_cut > 0) {
+      // Density and noise of the sides apart.
+      mu = sampling_density(pts, graph, threads);
+      result.noise = estimate_noise(pts, graph, mu, 8, threads, sparse ? 2 : 1);
+    }
+  }
+  result.graph_edges = graph.num_edges();
+  result.density = to_input_order(mu, order, threads);
+  result.mean_density = mu.mean();
   const AutoParameters chosen = choose_parameters(result.noise, given.graph);
   const StageOptions opt = resolve(given, given.automatic ? chosen : fixed_parameters());
   result.parameters = opt.used;

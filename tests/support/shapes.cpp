@@ -268,6 +268,37 @@ Shape sample_cube_surface(std::size_t n, std::uint64_t seed, double noise, doubl
   return s;
 }
 
+Shape sample_slab(std::size_t n, std::uint64_t seed, double thickness_spacings, double noise, double size,
+                  const SampleOptions& opt) {
+  check_n(n);
+  if (!(thickness_spacings > 0)) throw std::invalid_argument("sample_slab: thickness must be positive");
+  // The thickness t in spacings sqrt(area / n) with area = 2 size^2 + 4 size t:
+  // t = c sqrt((2 size^2 + 4 size t) / n), solved for t.
+  const double c2 = thickness_spacings * thickness_spacings / static_cast<double>(n);
+  const double t = 2.0 * size * c2 + std::sqrt(4.0 * size * size * c2 * c2 + 2.0 * size * size * c2);
+  const Vec3 half(size / 2, size / 2, t / 2);
+  std::vector<Rect> faces;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int sgn = -1; sgn <= 1; sgn += 2) {
+      const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+      Vec3 nrm = Vec3::Zero(), o = -half, u = Vec3::Zero(), v = Vec3::Zero();
+      nrm[axis] = sgn;
+      o[axis] = sgn * half[axis];
+      u[a1] = 2 * half[a1];
+      v[a2] = 2 * half[a2];
+      faces.push_back({o, u, v, nrm});
+    }
+  Shape s = sample_rects(faces, n, seed, noise, opt);
+  std::vector<Vec3> corner;
+  for (int i = 0; i < 8; ++i)
+    corner.emplace_back((i & 1) ? half.x() : -half.x(), (i & 2) ? half.y() : -half.y(), (i & 4) ? half.z() : -half.z());
+  for (int i = 0; i < 8; ++i)
+    for (int bit = 1; bit < 8; bit <<= 1)
+      if (!(i & bit)) s.creases.push_back({corner[i], corner[i | bit]});
+  s.corners = corner;
+  return s;
+}
+
 Shape sample_cube_corner(std::size_t n, std::uint64_t seed, double noise, double size,
                          const SampleOptions& opt) {
   check_n(n);

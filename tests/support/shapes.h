@@ -118,6 +118,14 @@ Shape sample_wedge(std::size_t n, std::uint64_t seed, double angle_deg = 90.0,
 Shape sample_cube_surface(std::size_t n, std::uint64_t seed, double noise = 0.0,
                           double edge = 2.0, const SampleOptions& opt = {});
 
+/// A thin square plate: the surface of the box [-size/2, size/2]^2 x
+/// [-t/2, t/2] whose thickness t is `thickness_spacings` times the nominal
+/// spacing sqrt(area / n) of the cloud drawn on it (uniform by area). Its two
+/// large faces are that close, the case of a thin wall. Creases: the 12 box
+/// edges; corners: the 8 vertices.
+Shape sample_slab(std::size_t n, std::uint64_t seed, double thickness_spacings, double noise = 0.0,
+                  double size = 2.0, const SampleOptions& opt = {});
+
 /// Local patch at one cube corner: the three squares [0, size]^2 in the
 /// planes x = 0, y = 0 and z = 0 (outward normals -x, -y, -z), uniform by
 /// area. Creases: the 3 half-axes from the origin, length `size`;

@@ -28,6 +28,10 @@ struct Tuning {
   std::optional<double> long_edge_factor;
   /// Delaunay graph: the long-triangle filter's factor (Sec. 2.1), > 1. Default 3 (paper).
   std::optional<double> delaunay_long_edge_factor;
+  /// Cut the graph's edges between the two sides of a thin sheet (a wall or
+  /// plate thinner than the neighbors' reach): nearly parallel local planes,
+  /// each end well off the other's plane. Default on.
+  std::optional<bool> separate_sheets;
   std::optional<bool> delaunay_umbrella;              ///< Delaunay graph: the umbrella filter (Sec. 2.1). Default on
   std::optional<bool> delaunay_long_triangle_filter;  ///< Delaunay graph: the long-triangle filter. Default on
   /// Delaunay graph: pieces of the Delaunay step, one Qhull run each, in

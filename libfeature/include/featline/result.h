@@ -139,13 +139,15 @@ struct RecoveryResult {
 
 /// Estimated noise of a cloud.
 struct NoiseEstimate {
-  /// Median over the sampled points of sqrt(lambda_0) / mu: the RMS distance
-  /// of a point's 1-ring (its kNN neighbors and itself) to their
-  /// least-squares plane, in units of the point's density. Creases and
-  /// corners are a small share of the points, so the median reflects the
-  /// smooth parts: about 0 for exact samples of a smooth surface, about
-  /// 0.6 sigma / mu for Gaussian noise of standard deviation sigma along the
-  /// normal, saturating near 0.4 when the noise exceeds the spacing.
+  /// The median over the smooth parts of the sampled points' sqrt(lambda_0) /
+  /// mu: the RMS distance of a point's 1-ring (its kNN neighbors and itself)
+  /// to their least-squares plane, in units of the point's density. Points
+  /// near creases, corners, small features and thin sheets only raise the
+  /// ratio, and on some parts they are most of the points, so the estimate
+  /// is the lower quartile times the median-to-quartile ratio of a surface
+  /// without features (1.18): about 0 for exact samples of a smooth surface,
+  /// about 0.6 sigma / mu for Gaussian noise of standard deviation sigma
+  /// along the normal, saturating near 0.4 when the noise exceeds the spacing.
   double sigma = 0.0;
   std::size_t samples = 0;  ///< points the median was taken over
 };
@@ -217,6 +219,7 @@ struct FeatureResult {
   NoiseEstimate noise;             ///< the cloud's estimated noise
   AutoParameters parameters;       ///< the automatic parameters used: given, or chosen from `noise`
   std::size_t graph_edges = 0;     ///< undirected edges of the neighbor graph
+  std::size_t sheet_edges_cut = 0; ///< graph edges cut between the sides of thin sheets (Tuning::separate_sheets)
   double mean_density = 0.0;       ///< mean of mu over all points
   double rho = 0.0;                ///< long-cycle allowance used (Sec. 3.2)
   std::vector<StageTime> timings;  ///< stages in the order they ran

@@ -13,6 +13,15 @@
 
 namespace featline {
 
+namespace {
+
+// Median over lower quartile of the points' sqrt(lambda_0) / mu on noisy
+// planes, spheres and cubes sampled with the kNN graph: 1.15-1.21 for noise
+// from 0.05 to 0.5 spacings (the spread of a 14-point fit's residual).
+constexpr double kMedianPerQuartile = 1.18;
+
+}  // namespace
+
 NoiseEstimate estimate_noise(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density,
                              int stride, int threads, int rings) {
   const std::size_t n = static_cast<std::size_t>(points.rows());
@@ -51,9 +60,13 @@ NoiseEstimate estimate_noise(const Points& points, const NeighborGraph& graph, c
   NoiseEstimate est;
   est.samples = ratio.size();
   if (ratio.empty()) return est;
-  const auto mid = ratio.begin() + static_cast<std::ptrdiff_t>(ratio.size() / 2);
-  std::nth_element(ratio.begin(), mid, ratio.end());
-  est.sigma = *mid;
+  // The lower quartile, scaled to the median of a surface without features:
+  // creases, corners, small features and sheets only raise a point's ratio,
+  // and on a part made of them (narrow faces, thin walls) they are more than
+  // half of the points, so the median would take their value, not the noise.
+  const auto quartile = ratio.begin() + static_cast<std::ptrdiff_t>(ratio.size() / 4);
+  std::nth_element(ratio.begin(), quartile, ratio.end());
+  est.sigma = kMedianPerQuartile * *quartile;
   return est;
 }
 

@@ -1,0 +1,150 @@
+#include "detect/sheets.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <utility>
+#include <vector>
+
+#include "detail/parallel.h"
+#include "detect/penalties.h"
+
+namespace featline {
+
+void SheetOptions::validate() const {
+  FEATLINE_CHECK(plane_neighbors >= 3 && plane_neighbors <= 64, "sheet plane_neighbors must lie in [3, 64]");
+  FEATLINE_CHECK(parallel_deg > 0 && parallel_deg < 90, "sheet parallel_deg must lie in (0, 90)");
+  FEATLINE_CHECK(offset_mu >= 0 && std::isfinite(offset_mu), "sheet offset_mu must be finite and >= 0");
+  FEATLINE_CHECK(noise_factor >= 0 && std::isfinite(noise_factor), "sheet noise_factor must be finite and >= 0");
+  FEATLINE_CHECK(min_slope >= 0 && min_slope < 1, "sheet min_slope must lie in [0, 1)");
+  FEATLINE_CHECK(threads >= 0, "threads must be >= 0");
+}
+
+namespace {
+
+// The local plane of point v on its own side of a sheet, by consensus over
+// its `m` nearest graph neighbors: of the planes through v and two of its 8
+// nearest, the one the neighbors fit best with residuals truncated at a
+// third of their mean distance, refitted by least squares to v and the
+// neighbors within that band. Where the other side of a thin sheet is among
+// the neighbors, it holds fewer of them than v's own side, whose plane
+// therefore fits best (on exact or mildly noisy data). Returns the
+// unit normal (zero when no plane is found) and in `sigma` the noise the
+// inliers show about it: their RMS residual, corrected for the plane's
+// three fitted degrees of freedom.
+Eigen::Vector3d local_normal(const Points& points, const NeighborGraph& graph, std::size_t v, int m,
+                             std::vector<std::pair<double, std::int32_t>>& near, std::vector<Eigen::Vector3d>& rel,
+                             double& sigma) {
+  sigma = 0;
+  near.clear();
+  const Eigen::Vector3d p = points.row(static_cast<Eigen::Index>(v)).transpose();
+  for (const std::int32_t* j = graph.begin(v); j != graph.end(v); ++j)
+    near.emplace_back((points.row(*j).transpose() - p).squaredNorm(), *j);
+  const std::size_t take = std::min(near.size(), static_cast<std::size_t>(m));
+  if (take < 3) return Eigen::Vector3d::Zero();
+  // Ties by id: the same neighbors whatever the order of the CSR row.
+  std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(take), near.end());
+  rel.clear();
+  double mean_dist = 0;
+  for (std::size_t a = 0; a < take; ++a) {
+    rel.push_back(points.row(near[a].second).transpose() - p);
+    mean_dist += std::sqrt(near[a].first);
+  }
+  const double band = mean_dist / static_cast<double>(take) / 3.0;
+  const std::size_t seeds = std::min<std::size_t>(take, 8);
+  // MSAC scoring (Torr & Zisserman 2000): the sum of the squared residuals
+  // truncated at the band, smallest wins. A plain inlier count would prefer
+  // a plane tilted through a line of v's side and a cluster of the other's.
+  const double band2 = band * band;
+  Eigen::Vector3d best = Eigen::Vector3d::Zero();
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (std::size_t a = 0; a < seeds; ++a)
+    for (std::size_t b = a + 1; b < seeds; ++b) {
+      Eigen::Vector3d nrm = rel[a].cross(rel[b]);
+      const double len = nrm.norm();
+      // Nearly collinear seeds define no plane.
+      if (!(len > 0.2 * rel[a].norm() * rel[b].norm())) continue;
+      nrm /= len;
+      double cost = 0;
+      for (const Eigen::Vector3d& d : rel) cost += std::min(band2, nrm.dot(d) * nrm.dot(d));
+      if (cost < best_cost) best_cost = cost, best = nrm;
+    }
+  std::size_t best_count = 0;
+  for (const Eigen::Vector3d& d : rel) best_count += std::abs(best.dot(d)) <= band ? 1 : 0;
+  if (best_count < 2) return Eigen::Vector3d::Zero();
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();  // relative to p, which is an inlier
+  std::size_t inliers = 1;
+  for (const Eigen::Vector3d& d : rel)
+    if (std::abs(best.dot(d)) <= band) c += d, ++inliers;
+  c /= static_cast<double>(inliers);
+  Eigen::Matrix3d cov = c * c.transpose();
+  for (const Eigen::Vector3d& d : rel)
+    if (std::abs(best.dot(d)) <= band) cov += (d - c) * (d - c).transpose();
+  Eigen::Vector3d values;
+  Eigen::Matrix3d vectors;
+  eigen_symmetric3(cov, values, vectors);
+  // A line of inliers has no plane: its two smallest eigenvalues vanish.
+  if (!(values(1) > 1e-12 * values(2)) || inliers < 4) return Eigen::Vector3d::Zero();
+  sigma = std::sqrt(std::max(values(0), 0.0) / static_cast<double>(inliers - 3));
+  return vectors.col(0);
+}
+
+}  // namespace
+
+NeighborGraph separate_sheets(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density,
+                              double noise_sigma, const SheetOptions& opt, std::size_t* cut) {
+  opt.validate();
+  const std::size_t n = graph.num_vertices();
+  FEATLINE_CHECK(static_cast<std::size_t>(points.rows()) == n && static_cast<std::size_t>(density.size()) == n,
+                 "separate_sheets: points, graph and density differ in size");
+  FEATLINE_CHECK(noise_sigma >= 0 && std::isfinite(noise_sigma), "separate_sheets: noise must be finite and >= 0");
+  const int team = detail::resolve_threads(opt.threads);
+  Points normal(static_cast<Eigen::Index>(n), 3);
+  std::vector<double> local_sigma(n, 0.0);
+#pragma omp parallel num_threads(team)
+  {
+    std::vector<std::pair<double, std::int32_t>> near;
+    std::vector<Eigen::Vector3d> rel;
+#pragma omp for schedule(static)
+    for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
+      const auto v = static_cast<std::size_t>(i);
+      normal.row(i) = local_normal(points, graph, v, opt.plane_neighbors, near, rel, local_sigma[v]).transpose();
+    }
+  }
+  const double cos_parallel = std::cos(opt.parallel_deg * 3.14159265358979323846 / 180.0);
+  // Whether the edge v-j joins two sides of a sheet. Symmetric in v and j.
+  auto across = [&](std::size_t v, std::int32_t j) {
+    const auto a = static_cast<Eigen::Index>(v);
+    const Eigen::Vector3d na = normal.row(a).transpose(), nb = normal.row(j).transpose();
+    if (na.isZero() || nb.isZero() || std::abs(na.dot(nb)) < cos_parallel) return false;
+    const Eigen::Vector3d d = points.row(j).transpose() - points.row(a).transpose();
+    const double off = std::min(std::abs(na.dot(d)), std::abs(nb.dot(d)));
+    const double noise = std::max({noise_sigma, local_sigma[v], local_sigma[static_cast<std::size_t>(j)]});
+    const double limit = std::max(opt.offset_mu * std::min(density(a), density(j)), opt.noise_factor * noise);
+    return off > limit && off > opt.min_slope * d.norm();
+  };
+  NeighborGraph g;
+  g.offsets.assign(n + 1, 0);
+#pragma omp parallel for num_threads(team) schedule(static)
+  for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
+    const auto v = static_cast<std::size_t>(i);
+    std::int64_t m = 0;
+    for (const std::int32_t* j = graph.begin(v); j != graph.end(v); ++j) m += across(v, *j) ? 0 : 1;
+    g.offsets[v + 1] = m;
+  }
+  std::partial_sum(g.offsets.begin(), g.offsets.end(), g.offsets.begin());
+  g.targets.resize(static_cast<std::size_t>(g.offsets[n]));
+#pragma omp parallel for num_threads(team) schedule(static)
+  for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
+    const auto v = static_cast<std::size_t>(i);
+    std::int32_t* out = g.targets.data() + g.offsets[v];
+    for (const std::int32_t* j = graph.begin(v); j != graph.end(v); ++j)
+      if (!across(v, *j)) *out++ = *j;
+  }
+  if (cut) *cut = graph.num_edges() - g.num_edges();
+  return g;
+}
+
+}  // namespace featline

@@ -1,0 +1,59 @@
+#pragma once
+/// @file sheets.h
+/// Separation of the two sides of a thin sheet in the neighbor graph.
+///
+/// The paper's neighbor graph (Sec. 2.1) joins every point to its nearest
+/// neighbors. Where two surfaces face each other closer than the kNN radius
+/// (the two sides of a thin wall or plate, the walls of a narrow slot), the
+/// graph joins them, and every later stage that walks it (the correlation
+/// matrices of Sec. 3.1, the spanning graph, the recovery's neighborhoods)
+/// mixes the two sides: a flat wall looks like a crease. An edge between
+/// two sides is recognised from the local planes at its ends: the planes
+/// are nearly parallel, and each end lies well off the other end's plane,
+/// in the direction of its normal. An edge across a crease joins planes at
+/// an angle, and an edge along a curved surface stays close to both planes,
+/// so neither is cut.
+
+#include <cstddef>
+
+#include "featline/types.h"
+
+#include <Eigen/Core>
+
+namespace featline {
+
+/// Options of separate_sheets.
+struct SheetOptions {
+  /// Each end's local plane: the consensus plane of it and its
+  /// `plane_neighbors` nearest graph neighbors (sheets.cpp), its own side's
+  /// when the other side is among them.
+  int plane_neighbors = 13;
+  /// The planes count as parallel within this angle (degrees). Creases are
+  /// sharper than 30 degrees (ALGORITHM.md, truth of the evaluation).
+  double parallel_deg = 25.0;
+  /// An end lies off the other's plane by more than offset_mu times the
+  /// smaller density mu of the two ends (Sec. 2.2) ...
+  double offset_mu = 0.5;
+  /// ... and by more than noise_factor standard deviations of the noise, so
+  /// that noise alone never separates points of one side. The noise is the
+  /// larger of the given one and the residuals of the two ends' plane fits,
+  /// which see the noise of each side alone.
+  double noise_factor = 4.0;
+  /// ... and the edge climbs off the planes at more than this share of its
+  /// length (sine of its angle to them): an edge between the two sides
+  /// runs across them, one along a curved side stays near its planes.
+  double min_slope = 0.35;
+  int threads = 0;  ///< 0: OpenMP's default
+  void validate() const;
+};
+
+/// The graph without its edges between the two sides of a thin sheet (see
+/// the file comment). `noise_sigma` is a lower bound of the noise's
+/// standard deviation in length units (0: the local plane fits alone). `cut` (optional) receives the number of
+/// undirected edges removed.
+/// @param[in] points N x 3; graph on N vertices; density N values (mu_i).
+/// @return a symmetric CSR graph; does not depend on `threads`.
+NeighborGraph separate_sheets(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density,
+                              double noise_sigma, const SheetOptions& opt, std::size_t* cut = nullptr);
+
+}  // namespace featline

@@ -1,0 +1,118 @@
+/// @file test_sheets.cpp
+/// The separation of the sides of thin sheets in the neighbor graph
+/// (detect/sheets.h): a plate one mu thick loses most of the kNN edges
+/// between its two faces; surfaces without sheets (a cube, a noisy plane, a
+/// small cylinder) keep their edges; the result is a symmetric graph that
+/// does not depend on the thread count. And end to end: the plate's creases
+/// are found with the separation and mostly missed without it.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "detect/density.h"
+#include "detect/neighbor_graph.h"
+#include "detect/sheets.h"
+#include "featline/extract.h"
+#include "metrics.h"
+#include "shapes.h"
+
+namespace featline {
+namespace {
+
+struct Cut {
+  NeighborGraph graph;
+  std::size_t cut = 0;
+};
+
+Cut separate(const Points& p, int threads = 0) {
+  KnnOptions ko;
+  ko.long_edge_factor = 4;
+  const NeighborGraph g = knn_graph(p, ko);
+  const Eigen::VectorXd mu = sampling_density(p, g);
+  SheetOptions so;
+  so.threads = threads;
+  Cut c;
+  c.graph = separate_sheets(p, g, mu, 0.0, so, &c.cut);
+  return c;
+}
+
+// Directed edges between the two large faces of a slab (z of opposite sign),
+// both ends away from its rim.
+std::size_t cross_edges(const Points& p, const NeighborGraph& g, double inner) {
+  std::size_t cross = 0;
+  auto interior = [&](std::int64_t i) { return std::abs(p(i, 0)) < inner && std::abs(p(i, 1)) < inner; };
+  for (std::size_t i = 0; i < g.num_vertices(); ++i)
+    for (const std::int32_t* j = g.begin(i); j != g.end(i); ++j)
+      if (interior(static_cast<std::int64_t>(i)) && interior(*j) &&
+          (p(static_cast<Eigen::Index>(i), 2) > 0) != (p(*j, 2) > 0))
+        ++cross;
+  return cross;
+}
+
+TEST(Sheets, ThinPlateLosesItsCrossEdges) {
+  // Faces 1.5 spacings apart, about one mu: a quarter of the kNN edges of a
+  // face point reach the other face.
+  const testing::Shape s = testing::sample_slab(50000, 1, 1.5);
+  KnnOptions ko;
+  ko.long_edge_factor = 4;
+  const NeighborGraph before = knn_graph(s.cloud.points, ko);
+  const Cut after = separate(s.cloud.points);
+  const std::size_t c0 = cross_edges(s.cloud.points, before, 0.9);
+  const std::size_t c1 = cross_edges(s.cloud.points, after.graph, 0.9);
+  ASSERT_GT(c0, 100000u);
+  EXPECT_LT(static_cast<double>(c1), 0.25 * static_cast<double>(c0)) << c0 << " -> " << c1;
+}
+
+TEST(Sheets, SurfacesWithoutSheetsKeepTheirEdges) {
+  testing::SampleOptions iso;
+  iso.noise_model = testing::NoiseModel::Isotropic;
+  const std::vector<testing::Shape> shapes = {
+      testing::sample_cube_surface(30000, 2),
+      testing::sample_plane(30000, 3, 0.1, 2.0, iso),
+      // radius about 10 spacings: strongly curved, but one sheet
+      testing::sample_closed_cylinder(30000, 4, 0.0, 0.1, 2.0),
+  };
+  for (const testing::Shape& s : shapes) {
+    const Cut c = separate(s.cloud.points);
+    const std::size_t edges = c.graph.num_edges() + c.cut;
+    EXPECT_LT(static_cast<double>(c.cut), 0.002 * static_cast<double>(edges)) << c.cut << " of " << edges;
+  }
+}
+
+TEST(Sheets, SymmetricAndThreadIndependent) {
+  const testing::Shape s = testing::sample_slab(20000, 5, 1.5);
+  const Cut one = separate(s.cloud.points, 1);
+  const Cut two = separate(s.cloud.points, 2);
+  EXPECT_EQ(one.graph.offsets, two.graph.offsets);
+  EXPECT_EQ(one.graph.targets, two.graph.targets);
+  std::set<std::pair<std::int32_t, std::int32_t>> arcs;
+  for (std::size_t i = 0; i < one.graph.num_vertices(); ++i)
+    for (const std::int32_t* j = one.graph.begin(i); j != one.graph.end(i); ++j)
+      arcs.emplace(static_cast<std::int32_t>(i), *j);
+  for (const auto& [a, b] : arcs) EXPECT_TRUE(arcs.count({b, a})) << a << " " << b;
+}
+
+TEST(Sheets, PlateCreasesFoundEndToEnd) {
+  const testing::Shape s = testing::sample_slab(50000, 1, 1.5);
+  ExtractOptions on;
+  on.recover = false;
+  ExtractOptions off = on;
+  off.tuning.separate_sheets = false;
+  const FeatureResult a = extract_features(s.cloud, on);
+  const FeatureResult b = extract_features(s.cloud, off);
+  EXPECT_GT(a.sheet_edges_cut, 0u);
+  EXPECT_EQ(b.sheet_edges_cut, 0u);
+  const double tol = b.mean_density;
+  const double ra = testing::feature_quality(s, a.labels, tol).crease.recall;
+  const double rb = testing::feature_quality(s, b.labels, tol).crease.recall;
+  EXPECT_GT(ra, 0.5);
+  EXPECT_LT(rb, 0.2);
+}
+
+}  // namespace
+}  // namespace featline
