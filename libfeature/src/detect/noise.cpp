@@ -16,9 +16,11 @@ namespace featline {
 namespace {
 
 // Median over lower quartile of the points' sqrt(lambda_0) / mu on noisy
-// planes, spheres and cubes sampled with the kNN graph: 1.15-1.21 for noise
-// from 0.05 to 0.5 spacings (the spread of a 14-point fit's residual).
+// planes, spheres and cubes: 1.16-1.20 on the kNN graph's 1-rings for noise
+// from 0.05 to 1 spacing (the spread of a 14-point fit's residual), 1.18-1.28
+// on the Delaunay graph's 2-rings.
 constexpr double kMedianPerQuartile = 1.18;
+constexpr double kMedianPerQuartileRings = 1.22;
 
 }  // namespace
 
@@ -66,7 +68,7 @@ NoiseEstimate estimate_noise(const Points& points, const NeighborGraph& graph, c
   // half of the points, so the median would take their value, not the noise.
   const auto quartile = ratio.begin() + static_cast<std::ptrdiff_t>(ratio.size() / 4);
   std::nth_element(ratio.begin(), quartile, ratio.end());
-  est.sigma = kMedianPerQuartile * *quartile;
+  est.sigma = (rings > 1 ? kMedianPerQuartileRings : kMedianPerQuartile) * *quartile;
   return est;
 }
 
