@@ -41,6 +41,7 @@ add_library(feature
   src/recover/curved_sides.cpp
   src/recover/gather.cpp
   src/recover/smooth_lines.cpp
+  src/recover/guard.cpp
   src/recover/recover.cpp
   src/feature_lines.cpp
   src/geometry/triangles.cpp

@@ -79,6 +79,10 @@ struct RecoveryStats {
   /// crease points a junction placed, moved between that place and a wedge
   /// fit of their own (Tuning::junction_wedges)
   std::size_t wedges_beside_junctions = 0;
+  /// crease points whose recovered position the final guard rejected (far
+  /// from the detected point, or off the line of their neighbors along the
+  /// strip): back at their spline position, or their detected point
+  std::size_t rejected = 0;
   std::size_t corners = 0;          ///< junctions with a corner fit
   std::size_t corners_failed = 0;   ///< junctions left at their detected position
   std::size_t corners_split = 0;    ///< ... of `corners`: junctions holding two corners (RecoveryResult::split_corners)
@@ -88,6 +92,9 @@ struct RecoveryStats {
   std::size_t corners_spurs = 0;
   std::size_t corners_grown = 0;   ///< ... of `corners`: fitted on the wider neighborhood (Tuning::grow_rings)
   std::size_t corners_widest = 0;  ///< ... of corners_grown: grown on to Tuning::widest_rings
+  /// ... of `corners`: corners the final guard rejected (far from the
+  /// junction point), back at the junction point
+  std::size_t corners_rejected = 0;
   std::size_t refined = 0;         ///< Ceres refinements that were usable
   std::size_t refine_changed = 0;  ///< ... of which moved the feature by more than the change tolerance
   double refine_initial_cost = 0;  ///< sum of the robust costs at the linear fits

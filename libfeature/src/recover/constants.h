@@ -89,4 +89,27 @@ constexpr double kBorrowedMove = 1.2;
 // ... from a neighbor at most this many strip vertices (about 1 mu apart) away.
 constexpr std::size_t kBorrowedReach = 4;
 
+// --- The final guard (guard.cpp, Sec. 4) ------------------------------------
+// The guard's bounds take this many noise deviations (RecoveryOptions::
+// noise, in mu) on top: the detected points and the fits' points are
+// displaced by the noise. (A crease point without neighbors along its
+// strip to judge it may lie max_move mu, the wedge fits' own bound, plus
+// these from its detected point.)
+constexpr double kGuardNoiseDeviations = 3.0;
+// A corner may lie this much (in mu, plus the noise deviations) beyond the
+// bound of its own fit, max_move mu or its neighborhood's radius: a
+// detected junction point lies where the crease pattern's strips meet,
+// often several spacings from the corner.
+constexpr double kGuardCornerMove = 2.0;
+// Strip vertices on each side whose local line judges a vertex: about
+// 3 mu of the crease each way, short enough to be straight on curved
+// creases, with 6 points for a median that ignores 2 thrown ones.
+constexpr std::size_t kGuardReach = 3;
+// A vertex is off its neighbors' line where it lies farther from it than
+// this many times their median distance to it...
+constexpr double kGuardSpread = 4.0;
+// ... and farther than this (in mu, plus the noise deviations): closer, the
+// noise alone may put it there.
+constexpr double kGuardOffLine = 1.0;
+
 }  // namespace featline::recover

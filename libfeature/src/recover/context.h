@@ -78,6 +78,7 @@ struct StripWork {
   std::size_t grown = 0, widest = 0;  // wedge fits on the wider neighborhoods
   std::size_t restarted = 0;          // wedge fits started again from consensus planes
   std::size_t refined = 0, changed = 0, wedges = 0, failed = 0, curved = 0, interpolated = 0, borrowed = 0;
+  std::size_t rejected = 0;  // positions the final guard rejected
   double cost0 = 0, cost1 = 0;
 };
 

@@ -201,6 +201,7 @@ void gather_lines(Context& ctx, const JunctionPlaces& places, RecoveryResult& ou
     out.stats.wedges_borrowed += w.borrowed;
     out.stats.wedges_curved += w.curved;
     out.stats.wedges_restarted += w.restarted;
+    out.stats.rejected += w.rejected;
     out.stats.refined += w.refined;
     out.stats.refine_changed += w.changed;
     out.stats.refine_initial_cost += w.cost0;

@@ -39,7 +39,8 @@ void RecoveryOptions::validate() const {
 // neighbors may lie on a third face); the junctions' corner fits (Sec.
 // 4.2); the wedge fits along the creases (Sec. 4.1); their Ceres
 // refinement; the curved sides; the final sides; the gathering of the
-// junctions; the line smoothing; the gathering of the lines.
+// junctions; the line smoothing; the final guard; the gathering of the
+// lines.
 RecoveryResult recover_features(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density,
                                 const std::vector<Strip>& strips, const std::vector<std::uint8_t>& labels,
                                 const RecoveryOptions& opt) {
@@ -97,11 +98,16 @@ RecoveryResult recover_features(const Points& points, const NeighborGraph& graph
   vote_final_sides(ctx);
   out.timings.push_back({"sides", ms_since(t0)});
 
-  const JunctionPlaces places = gather_junctions(ctx, out);
+  JunctionPlaces places = gather_junctions(ctx, out);
   if (opt.line_window > 0) {
     t0 = Clock::now();
     smooth_lines(ctx, places);
     out.timings.push_back({"line smoothing", ms_since(t0)});
+  }
+  if (opt.guard) {
+    t0 = Clock::now();
+    guard_positions(ctx, places, out);
+    out.timings.push_back({"guard", ms_since(t0)});
   }
   gather_lines(ctx, places, out);
   return out;

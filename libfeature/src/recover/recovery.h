@@ -111,6 +111,16 @@ struct RecoveryOptions {
   bool curved = true;
   double curved_max_move = 2.0;
   double curved_f = 5.0;
+  /// Last, the final guard (recover/guard.cpp): a recovered crease point
+  /// more than 1 mu (plus 3 noise deviations, and 4 times its neighbors'
+  /// own spread) off the robust line of its 3 neighbors each way along the
+  /// strip, or, without such neighbors, more than max_move (plus the
+  /// noise) from its detected point, falls back to its spline position
+  /// where that passes, else to its detected point; a corner more than 2
+  /// mu (plus the noise) beyond its fit's own bound, max(max_move mu, the
+  /// junction's radius), from its junction point goes back to that point
+  /// (RecoveryStats::rejected, corners_rejected). false: off.
+  bool guard = true;
   RefineMethod refine = RefineMethod::Ceres;
   RefineOptions refine_options;  ///< loss and scale of the Ceres refinement
   int threads = 0;               ///< 0: OpenMP's default; results do not depend on it

@@ -128,6 +128,11 @@ struct JunctionPlaces {
 // vertices the junctions place.
 JunctionPlaces gather_junctions(Context& ctx, RecoveryResult& out);
 void smooth_lines(Context& ctx, const JunctionPlaces& places);
+// The final guard (guard.cpp): recovered corners and strip vertices far
+// from their detected points, or far off their neighbors' line along the
+// strip, fall back to a safe position (RecoveryStats::rejected,
+// corners_rejected).
+void guard_positions(Context& ctx, JunctionPlaces& places, RecoveryResult& out);
 // The recovered lines and the statistics.
 void gather_lines(Context& ctx, const JunctionPlaces& places, RecoveryResult& out);
 
