@@ -99,6 +99,9 @@ TEST_F(CliOutputs, ReportAndSplinesHoldTheCubesFeatures) {
   EXPECT_EQ(rec.at("corners").get<long>(), 8);
   EXPECT_GT(rec.at("wedges").get<long>(), 0);
   EXPECT_LT(rec.at("wedges_failed").get<long>(), rec.at("wedges").get<long>() / 4);
+  // The final guard's counts (recover/guard.cpp) are reported.
+  ASSERT_TRUE(rec.contains("rejected"));
+  EXPECT_LE(rec.at("corners_rejected").get<long>(), rec.at("corners").get<long>());
   EXPECT_LT(rec.at("spline_rms").get<double>(), 0.5 * shape_.spacing);
 
   const json s = read_json(path("s.json"));
