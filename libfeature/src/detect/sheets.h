@@ -38,7 +38,7 @@ struct SheetOptions {
   /// that noise alone never separates points of one side. The noise is the
   /// larger of the given one and the residuals of the two ends' plane fits,
   /// which see the noise of each side alone.
-  double noise_factor = 4.0;
+  double noise_factor = 5.0;
   /// ... and the edge climbs off the planes at more than this share of its
   /// length (sine of its angle to them): an edge between the two sides
   /// runs across them, one along a curved side stays near its planes.
