@@ -105,10 +105,12 @@ void row(const std::string& shape, std::size_t n, double noise, int runs, int th
     const double e5 = ft::sharp_edge_share(e.points, enr.triangles, s.creases, mu, 30.0, 0.5);
     const double r25 = ft::sharp_edge_share(s.cloud.points, raw.triangles, s.creases, mu, 30.0, 0.25);
     const double e25 = ft::sharp_edge_share(e.points, enr.triangles, s.creases, mu, 30.0, 0.25);
+    const double r10 = ft::sharp_edge_share(s.cloud.points, raw.triangles, s.creases, mu, 30.0, 1.0);
+    const double e10 = ft::sharp_edge_share(e.points, enr.triangles, s.creases, mu, 30.0, 1.0);
     const double rf = false_sharp(s.cloud.points, raw.triangles, s.creases, mu);
     const double ef = false_sharp(e.points, enr.triangles, s.creases, mu);
-    std::printf(" %.3f -> %.3f | %.3f -> %.3f | %.0f -> %.0f | %.0f / %.0f |\n", r5, e5, r25, e25, rf, ef, raw_ms,
-                enr_ms);
+    std::printf(" %.3f -> %.3f | %.3f -> %.3f | %.3f -> %.3f | %.0f -> %.0f | %.0f / %.0f |\n", r10, e10, r5, e5, r25, e25,
+                rf, ef, raw_ms, enr_ms);
   } else {
     std::printf(" | | | |\n");
   }
@@ -143,8 +145,8 @@ int main(int argc, char** argv) {
   std::printf("threads %d, runs %d%s\n\n", threads > 0 ? threads : omp_get_max_threads(), runs, snap ? ", --snap" : "");
   std::printf(
       "| shape | points | noise (mu) | added (line / crease / corner) | extract ms | enrich ms | enrich / extract | "
-      "sharp-edge share, 0.5 mu: raw -> enriched | 0.25 mu | false sharp mu | Delaunay ms raw / enriched |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "sharp-edge share, 1 mu: raw -> enriched | 0.5 mu | 0.25 mu | false sharp mu | Delaunay ms raw / enriched |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string shape : {"cube", "fandisk"})
     for (const double noise : {0.0, 0.2}) row(shape, quick ? 20000 : 50000, noise, runs, threads, snap, true);
   if (!quick) row("fandisk", 1000000, 0.0, runs, threads, snap, false);

@@ -59,12 +59,13 @@ using featline::testing::Shape;
 using Vec3 = Eigen::Vector3d;
 
 constexpr const char* kUsage =
-    "usage: eval [--points N] [--noise a,b,...] [--seed S] [--threads T] [--no-auto] [--no-sheets] [--tsv] MODEL...\n"
+    "usage: eval [--points N] [--noise a,b,...] [--seed S] [--threads T] [--no-auto] [--rings R] [--no-sheets] [--tsv] MODEL...\n"
     "  MODEL     a triangle mesh (OFF, PLY, OBJ, STL) or shape:NAME (shape:list for the names)\n"
     "  --points  points sampled per model (default 50000)\n"
     "  --noise   noise levels, per-axis standard deviation in units of h (default 0,0.2,0.5)\n"
     "  --seed    sampling seed (default 1); the noise uses seed + 1\n"
     "  --no-auto the fixed parameters (ExtractOptions::automatic off) instead of the noise's choice\n"
+    "  --rings R the penalties' neighborhood (default: automatic)\n"
     "  --no-sheets  keep the edges between the sides of thin sheets (Tuning::separate_sheets off)\n"
     "  --tsv     tab-separated key=value lines instead of a markdown table\n";
 
@@ -76,6 +77,7 @@ struct Config {
   bool tsv = false;
   bool automatic = true;
   bool sheets = true;
+  int rings = 0;  // 0: automatic
   std::vector<std::string> models;
 };
 
@@ -101,6 +103,12 @@ const std::map<std::string, Generator>& analytic_shapes() {
       {"plane-hole", [](std::size_t n, std::uint64_t s) { return t::sample_plane_with_hole(n, s); }},
       // Two large faces 1.5 spacings (about 1 mu) apart: a thin wall.
       {"slab", [](std::size_t n, std::uint64_t s) { return t::sample_slab(n, s, 1.5); }},
+      // A plate 4.5 spacings (about 3 mu) thick: its rim faces are that narrow,
+      // the two creases of each that close.
+      {"narrow-face", [](std::size_t n, std::uint64_t s) { return t::sample_slab(n, s, 4.5); }},
+      {"tmp3", [](std::size_t n, std::uint64_t s) { return t::sample_slab(n, s, 3); }},
+      {"tmp6", [](std::size_t n, std::uint64_t s) { return t::sample_slab(n, s, 6); }},
+      {"tmp9", [](std::size_t n, std::uint64_t s) { return t::sample_slab(n, s, 9); }},
   };
   return shapes;
 }
@@ -426,6 +434,8 @@ Config parse(int argc, char** argv) {
       c.seed = std::stoull(value());
     } else if (a == "--threads") {
       c.threads = std::stoi(value());
+    } else if (a == "--rings") {
+      c.rings = std::stoi(value());
     } else if (a == "--no-sheets") {
       c.sheets = false;
     } else if (a == "--no-auto") {
@@ -452,6 +462,7 @@ int run(int argc, char** argv) {
   if (c.threads > 0) opt.threads = c.threads;
   opt.automatic = c.automatic;
   opt.tuning.separate_sheets = c.sheets;
+  if (c.rings > 0) opt.rings = c.rings;
   std::vector<Row> rows;
   if (!c.tsv) print_header();
   for (const std::string& model : c.models) {
