@@ -59,12 +59,13 @@ using featline::testing::Shape;
 using Vec3 = Eigen::Vector3d;
 
 constexpr const char* kUsage =
-    "usage: eval [--points N] [--noise a,b,...] [--seed S] [--threads T] [--no-auto] [--rings R] [--no-sheets] [--tsv] MODEL...\n"
+    "usage: eval [--points N] [--noise a,b,...] [--seed S] [--threads T] [--no-auto] [--rings R] [--no-sheets] [--dump DIR] [--tsv] MODEL...\n"
     "  MODEL     a triangle mesh (OFF, PLY, OBJ, STL) or shape:NAME (shape:list for the names)\n"
     "  --points  points sampled per model (default 50000)\n"
     "  --noise   noise levels, per-axis standard deviation in units of h (default 0,0.2,0.5)\n"
     "  --seed    sampling seed (default 1); the noise uses seed + 1\n"
     "  --no-auto the fixed parameters (ExtractOptions::automatic off) instead of the noise's choice\n"
+    "  --dump DIR  write DIR/MODEL-NOISE-labels.ply and -lines.obj of every run\n"
     "  --rings R the penalties' neighborhood (default: automatic)\n"
     "  --no-sheets  keep the edges between the sides of thin sheets (Tuning::separate_sheets off)\n"
     "  --tsv     tab-separated key=value lines instead of a markdown table\n";
@@ -78,6 +79,7 @@ struct Config {
   bool automatic = true;
   bool sheets = true;
   int rings = 0;  // 0: automatic
+  std::string dump;  // directory for each run's labels PLY and lines OBJ
   std::vector<std::string> models;
 };
 
@@ -106,9 +108,6 @@ const std::map<std::string, Generator>& analytic_shapes() {
       // A plate 4.5 spacings (about 3 mu) thick: its rim faces are that narrow,
       // the two creases of each that close.
       {"narrow-face", [](std::size_t n, std::uint64_t s) { return t::sample_slab(n, s, 4.5); }},
-      {"tmp3", [](std::size_t n, std::uint64_t s) { return t::sample_slab(n, s, 3); }},
-      {"tmp6", [](std::size_t n, std::uint64_t s) { return t::sample_slab(n, s, 6); }},
-      {"tmp9", [](std::size_t n, std::uint64_t s) { return t::sample_slab(n, s, 9); }},
   };
   return shapes;
 }
@@ -434,6 +433,8 @@ Config parse(int argc, char** argv) {
       c.seed = std::stoull(value());
     } else if (a == "--threads") {
       c.threads = std::stoi(value());
+    } else if (a == "--dump") {
+      c.dump = value();
     } else if (a == "--rings") {
       c.rings = std::stoi(value());
     } else if (a == "--no-sheets") {
@@ -485,6 +486,12 @@ int run(int argc, char** argv) {
       const featline::FeatureResult res = featline::extract_features(cloud, opt);
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (mu == 0) mu = res.mean_density;
+      if (!c.dump.empty()) {
+        std::ostringstream stem;
+        stem << c.dump << '/' << t.name << '-' << nz;
+        featline::write_labels_ply(stem.str() + "-labels.ply", cloud, res);
+        featline::write_lines(stem.str() + "-lines.obj", cloud, res);
+      }
       Row r = measure(t, cloud.points, res, h, mu);
       r.model = t.name;
       r.noise = nz;
