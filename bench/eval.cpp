@@ -59,7 +59,7 @@ using featline::testing::Shape;
 using Vec3 = Eigen::Vector3d;
 
 constexpr const char* kUsage =
-    "usage: eval [--points N] [--noise a,b,...] [--seed S] [--threads T] [--no-auto] [--rings R] [--no-sheets] [--dump DIR] [--tsv] MODEL...\n"
+    "usage: eval [--points N] [--noise a,b,...] [--seed S] [--threads T] [--no-auto] [--rings R] [--tau T] [--no-sheets] [--dump DIR] [--tsv] MODEL...\n"
     "  MODEL     a triangle mesh (OFF, PLY, OBJ, STL) or shape:NAME (shape:list for the names)\n"
     "  --points  points sampled per model (default 50000)\n"
     "  --noise   noise levels, per-axis standard deviation in units of h (default 0,0.2,0.5)\n"
@@ -67,6 +67,7 @@ constexpr const char* kUsage =
     "  --no-auto the fixed parameters (ExtractOptions::automatic off) instead of the noise's choice\n"
     "  --dump DIR  write DIR/MODEL-NOISE-labels.ply and -lines.obj of every run\n"
     "  --rings R the penalties' neighborhood (default: automatic)\n"
+    "  --tau T   the crease penalty tolerance (default: automatic)\n"
     "  --no-sheets  keep the edges between the sides of thin sheets (Tuning::separate_sheets off)\n"
     "  --tsv     tab-separated key=value lines instead of a markdown table\n";
 
@@ -79,6 +80,7 @@ struct Config {
   bool automatic = true;
   bool sheets = true;
   int rings = 0;  // 0: automatic
+  double tau = 0;  // 0: automatic
   std::string dump;  // directory for each run's labels PLY and lines OBJ
   std::vector<std::string> models;
 };
@@ -107,6 +109,16 @@ const std::map<std::string, Generator>& analytic_shapes() {
       {"slab", [](std::size_t n, std::uint64_t s) { return t::sample_slab(n, s, 1.5); }},
       // A plate 4.5 spacings (about 3 mu) thick: its rim faces are that narrow,
       // the two creases of each that close.
+      // A crease of 40 degrees (faces meeting at 140), shallow.
+      {"wedge-40", [](std::size_t n, std::uint64_t s) { return t::sample_wedge(n, s, 140.0); }},
+      // A hole of radius 4 spacings (about 3 mu) in a square: a small circular border.
+      {"small-hole", [](std::size_t n, std::uint64_t s) {
+         return t::sample_plane_with_hole(n, s, 0.0, 2.0, 4.0 * std::sqrt(4.0 / static_cast<double>(n)));
+       }},
+      // The cube with a density 10 times higher at x = +1 than at x = -1.
+      {"cube-graded", [](std::size_t n, std::uint64_t s) { return t::sample_cube_graded(n, s, 10.0); }},
+      // The cube sampled along rows 2 spacings apart, as a scanner.
+      {"cube-rows", [](std::size_t n, std::uint64_t s) { return t::sample_cube_rows(n, s, 2.0); }},
       {"narrow-face", [](std::size_t n, std::uint64_t s) { return t::sample_slab(n, s, 4.5); }},
   };
   return shapes;
@@ -435,6 +447,8 @@ Config parse(int argc, char** argv) {
       c.threads = std::stoi(value());
     } else if (a == "--dump") {
       c.dump = value();
+    } else if (a == "--tau") {
+      c.tau = std::stod(value());
     } else if (a == "--rings") {
       c.rings = std::stoi(value());
     } else if (a == "--no-sheets") {
@@ -464,6 +478,7 @@ int run(int argc, char** argv) {
   opt.automatic = c.automatic;
   opt.tuning.separate_sheets = c.sheets;
   if (c.rings > 0) opt.rings = c.rings;
+  if (c.tau > 0) opt.tau = c.tau;
   std::vector<Row> rows;
   if (!c.tsv) print_header();
   for (const std::string& model : c.models) {

@@ -268,6 +268,50 @@ Shape sample_cube_surface(std::size_t n, std::uint64_t seed, double noise, doubl
   return s;
 }
 
+Shape sample_cube_graded(std::size_t n, std::uint64_t seed, double ratio, double noise, double edge,
+                         const SampleOptions& opt) {
+  check_n(n);
+  if (!(ratio >= 1)) throw std::invalid_argument("sample_cube_graded: ratio must be >= 1");
+  const std::vector<Rect> faces = cube_faces(edge);
+  const std::vector<double> cum = cumulative_areas(faces);
+  // The density at x is ratio^((x + edge/2) / edge - 1) of the densest part's:
+  // 1 / ratio at x = -edge/2, 1 at x = +edge/2; rejection sampling.
+  CloudBuilder b(n, cum.back(), noise, opt);
+  Rng rng(seed);
+  for (std::size_t i = 0; i < n;) {
+    const Rect& f = faces[pick(cum, rng)];
+    const Vec3 p = f.sample(rng);
+    if (rng.uniform() >= std::pow(ratio, (p.x() + edge / 2) / edge - 1.0)) continue;
+    b.set(i++, rng, p, f.normal);
+  }
+  Shape s = std::move(b.shape());
+  s.creases = cube_edges(edge);
+  s.corners = cube_vertices(edge);
+  return s;
+}
+
+Shape sample_cube_rows(std::size_t n, std::uint64_t seed, double row_spacings, double noise, double edge,
+                       const SampleOptions& opt) {
+  check_n(n);
+  if (!(row_spacings > 0)) throw std::invalid_argument("sample_cube_rows: row spacing must be positive");
+  const std::vector<Rect> faces = cube_faces(edge);
+  const std::vector<double> cum = cumulative_areas(faces);
+  CloudBuilder b(n, cum.back(), noise, opt);
+  // Rows per face: row_spacings nominal spacings apart, along the face's u.
+  const int rows = std::max(1, static_cast<int>(std::lround(edge / (row_spacings * b.spacing()))));
+  Rng rng(seed);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Rect& f = faces[pick(cum, rng)];
+    const double s = rng.uniform();
+    const double t = (std::floor(rng.uniform() * rows) + 0.5) / rows;
+    b.set(i, rng, f.o + s * f.u + t * f.v, f.normal);
+  }
+  Shape out = std::move(b.shape());
+  out.creases = cube_edges(edge);
+  out.corners = cube_vertices(edge);
+  return out;
+}
+
 Shape sample_slab(std::size_t n, std::uint64_t seed, double thickness_spacings, double noise, double size,
                   const SampleOptions& opt) {
   check_n(n);

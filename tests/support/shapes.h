@@ -118,6 +118,21 @@ Shape sample_wedge(std::size_t n, std::uint64_t seed, double angle_deg = 90.0,
 Shape sample_cube_surface(std::size_t n, std::uint64_t seed, double noise = 0.0,
                           double edge = 2.0, const SampleOptions& opt = {});
 
+/// The cube of sample_cube_surface sampled with a density that grows
+/// exponentially along x by `ratio` from x = -edge/2 to x = +edge/2
+/// (rejection sampling; `spacing` is the nominal sqrt(area / n)). Creases
+/// and corners: the cube's.
+Shape sample_cube_graded(std::size_t n, std::uint64_t seed, double ratio = 10.0, double noise = 0.0,
+                         double edge = 2.0, const SampleOptions& opt = {});
+
+/// The cube of sample_cube_surface sampled along rows, as a scanner does:
+/// on each face the points lie on lines parallel to one side,
+/// `row_spacings` nominal spacings apart, uniform along each line (so
+/// about row_spacings times denser along the rows than across them).
+/// Creases and corners: the cube's.
+Shape sample_cube_rows(std::size_t n, std::uint64_t seed, double row_spacings = 2.0, double noise = 0.0,
+                       double edge = 2.0, const SampleOptions& opt = {});
+
 /// A thin square plate: the surface of the box [-size/2, size/2]^2 x
 /// [-t/2, t/2] whose thickness t is `thickness_spacings` times the nominal
 /// spacing sqrt(area / n) of the cloud drawn on it (uniform by area). Its two
