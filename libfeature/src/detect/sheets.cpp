@@ -1,5 +1,6 @@
 #include "detect/sheets.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -16,6 +17,7 @@ namespace featline {
 
 void SheetOptions::validate() const {
   FEATLINE_CHECK(plane_neighbors >= 3 && plane_neighbors <= 64, "sheet plane_neighbors must lie in [3, 64]");
+  FEATLINE_CHECK(quick_neighbors >= 3 && quick_neighbors <= 64, "sheet quick_neighbors must lie in [3, 64]");
   FEATLINE_CHECK(parallel_deg > 0 && parallel_deg < 90, "sheet parallel_deg must lie in (0, 90)");
   FEATLINE_CHECK(offset_mu >= 0 && std::isfinite(offset_mu), "sheet offset_mu must be finite and >= 0");
   FEATLINE_CHECK(noise_factor >= 0 && std::isfinite(noise_factor), "sheet noise_factor must be finite and >= 0");
@@ -92,6 +94,47 @@ Eigen::Vector3d local_normal(const Points& points, const NeighborGraph& graph, s
   return vectors.col(0);
 }
 
+// Whether v may have a neighbor on another sheet: the least-squares plane of
+// v and its `quick` nearest neighbors (a cheap plane of v's own side where
+// the other side is farther than those) has some graph neighbor of v off it
+// by more than `offset_mu` mu_v and `noise_factor` noise deviations, and
+// by more than `min_slope` of the edge (the fit's own residual is no
+// bound: the other side may be among those few neighbors). A point that is
+// not flagged keeps all its edges: every neighbor lies near its plane, so
+// no edge of it crosses to another side.
+bool near_other_side(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density, std::size_t v,
+                     int quick, const SheetOptions& opt, double noise_sigma,
+                     std::vector<std::pair<double, std::int32_t>>& near) {
+  near.clear();
+  const Eigen::Vector3d p = points.row(static_cast<Eigen::Index>(v)).transpose();
+  for (const std::int32_t* j = graph.begin(v); j != graph.end(v); ++j)
+    near.emplace_back((points.row(*j).transpose() - p).squaredNorm(), *j);
+  const std::size_t take = std::min(near.size(), static_cast<std::size_t>(quick));
+  if (take < 3) return false;
+  // The `take` nearest as a set (the pairs are distinct, so the set is unique).
+  std::nth_element(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(take - 1), near.end());
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();  // relative to p
+  for (std::size_t a = 0; a < take; ++a) c += points.row(near[a].second).transpose() - p;
+  c /= static_cast<double>(take + 1);
+  Eigen::Matrix3d cov = c * c.transpose();
+  for (std::size_t a = 0; a < take; ++a) {
+    const Eigen::Vector3d d = points.row(near[a].second).transpose() - p - c;
+    cov += d * d.transpose();
+  }
+  // A rough plane suffices here: the closed form, unchecked.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+  solver.computeDirect(cov);
+  const Eigen::Vector3d nrm = solver.eigenvectors().col(0);
+  if (!nrm.allFinite()) return true;
+  const double limit = std::max(opt.offset_mu * density(static_cast<Eigen::Index>(v)), opt.noise_factor * noise_sigma);
+  const double slope2 = opt.min_slope * opt.min_slope;
+  for (const auto& [d2, j] : near) {
+    const double off = std::abs(nrm.dot(points.row(j).transpose() - p - c));
+    if (off > limit && off * off > slope2 * d2) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 NeighborGraph separate_sheets(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density,
@@ -102,7 +145,8 @@ NeighborGraph separate_sheets(const Points& points, const NeighborGraph& graph, 
                  "separate_sheets: points, graph and density differ in size");
   FEATLINE_CHECK(noise_sigma >= 0 && std::isfinite(noise_sigma), "separate_sheets: noise must be finite and >= 0");
   const int team = detail::resolve_threads(opt.threads);
-  Points normal(static_cast<Eigen::Index>(n), 3);
+  // The consensus planes only where a neighbor may lie on another side.
+  Points normal = Points::Zero(static_cast<Eigen::Index>(n), 3);
   std::vector<double> local_sigma(n, 0.0);
 #pragma omp parallel num_threads(team)
   {
@@ -111,6 +155,7 @@ NeighborGraph separate_sheets(const Points& points, const NeighborGraph& graph, 
 #pragma omp for schedule(static)
     for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
       const auto v = static_cast<std::size_t>(i);
+      if (!near_other_side(points, graph, density, v, opt.quick_neighbors, opt, noise_sigma, near)) continue;
       normal.row(i) = local_normal(points, graph, v, opt.plane_neighbors, near, rel, local_sigma[v]).transpose();
     }
   }

@@ -28,6 +28,10 @@ struct SheetOptions {
   /// `plane_neighbors` nearest graph neighbors (sheets.cpp), its own side's
   /// when the other side is among them.
   int plane_neighbors = 13;
+  /// The consensus planes are fitted only at the points whose least-squares
+  /// plane over their `quick_neighbors` nearest has some neighbor off it as
+  /// an edge to be cut would be (sheets.cpp): the other points keep their edges.
+  int quick_neighbors = 6;
   /// The planes count as parallel within this angle (degrees). Creases are
   /// sharper than 30 degrees (ALGORITHM.md, truth of the evaluation).
   double parallel_deg = 25.0;
