@@ -37,7 +37,8 @@ Cut separate(const Points& p, int threads = 0) {
   SheetOptions so;
   so.threads = threads;
   Cut c;
-  c.graph = separate_sheets(p, g, mu, 0.0, so, &c.cut);
+  c.graph = g;
+  c.cut = separate_sheets(p, c.graph, mu, 0.0, so);
   return c;
 }
 

@@ -446,9 +446,11 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
     clock.start("sheet separation");
     SheetOptions sheet_opt = graph_opt.sheets;
     sheet_opt.threads = threads;
-    graph = separate_sheets(pts, graph, mu, 0.0, sheet_opt, &result.sheet_edges_cut);
-    if (result.sheet_edges_cut > 0) {
-      // Density and noise of the sides apart.
+    result.sheet_edges_cut = separate_sheets(pts, graph, mu, 0.0, sheet_opt);
+    // Density and noise of the sides apart, where the cut reaches enough
+    // points to matter: cut edges at under 1% of the points (about half as
+    // many edges) move neither the mean density nor the lower quartile.
+    if (result.sheet_edges_cut > 0 && 200 * result.sheet_edges_cut >= n) {
       mu = sampling_density(pts, graph, threads);
       result.noise = estimate_noise(pts, graph, mu, 8, threads, sparse ? 2 : 1);
     }

@@ -137,60 +137,89 @@ bool near_other_side(const Points& points, const NeighborGraph& graph, const Eig
 
 }  // namespace
 
-NeighborGraph separate_sheets(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density,
-                              double noise_sigma, const SheetOptions& opt, std::size_t* cut) {
+std::size_t separate_sheets(const Points& points, NeighborGraph& graph, const Eigen::VectorXd& density,
+                            double noise_sigma, const SheetOptions& opt) {
   opt.validate();
   const std::size_t n = graph.num_vertices();
   FEATLINE_CHECK(static_cast<std::size_t>(points.rows()) == n && static_cast<std::size_t>(density.size()) == n,
                  "separate_sheets: points, graph and density differ in size");
   FEATLINE_CHECK(noise_sigma >= 0 && std::isfinite(noise_sigma), "separate_sheets: noise must be finite and >= 0");
   const int team = detail::resolve_threads(opt.threads);
-  // The consensus planes only where a neighbor may lie on another side.
-  Points normal = Points::Zero(static_cast<Eigen::Index>(n), 3);
-  std::vector<double> local_sigma(n, 0.0);
+  // The points that may neighbor another side; only their edges can go.
+  std::vector<std::uint8_t> flagged(n, 0);
+#pragma omp parallel num_threads(team)
+  {
+    std::vector<std::pair<double, std::int32_t>> near;
+#pragma omp for schedule(static)
+    for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i)
+      flagged[static_cast<std::size_t>(i)] =
+          near_other_side(points, graph, density, static_cast<std::size_t>(i), opt.quick_neighbors, opt, noise_sigma,
+                          near);
+  }
+  std::vector<std::int32_t> slot(n, -1), ids;
+  for (std::size_t v = 0; v < n; ++v)
+    if (flagged[v]) {
+      slot[v] = static_cast<std::int32_t>(ids.size());
+      ids.push_back(static_cast<std::int32_t>(v));
+    }
+  const auto m = static_cast<std::int64_t>(ids.size());
+  // Their consensus planes.
+  std::vector<Eigen::Vector3d> normal(ids.size());
+  std::vector<double> local_sigma(ids.size(), 0.0);
 #pragma omp parallel num_threads(team)
   {
     std::vector<std::pair<double, std::int32_t>> near;
     std::vector<Eigen::Vector3d> rel;
 #pragma omp for schedule(static)
-    for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
-      const auto v = static_cast<std::size_t>(i);
-      if (!near_other_side(points, graph, density, v, opt.quick_neighbors, opt, noise_sigma, near)) continue;
-      normal.row(i) = local_normal(points, graph, v, opt.plane_neighbors, near, rel, local_sigma[v]).transpose();
+    for (std::int64_t s = 0; s < m; ++s) {
+      const auto k = static_cast<std::size_t>(s);
+      normal[k] = local_normal(points, graph, static_cast<std::size_t>(ids[k]), opt.plane_neighbors, near, rel,
+                               local_sigma[k]);
     }
   }
   const double cos_parallel = std::cos(opt.parallel_deg * 3.14159265358979323846 / 180.0);
   // Whether the edge v-j joins two sides of a sheet. Symmetric in v and j.
   auto across = [&](std::size_t v, std::int32_t j) {
-    const auto a = static_cast<Eigen::Index>(v);
-    const Eigen::Vector3d na = normal.row(a).transpose(), nb = normal.row(j).transpose();
+    const std::int32_t a = slot[v], b = slot[static_cast<std::size_t>(j)];
+    if (a < 0 || b < 0) return false;
+    const Eigen::Vector3d& na = normal[static_cast<std::size_t>(a)];
+    const Eigen::Vector3d& nb = normal[static_cast<std::size_t>(b)];
     if (na.isZero() || nb.isZero() || std::abs(na.dot(nb)) < cos_parallel) return false;
-    const Eigen::Vector3d d = points.row(j).transpose() - points.row(a).transpose();
+    const Eigen::Vector3d d = points.row(j).transpose() - points.row(static_cast<Eigen::Index>(v)).transpose();
     const double off = std::min(std::abs(na.dot(d)), std::abs(nb.dot(d)));
-    const double noise = std::max({noise_sigma, local_sigma[v], local_sigma[static_cast<std::size_t>(j)]});
-    const double limit = std::max(opt.offset_mu * std::min(density(a), density(j)), opt.noise_factor * noise);
+    const double noise =
+        std::max({noise_sigma, local_sigma[static_cast<std::size_t>(a)], local_sigma[static_cast<std::size_t>(b)]});
+    const double limit =
+        std::max(opt.offset_mu * std::min(density(static_cast<Eigen::Index>(v)), density(j)), opt.noise_factor * noise);
     return off > limit && off > opt.min_slope * d.norm();
   };
-  NeighborGraph g;
-  g.offsets.assign(n + 1, 0);
+  std::vector<std::int64_t> kept(n + 1, 0);
 #pragma omp parallel for num_threads(team) schedule(static)
   for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
     const auto v = static_cast<std::size_t>(i);
-    std::int64_t m = 0;
-    for (const std::int32_t* j = graph.begin(v); j != graph.end(v); ++j) m += across(v, *j) ? 0 : 1;
-    g.offsets[v + 1] = m;
+    std::int64_t k = graph.degree(v);
+    if (flagged[v])
+      for (const std::int32_t* j = graph.begin(v); j != graph.end(v); ++j) k -= across(v, *j) ? 1 : 0;
+    kept[v + 1] = k;
   }
-  std::partial_sum(g.offsets.begin(), g.offsets.end(), g.offsets.begin());
-  g.targets.resize(static_cast<std::size_t>(g.offsets[n]));
+  std::partial_sum(kept.begin(), kept.end(), kept.begin());
+  const auto cut = static_cast<std::size_t>(static_cast<std::int64_t>(graph.targets.size()) - kept[n]) / 2;
+  if (cut == 0) return 0;
+  std::vector<std::int32_t> targets(static_cast<std::size_t>(kept[n]));
 #pragma omp parallel for num_threads(team) schedule(static)
   for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i) {
     const auto v = static_cast<std::size_t>(i);
-    std::int32_t* out = g.targets.data() + g.offsets[v];
+    std::int32_t* out = targets.data() + kept[v];
+    if (!flagged[v]) {
+      std::copy(graph.begin(v), graph.end(v), out);
+      continue;
+    }
     for (const std::int32_t* j = graph.begin(v); j != graph.end(v); ++j)
       if (!across(v, *j)) *out++ = *j;
   }
-  if (cut) *cut = graph.num_edges() - g.num_edges();
-  return g;
+  graph.offsets = std::move(kept);
+  graph.targets = std::move(targets);
+  return cut;
 }
 
 }  // namespace featline

@@ -51,13 +51,14 @@ struct SheetOptions {
   void validate() const;
 };
 
-/// The graph without its edges between the two sides of a thin sheet (see
-/// the file comment). `noise_sigma` is a lower bound of the noise's
-/// standard deviation in length units (0: the local plane fits alone). `cut` (optional) receives the number of
-/// undirected edges removed.
+/// Removes from `graph` its edges between the two sides of a thin sheet (see
+/// the file comment); the graph stays symmetric and is left untouched when
+/// no edge goes. `noise_sigma` is a lower bound of the noise's standard
+/// deviation in length units (0: the local plane fits alone).
 /// @param[in] points N x 3; graph on N vertices; density N values (mu_i).
-/// @return a symmetric CSR graph; does not depend on `threads`.
-NeighborGraph separate_sheets(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density,
-                              double noise_sigma, const SheetOptions& opt, std::size_t* cut = nullptr);
+/// @return the number of undirected edges removed; the result does not
+///         depend on `threads`.
+std::size_t separate_sheets(const Points& points, NeighborGraph& graph, const Eigen::VectorXd& density,
+                            double noise_sigma, const SheetOptions& opt);
 
 }  // namespace featline
