@@ -943,6 +943,42 @@ TEST(Noise, EstimateGrowsWithNoiseAndPicksTheRegime) {
 
 // The Delaunay graph's estimate (2-rings, its smaller mu) picks the same
 // regime as the kNN graph's on the same cloud.
+// A part made mostly of features: a sawtooth of right-angle folds whose
+// faces are about 5 mu wide, where most points' neighborhoods reach a fold. Its noise estimate
+// reads that of a plane with the same noise (the lower quartile of the
+// points' ratios is still on the faces), not the folds' (the median is not).
+TEST(Noise, EstimateIsTheFacesOnAPartMadeOfFeatures) {
+  const std::size_t n = 40000;
+  // Folds every `pitch` along x, faces at 45 degrees, over [0, 2] x [0, 2].
+  const int teeth = 32;
+  const double pitch = 2.0 / teeth;
+  TriangleMesh saw;
+  saw.vertices.resize(2 * (teeth + 1), 3);
+  for (int i = 0; i <= teeth; ++i)
+    for (int j = 0; j < 2; ++j)
+      saw.vertices.row(2 * i + j) << i * pitch, 2.0 * j, (i % 2) * pitch;
+  saw.faces.resize(2 * teeth, 3);
+  for (int i = 0; i < teeth; ++i) {
+    saw.faces.row(2 * i) << 2 * i, 2 * i + 2, 2 * i + 1;
+    saw.faces.row(2 * i + 1) << 2 * i + 1, 2 * i + 2, 2 * i + 3;
+  }
+  for (const double noise : {0.0, 0.1, 0.25}) {
+    SCOPED_TRACE(noise);
+    const Shape s = testing::sample_mesh(saw, n, 7, noise);
+    const Shape flat = testing::sample_plane(n, 7, noise, 2.0 * std::sqrt(std::sqrt(2.0)));
+    const NeighborGraph g = knn_graph(s.cloud.points);
+    const Eigen::VectorXd mu = sampling_density(s.cloud.points, g);
+    const NeighborGraph gf = knn_graph(flat.cloud.points);
+    const Eigen::VectorXd muf = sampling_density(flat.cloud.points, gf);
+    // Faces about 5 mu wide: a kNN 1-ring (about 1.5 mu) reaches a fold from more than half the points.
+    ASSERT_LT(pitch * std::sqrt(2.0) / mu.mean(), 6.0);
+    const double e = estimate_noise(s.cloud.points, g, mu, 1).sigma;
+    const double f = estimate_noise(flat.cloud.points, gf, muf, 1).sigma;
+    std::cout << "sawtooth noise " << noise << ": estimate " << e << ", plane " << f << '\n';
+    EXPECT_LT(e, noise == 0.0 ? 0.01 : 1.25 * f);
+  }
+}
+
 TEST(Noise, DelaunayGraphPicksTheKnnRegime) {
   for (const double noise : {0.0, 0.2, 0.5, 1.0}) {
     SCOPED_TRACE(noise);
