@@ -40,7 +40,7 @@ fi
 EVAL=$BUILD/bench/eval
 export OMP_NUM_THREADS=$THREADS
 SHAPES=(shape:cube shape:cylinder shape:sphere shape:open-box shape:plane-hole shape:slab shape:narrow-face
-        shape:wedge-40 shape:small-hole shape:cube-graded shape:cube-rows)
+        shape:wedge-40 shape:fillet-2mu shape:fillet-5mu shape:small-hole shape:cube-graded shape:cube-rows)
 MODELS=("$ROOT"/data/fandisk.off "$ROOT"/data/cad/*.off)
 
 out=$(mktemp)
