@@ -1,6 +1,6 @@
 // eval: the yardstick of detection and recovery on shapes with a known truth.
 //
-//   eval [--points N] [--noise a,b,...] [--seed S] [--threads T] [--tsv] MODEL...
+//   eval [--points N] [--noise a,b,...] [--seed S] [--threads T] [--tsv] [--dump DIR] MODEL...
 //
 // MODEL is a triangle mesh (OFF, PLY, OBJ, STL) or `shape:NAME` for an
 // analytic shape of tests/support (shape:list prints the names). For each
@@ -39,6 +39,7 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -59,14 +60,16 @@ using featline::testing::Shape;
 using Vec3 = Eigen::Vector3d;
 
 constexpr const char* kUsage =
-    "usage: eval [--points N] [--noise a,b,...] [--seed S] [--threads T] [--no-auto] [--no-sheets] [--tsv] MODEL...\n"
+    "usage: eval [--points N] [--noise a,b,...] [--seed S] [--threads T] [--no-auto] [--no-sheets] [--tsv] [--dump DIR] MODEL...\n"
     "  MODEL     a triangle mesh (OFF, PLY, OBJ, STL) or shape:NAME (shape:list for the names)\n"
     "  --points  points sampled per model (default 50000)\n"
     "  --noise   noise levels, per-axis standard deviation in units of h (default 0,0.2,0.5)\n"
     "  --seed    sampling seed (default 1); the noise uses seed + 1\n"
     "  --no-auto the fixed parameters (ExtractOptions::automatic off) instead of the noise's choice\n"
     "  --no-sheets  keep the edges between the sides of thin sheets (Tuning::separate_sheets off)\n"
-    "  --tsv     tab-separated key=value lines instead of a markdown table\n";
+    "  --tsv     tab-separated key=value lines instead of a markdown table\n"
+    "  --rings, --tau, --bridge  fixed values of these automatic parameters\n"
+    "  --dump    write every noisy cloud, its labels and its lines to DIR/MODEL_NOISE.{xyz,ply,obj}\n";
 
 struct Config {
   std::size_t points = 50000;
@@ -76,6 +79,9 @@ struct Config {
   bool tsv = false;
   bool automatic = true;
   bool sheets = true;
+  std::string dump;
+  std::optional<int> rings, bridge;
+  std::optional<double> tau;
   std::vector<std::string> models;
 };
 
@@ -432,6 +438,14 @@ Config parse(int argc, char** argv) {
       c.automatic = false;
     } else if (a == "--tsv") {
       c.tsv = true;
+    } else if (a == "--rings") {
+      c.rings = std::stoi(value());
+    } else if (a == "--tau") {
+      c.tau = std::stod(value());
+    } else if (a == "--bridge") {
+      c.bridge = std::stoi(value());
+    } else if (a == "--dump") {
+      c.dump = value();
     } else if (a.rfind("--", 0) == 0) {
       throw std::invalid_argument("unknown option '" + a + "'");
     } else if (a == "shape:list") {
@@ -452,6 +466,9 @@ int run(int argc, char** argv) {
   if (c.threads > 0) opt.threads = c.threads;
   opt.automatic = c.automatic;
   opt.tuning.separate_sheets = c.sheets;
+  opt.rings = c.rings;
+  opt.tau = c.tau;
+  opt.tuning.bridge_hops = c.bridge;
   std::vector<Row> rows;
   if (!c.tsv) print_header();
   for (const std::string& model : c.models) {
@@ -474,6 +491,17 @@ int run(int argc, char** argv) {
       const featline::FeatureResult res = featline::extract_features(cloud, opt);
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (mu == 0) mu = res.mean_density;
+      if (!c.dump.empty()) {
+        std::ostringstream stem;
+        stem << c.dump << '/' << t.name << '_' << nz;
+        featline::write_file_atomically(stem.str() + ".xyz", [&](std::ostream& os) {
+          os << std::setprecision(17);
+          for (Eigen::Index i = 0; i < cloud.points.rows(); ++i)
+            os << cloud.points(i, 0) << ' ' << cloud.points(i, 1) << ' ' << cloud.points(i, 2) << '\n';
+        });
+        featline::write_labels_ply(stem.str() + ".ply", cloud, res);
+        featline::write_lines(stem.str() + ".obj", cloud, res);
+      }
       Row r = measure(t, cloud.points, res, h, mu);
       r.model = t.name;
       r.noise = nz;
