@@ -960,7 +960,11 @@ TEST(Noise, DelaunayGraphPicksTheKnnRegime) {
   EXPECT_EQ(choose_parameters(e).regime, "noisy");
   EXPECT_EQ(choose_parameters(e, GraphKind::Delaunay).regime, "clean");
   EXPECT_EQ(choose_parameters(e, GraphKind::Delaunay).rings, choose_parameters(NoiseEstimate{}).rings);
-  EXPECT_GT(choose_parameters(e, GraphKind::Delaunay).tau, choose_parameters(NoiseEstimate{}).tau);
+  // The Delaunay clean row's tolerance is the higher one; at 0.18, in the
+  // upper third of its clean estimates, it falls toward the noisy row's.
+  EXPECT_GT(choose_parameters(NoiseEstimate{}, GraphKind::Delaunay).tau, choose_parameters(NoiseEstimate{}).tau);
+  EXPECT_LT(choose_parameters(e, GraphKind::Delaunay).tau, choose_parameters(NoiseEstimate{}, GraphKind::Delaunay).tau);
+  EXPECT_GT(choose_parameters(e, GraphKind::Delaunay).tau, choose_parameters(e).tau);
 }
 
 TEST(Noise, GivenValuesOverrideTheChoice) {

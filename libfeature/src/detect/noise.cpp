@@ -97,6 +97,8 @@ AutoParameters row(const char* regime, int rings, double tau, int bridge_hops, i
 // The Delaunay graph's mu against the kNN graph's on the same cloud.
 constexpr double kDelaunayUnit = 1.0 / 0.74;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Share of the clean row's noise bound up to which its tau holds unchanged.
+constexpr double kTauRampStart = 2.0 / 3.0;
 
 }  // namespace
 
@@ -133,13 +135,28 @@ const std::vector<AutoField>& auto_fields() {
 
 AutoParameters choose_parameters(const NoiseEstimate& noise, GraphKind graph) {
   const AutoChoice* chosen = nullptr;
+  const AutoChoice* next = nullptr;
+  double lower = 0.0;  // the chosen row's lowest estimate
   for (const AutoChoice& c : auto_choices()) {
     if (c.graph != graph) continue;
+    if (chosen && noise.sigma < chosen->sigma_below) {
+      next = &c;
+      break;
+    }
+    if (chosen) lower = chosen->sigma_below;
     chosen = &c;
-    if (noise.sigma < c.sigma_below) break;  // a NaN estimate takes the last row
   }
   FEATLINE_CHECK(chosen != nullptr, "no automatic choices for this graph kind");
   AutoParameters p = chosen->values;
+  // The clean row's tolerance falls to the noisy row's over the upper third
+  // of the clean estimates: there the noise's share of the curvature and
+  // crease penalties (Sec. 3.1) brings face edges under the clean tau, and
+  // their trees join the creases as false strips and spurs.
+  if (next && lower == 0.0 && std::isfinite(noise.sigma)) {
+    const double start = kTauRampStart * chosen->sigma_below;
+    const double t = std::clamp((noise.sigma - start) / (chosen->sigma_below - start), 0.0, 1.0);
+    p.tau = chosen->values.tau + t * (next->values.tau - chosen->values.tau);
+  }
   p.loss_scale = std::max(p.loss_scale, kLossScalePerSigma * noise.sigma);
   return p;
 }
