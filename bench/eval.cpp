@@ -38,12 +38,15 @@
 #include <functional>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <tuple>
 #include <vector>
+
+#include <Eigen/Geometry>
 
 #include "featline/extract.h"
 #include "featline/io.h"
@@ -133,6 +136,95 @@ featline::TriangleMesh weld(const featline::TriangleMesh& in) {
   return out;
 }
 
+// Seams: border edges that lie along another border edge of the mesh. CAD
+// exports tessellate each patch on its own, so two patches that share a
+// curve meet along border edges whose vertices differ (T-junctions) and
+// lie a small gap apart; welding coincident vertices does not join them,
+// and without this they would count as true borders that no point cloud
+// can show (the gap is far below the sample spacing). A border edge is a
+// seam when its points at 1/4, 1/2 and 3/4 lie within `tol` of border
+// edges that share no vertex with it; across a seam the faces meet as
+// across an interior edge, so its dihedral angle (against the face of the
+// nearest such edge at its midpoint, orientation taken from the edges'
+// directions as in sharp_edges) makes it a crease (above 30 degrees),
+// ambiguous (15 to 30) or smooth.
+struct Seams {
+  std::vector<Segment> seams;               // border edges that are seams
+  std::vector<Segment> creases, ambiguous;  // the seams by their angle
+};
+
+Seams find_seams(const featline::TriangleMesh& mesh, double tol) {
+  struct Border {
+    int a, b;     // in the face's order
+    Vec3 normal;  // of its face
+  };
+  std::map<std::pair<int, int>, std::vector<std::pair<Eigen::Index, int>>> uses;  // edge -> (face, first vertex)
+  for (Eigen::Index f = 0; f < mesh.faces.rows(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int a = mesh.faces(f, c), b = mesh.faces(f, (c + 1) % 3);
+      uses[{std::min(a, b), std::max(a, b)}].push_back({f, a});
+    }
+  const auto point = [&](int v) -> Vec3 { return mesh.vertices.row(v).transpose(); };
+  std::vector<Border> border;
+  for (const auto& [key, u] : uses) {
+    if (u.size() != 1) continue;
+    const Eigen::Index f = u[0].first;
+    const Vec3 p0 = point(mesh.faces(f, 0)), e1 = point(mesh.faces(f, 1)) - p0, e2 = point(mesh.faces(f, 2)) - p0;
+    const Vec3 n = e1.cross(e2);
+    const int a = u[0].second, b = a == key.first ? key.second : key.first;
+    border.push_back({a, b, n.norm() > 0 ? Vec3(n.normalized()) : Vec3(Vec3::Zero())});
+  }
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  const double cos30 = std::cos(30.0 * kDeg), cos15 = std::cos(15.0 * kDeg);
+  Seams out;
+  for (std::size_t i = 0; i < border.size(); ++i) {
+    const Border& e = border[i];
+    const Segment si{point(e.a), point(e.b)};
+    bool seam = true;
+    std::size_t mid_other = border.size();
+    for (const double t : {0.25, 0.5, 0.75}) {
+      const Vec3 q = si.a + t * (si.b - si.a);
+      double best = std::numeric_limits<double>::infinity();
+      std::size_t arg = border.size();
+      for (std::size_t j = 0; j < border.size(); ++j) {
+        const Border& o = border[j];
+        if (j == i || o.a == e.a || o.a == e.b || o.b == e.a || o.b == e.b) continue;
+        const double d = featline::testing::point_segment_distance(q, Segment{point(o.a), point(o.b)});
+        if (d < best) best = d, arg = j;
+      }
+      if (!(best <= tol)) {
+        seam = false;
+        break;
+      }
+      if (t == 0.5) mid_other = arg;
+    }
+    if (!seam) continue;
+    out.seams.push_back(si);
+    const Border& o = border[mid_other];
+    // Consistently oriented faces run a shared edge in opposite directions.
+    const bool same = (point(e.b) - point(e.a)).dot(point(o.b) - point(o.a)) > 0;
+    const double c = e.normal.dot(same ? Vec3(-o.normal) : o.normal);
+    if (c < cos30) out.creases.push_back(si);
+    else if (c < cos15) out.ambiguous.push_back(si);
+  }
+  return out;
+}
+
+bool same_segment(const Segment& x, const Segment& y) {
+  return (x.a == y.a && x.b == y.b) || (x.a == y.b && x.b == y.a);
+}
+
+// Median edge length of the mesh's faces.
+double median_edge_length(const featline::TriangleMesh& mesh) {
+  std::vector<double> len;
+  for (Eigen::Index f = 0; f < mesh.faces.rows(); ++f)
+    for (int c = 0; c < 3; ++c)
+      len.push_back((mesh.vertices.row(mesh.faces(f, c)) - mesh.vertices.row(mesh.faces(f, (c + 1) % 3))).norm());
+  if (len.empty()) return 0.0;
+  std::nth_element(len.begin(), len.begin() + static_cast<std::ptrdiff_t>(len.size() / 2), len.end());
+  return len[len.size() / 2];
+}
+
 std::string base_name(const std::string& path) {
   std::string s = path.substr(path.find_last_of('/') + 1);
   return s.substr(0, s.find_last_of('.'));
@@ -155,6 +247,19 @@ Truth make_truth(const std::string& model, const Config& c) {
   const featline::testing::MeshFeatures loose = featline::testing::sharp_edges(mesh, 15.0);
   t.allowed = loose.creases;
   t.allowed_corners = loose.corners;
+  // Seams between patches are no borders; sharp ones are creases. The gap
+  // tolerance: a tenth of the median edge length.
+  if (!t.clean.borders.empty()) {
+    const Seams sm = find_seams(mesh, 0.1 * median_edge_length(mesh));
+    const auto is_seam = [&](const Segment& b) {
+      return std::any_of(sm.seams.begin(), sm.seams.end(), [&](const Segment& x) { return same_segment(x, b); });
+    };
+    t.clean.borders.erase(std::remove_if(t.clean.borders.begin(), t.clean.borders.end(), is_seam),
+                          t.clean.borders.end());
+    t.clean.creases.insert(t.clean.creases.end(), sm.creases.begin(), sm.creases.end());
+    t.allowed.insert(t.allowed.end(), sm.creases.begin(), sm.creases.end());
+    t.allowed.insert(t.allowed.end(), sm.ambiguous.begin(), sm.ambiguous.end());
+  }
   return t;
 }
 
