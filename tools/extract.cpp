@@ -69,6 +69,7 @@ nlohmann::ordered_json options_json(const ExtractArgs& a) {
           {"gamma", *t.gamma},
           {"tau", o.tau.value_or(0.0)},
           {"tau_border", *t.tau_border},
+          {"border_depth", *t.border_depth},
           {"rho", a.rho.value_or(0.0)},
           {"directional", a.directional},
           {"curvature", a.curvature},
@@ -322,6 +323,11 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
   g->add_option("--tau-border", *t.tau_border, "border penalty tolerance (Sec. 3.2)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  g->add_option("--border-depth", *t.border_depth,
+                "border weight of the cloud's reach beyond a point toward its angular gap, per spacing; 0: the "
+                "paper's weight")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   g->add_option("--rho", args->rho, "long-cycle allowance in edges; 0: sqrt(N)/2 (Sec. 3.2) [0]")
       ->check(CLI::NonNegativeNumber);
   g->add_option("--directional", args->directional,

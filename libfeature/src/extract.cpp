@@ -102,6 +102,7 @@ void for_each_tuned(T& t, S& s, F&& f) {
   f(t.kappa_mu_ref, s.penalties.kappa_mu_ref);
   f(t.gamma, s.weights.gamma);
   f(t.tau_border, s.weights.tau_border);
+  f(t.border_depth, s.weights.border_depth);
   f(t.directional, s.weights.directional);
   f(t.branch_factor, s.prune.branch_factor);
   f(t.min_component_factor, s.prune.min_component_factor);

@@ -41,6 +41,9 @@ struct Tuning {
   std::optional<double> kappa_mu_ref;             ///< Spacing: kappa mu of a zero curvature penalty. Default 0.75
   std::optional<double> gamma;                    ///< border weight mix (Sec. 3.2). Default 0.5
   std::optional<double> tau_border;               ///< border penalty tolerance (Sec. 3.2). Default 0.9
+  /// Border edges: weight, per spacing, of how far the cloud reaches beyond each end toward its
+  /// angular gap (docs/design.md#border-depth); 0 gives the paper's weight. Default 1
+  std::optional<double> border_depth;
   std::optional<double> rho;                   ///< long-cycle allowance in edges, > 0 (Sec. 3.2). Default sqrt(N) / 2
   std::optional<DirectionalTerm> directional;  ///< the directional term of Sec. 3.2. Default Along
   std::optional<double> branch_factor;         ///< prune branches shallower than rho times this (Sec. 3.3). Default 0.5

@@ -38,6 +38,7 @@ void EdgeWeightOptions::validate() const {
   FEATLINE_CHECK(alpha >= 0 && alpha <= 1, "alpha must lie in [0, 1]");
   FEATLINE_CHECK(gamma >= 0 && gamma <= 1, "gamma must lie in [0, 1]");
   FEATLINE_CHECK(tau > 0 && tau_border > 0, "tau and tau_border must be positive");
+  FEATLINE_CHECK(border_depth >= 0, "border_depth must be >= 0");
   FEATLINE_CHECK(threads >= 0, "threads must be >= 0");
 }
 
@@ -91,7 +92,8 @@ EdgeCandidates compute_edge_weights(const Points& points, const NeighborGraph& g
             (1.0 - opt.gamma) * (dir.border(border1_i, ci, off_i) + dir.border(pen.border1[j], cj, off_j));
         if (border_part <= opt.tau_border)
           bo.push_back({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j),
-                        static_cast<float>(border_part + length_term)});
+                        static_cast<float>(border_part + length_term +
+                                           opt.border_depth * (pen.border_depth[i] + pen.border_depth[j]))});
       }
     }
   }

@@ -15,6 +15,10 @@ struct EdgeWeightOptions {
   double gamma = 0.5;       ///< border: angle-gap vs. directional share (Sec. 3.2)
   double tau = 1.1;         ///< drop crease edges whose penalty part exceeds tau (Sec. 3.2: 1; docs/design.md#rings-tau)
   double tau_border = 0.9;  ///< the same for border edges (the paper uses tau; docs/design.md#border-tolerance)
+  /// Border edges: weight of the rim depth of both ends (PointPenalties::border_depth), added
+  /// to the weight like the length term, not to the part compared with tau_border
+  /// (docs/design.md#border-depth). 0: the paper's weight.
+  double border_depth = 1.0;
   DirectionalTerm directional = DirectionalTerm::Along;  ///< docs/design.md#directional-term
   int threads = 0;
   void validate() const;

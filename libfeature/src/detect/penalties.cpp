@@ -69,9 +69,12 @@ void eigen_symmetric3(const Eigen::Matrix3d& m, Eigen::Vector3d& values, Eigen::
 namespace {
 
 // Eq. (7)'s beta from the offsets d_j = q_j - p (rows of `offsets`, any
-// stride); `scratch` holds 5 * count doubles.
+// stride); `scratch` holds 5 * count doubles. With `depth` set, also the
+// largest offset of a neighbor toward the middle of that gap (0 when none
+// lies on the gap's side): how far the cloud reaches beyond p in the
+// direction in which p looks like a border point.
 double angular_gap_of_offsets(const double* offsets, std::size_t stride, std::size_t count,
-                              const Eigen::Vector3d& normal, double* scratch) {
+                              const Eigen::Vector3d& normal, double* scratch, double* depth = nullptr) {
   // Any orthonormal basis of the tangent plane.
   const Eigen::Vector3d n = normal.normalized();
   Eigen::Vector3d u = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
@@ -91,6 +94,7 @@ double angular_gap_of_offsets(const double* offsets, std::size_t stride, std::si
     ys[m] = y;
     m += (x != 0.0 || y != 0.0) ? 1 : 0;
   }
+  if (depth) *depth = 0.0;
   if (m < 2) return kTwoPi;
   polar_angles(xs, ys, m, angles);
   // Largest gap in linear time: with m buckets over the circle the largest
@@ -112,11 +116,29 @@ double angular_gap_of_offsets(const double* offsets, std::size_t stride, std::si
   // Without branches: an empty bucket (lo = inf, hi = -inf) offers
   // min(lo, hi) - before = -inf and leaves the running largest angle as it is.
   double gap = 0.0, before = first;
+  if (!depth) {
+    for (std::size_t b = 0; b < m; ++b) {
+      gap = std::max(gap, std::min(lo[b], hi[b]) - before);
+      before = std::max(before, hi[b]);
+    }
+    return std::max(gap, first + kTwoPi - last);
+  }
+  double start = last;  // the gap's first angle
+  gap = first + kTwoPi - last;
   for (std::size_t b = 0; b < m; ++b) {
-    gap = std::max(gap, std::min(lo[b], hi[b]) - before);
+    const double g = std::min(lo[b], hi[b]) - before;
+    if (g > gap) {
+      gap = g;
+      start = before;
+    }
     before = std::max(before, hi[b]);
   }
-  return std::max(gap, first + kTwoPi - last);
+  const double mid = start + 0.5 * gap;
+  const double ox = std::cos(mid), oy = std::sin(mid);
+  double reach = 0.0;
+  for (std::size_t j = 0; j < m; ++j) reach = std::max(reach, xs[j] * ox + ys[j] * oy);
+  *depth = reach;
+  return gap;
 }
 
 }  // namespace
@@ -144,6 +166,7 @@ PointPenalties compute_penalties(const Points& points, const NeighborGraph& grap
   pen.crease.resize(N);
   pen.border1.resize(N);
   pen.border2.resize(N);
+  pen.border_depth.resize(N);
   pen.corner.resize(N);
 
   const int threads = detail::resolve_threads(opt.threads);
@@ -210,10 +233,14 @@ PointPenalties compute_penalties(const Points& points, const NeighborGraph& grap
         pen.crease[i] = clamp01(std::max(l1 - l0, std::abs(l2 - (l0 + l1))) / l2);  // Eq. (5)
         pen.border1[i] = clamp01(std::abs(l2 - 2.0 * l1) / l2);                     // Eq. (6)
         pen.corner[i] = clamp01((l2 - l0) / l2);                                    // Eq. (8)
-        const double beta = angular_gap_of_offsets(offsets.data() + 3, 3, count - 1, e.col(0), scratch.data());
+        double reach = 0.0;
+        const double beta =
+            angular_gap_of_offsets(offsets.data() + 3, 3, count - 1, e.col(0), scratch.data(), &reach);
         pen.border2[i] = clamp01(1.0 - beta / kTwoPi);  // Eq. (7)
+        pen.border_depth[i] = mu > 0 ? reach / mu : 0.0;
       } else {                                          // coincident neighborhood: nothing to detect
         pen.crease[i] = pen.border1[i] = pen.border2[i] = pen.corner[i] = 1.0;
+        pen.border_depth[i] = 0.0;
       }
     }
   }

@@ -26,6 +26,10 @@ struct PointPenalties {
   Eigen::VectorXd crease;     ///< scalar factor of Eq. (5)
   Eigen::VectorXd border1;    ///< scalar factor of Eq. (6)
   Eigen::VectorXd border2;    ///< Eq. (7)
+  /// How far the neighborhood reaches beyond p toward the middle of the
+  /// angular gap of Eq. (7), in units of p's spacing: about 0 on the outer
+  /// rim of a sheet, the distance to the rim for points inside it.
+  Eigen::VectorXd border_depth;
   Eigen::VectorXd corner;     ///< Eq. (8)
 };
 
