@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <vector>
 
 #include "detect/density.h"
@@ -77,6 +78,33 @@ TEST(BorderDepth, BorderLinesKeepToTheRim) {
       EXPECT_GT(f1[1], 0.92);
       EXPECT_GT(f1[1], f1[0] + 0.03);
     }
+  }
+}
+
+}  // namespace
+}  // namespace featline
+
+namespace featline {
+namespace {
+
+// Points on scan rows two spacings apart give every neighborhood an
+// elongated ellipse, which Eq. (6) alone reads as a half-disc; the centroid,
+// which a border's half-disc has well inside, keeps the closed cube free of
+// border points (a few, where noise shifts a centroid).
+TEST(BorderPenalty, ScanRowsMakeNoBorder) {
+  for (const double noise : {0.0, 0.1}) {
+    SCOPED_TRACE(noise);
+    const testing::Shape s = testing::sample_cube_rows(30000, 5, 2.0, noise);
+    ExtractOptions opt;
+    opt.recover = false;
+    const FeatureResult r = extract_features(s.cloud, opt);
+    std::size_t border = 0;
+    for (const std::uint8_t l : r.labels) border += (l & kLabelBorder) ? 1 : 0;
+    std::cout << "border points " << border << "\n";
+    // Eq. (6) alone: about 1,300 (4%), in loops along the rows.
+    EXPECT_LT(border, s.cloud.size() / 200);
+    // The creases are still found.
+    EXPECT_GT(testing::feature_quality(s, r.labels, r.mean_density).crease.recall, 0.95);
   }
 }
 

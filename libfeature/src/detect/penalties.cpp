@@ -12,6 +12,7 @@ namespace featline {
 namespace {
 
 constexpr double kTwoPi = 6.283185307179586476925;
+constexpr double kPiValue = 3.1415926535897932385;
 
 double clamp01(double v) { return std::min(1.0, std::max(0.0, v)); }
 
@@ -231,7 +232,15 @@ PointPenalties compute_penalties(const Points& points, const NeighborGraph& grap
         pen.w_kappa[i] = clamp01(1.0 - pen.curvature[i] * density[i] / opt.kappa_mu_ref);
       if (l2 > 0) {
         pen.crease[i] = clamp01(std::max(l1 - l0, std::abs(l2 - (l0 + l1))) / l2);  // Eq. (5)
-        pen.border1[i] = clamp01(std::abs(l2 - 2.0 * l1) / l2);                     // Eq. (6)
+        // Eq. (6) reads a half-disc from the ellipse's shape alone, and an
+        // anisotropic sampling (scan rows) has that shape everywhere. A
+        // half-disc also has its centroid 4 R / (3 pi) inside the border (R =
+        // 2 sqrt(l2), the half-disc's radius): where the centroid lies on p,
+        // the point is inside the surface whatever the ellipse.
+        const Eigen::Vector3d shift = mean - e.col(0) * e.col(0).dot(mean);
+        const double half_disc_shift = 8.0 / (3.0 * kPiValue) * std::sqrt(l2);
+        const double centered = clamp01(1.0 - 3.0 * shift.norm() / half_disc_shift);
+        pen.border1[i] = std::max(clamp01(std::abs(l2 - 2.0 * l1) / l2), centered);  // Eq. (6)
         pen.corner[i] = clamp01((l2 - l0) / l2);                                    // Eq. (8)
         double reach = 0.0;
         const double beta =
