@@ -642,10 +642,9 @@ int run(int argc, char** argv) {
       featline::testing::Rng rng(c.seed + 1);
       for (Eigen::Index i = 0; i < cloud.points.rows(); ++i)
         for (int d = 0; d < 3; ++d) cloud.points(i, d) += nz * h * rng.normal();
-      if (mu == 0) {
-        // The tolerances' unit: the clean cloud's mean density.
-        mu = nz == 0 ? 0 : featline::extract_features(t.clean.cloud, opt).mean_density;
-      }
+      // The tolerances' unit: the clean cloud's mean density (from the
+      // noise-free row when it comes first, else from a run of its own).
+      if (mu == 0 && nz != 0) mu = featline::extract_features(t.clean.cloud, opt).mean_density;
       const auto t0 = std::chrono::steady_clock::now();
       const featline::FeatureResult res = featline::extract_features(cloud, opt);
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
