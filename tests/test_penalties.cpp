@@ -331,7 +331,11 @@ void expect_matches_reference(const Analysis& a, std::size_t i, int rings) {
     EXPECT_NEAR(a.pen.curvature[ii] * mu, 2.0 * std::abs(e.col(0).dot(p - c)) / mu, tol);  // Eq. (3)
   }
   EXPECT_NEAR(a.pen.crease[ii], std::max(l[1] - l[0], std::abs(l[2] - (l[0] + l[1]))) / l[2], tol);  // Eq. (5)
-  EXPECT_NEAR(a.pen.border1[ii], std::abs(l[2] - 2.0 * l[1]) / l[2], tol);  // Eq. (6)
+  // Eq. (6), raised where the centroid lies within a third of a half-disc's
+  // offset 4R/(3 pi), R = 2 sqrt(l2), of p (docs/design.md#border-centroid).
+  const Eigen::Vector3d shift = (c - p) - e.col(0) * e.col(0).dot(c - p);
+  const double centered = std::clamp(1.0 - 3.0 * shift.norm() / (8.0 / (3.0 * kPi) * std::sqrt(l[2])), 0.0, 1.0);
+  EXPECT_NEAR(a.pen.border1[ii], std::max(std::min(1.0, std::abs(l[2] - 2.0 * l[1]) / l[2]), centered), tol);
   EXPECT_NEAR(a.pen.corner[ii], (l[2] - l[0]) / l[2], tol);                // Eq. (8)
   // Vectors are the solver's columns (up to sign) when the values are apart.
   if (l[1] - l[0] > 1e-3 * l[2]) {
