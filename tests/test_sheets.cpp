@@ -38,7 +38,7 @@ Cut separate(const Points& p, int threads = 0) {
   so.threads = threads;
   Cut c;
   c.graph = g;
-  c.cut = separate_sheets(p, c.graph, mu, 0.0, so);
+  c.cut = separate_sheets(p, c.graph, mu, so);
   return c;
 }
 

@@ -442,12 +442,10 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
   const bool sparse = given.graph == GraphKind::Delaunay;  // about 6 neighbors, not 14
   result.noise = estimate_noise(pts, graph, mu, 8, threads, sparse ? 2 : 1);
   if (graph_opt.separate_sheets) {
-    // The noise is judged from each side's own plane fits: the cloud's
-    // estimate mixes the two sides of the sheets it is to find.
     clock.start("sheet separation");
     SheetOptions sheet_opt = graph_opt.sheets;
     sheet_opt.threads = threads;
-    result.sheet_edges_cut = separate_sheets(pts, graph, mu, 0.0, sheet_opt);
+    result.sheet_edges_cut = separate_sheets(pts, graph, mu, sheet_opt);
     // Density and noise of the sides apart, where the cut reaches enough
     // points to matter: cut edges at under 1% of the points (about half as
     // many edges) move neither the mean density nor the lower quartile.

@@ -12,7 +12,7 @@ namespace featline {
 namespace {
 
 constexpr double kTwoPi = 6.283185307179586476925;
-constexpr double kPiValue = 3.1415926535897932385;
+constexpr double kPi = 3.1415926535897932385;
 
 double clamp01(double v) { return std::min(1.0, std::max(0.0, v)); }
 
@@ -25,7 +25,7 @@ double clamp01(double v) { return std::min(1.0, std::max(0.0, v)); }
 __attribute__((target_clones("avx2", "default"))) void polar_angles(const double* __restrict x,
                                                                     const double* __restrict y, std::size_t m,
                                                                     double* __restrict angle) {
-  constexpr double kHalfPi = 1.5707963267948966192, kPi = 3.1415926535897932385;
+  constexpr double kHalfPi = 1.5707963267948966192;
 #pragma omp simd
   for (std::size_t j = 0; j < m; ++j) {
     const double ax = std::abs(x[j]), ay = std::abs(y[j]);
@@ -238,7 +238,7 @@ PointPenalties compute_penalties(const Points& points, const NeighborGraph& grap
         // 2 sqrt(l2), the half-disc's radius): where the centroid lies on p,
         // the point is inside the surface whatever the ellipse.
         const Eigen::Vector3d shift = mean - e.col(0) * e.col(0).dot(mean);
-        const double half_disc_shift = 8.0 / (3.0 * kPiValue) * std::sqrt(l2);
+        const double half_disc_shift = 8.0 / (3.0 * kPi) * std::sqrt(l2);
         const double centered = clamp01(1.0 - 3.0 * shift.norm() / half_disc_shift);
         pen.border1[i] = std::max(clamp01(std::abs(l2 - 2.0 * l1) / l2), centered);  // Eq. (6)
         pen.corner[i] = clamp01((l2 - l0) / l2);                                    // Eq. (8)

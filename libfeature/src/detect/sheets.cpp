@@ -27,6 +27,16 @@ void SheetOptions::validate() const {
 
 namespace {
 
+// The squared distance from v to each of its graph neighbors, with the
+// neighbor's id (the pairs order by distance, ties by id).
+void neighbor_distances(const Points& points, const NeighborGraph& graph, std::size_t v,
+                        std::vector<std::pair<double, std::int32_t>>& near) {
+  near.clear();
+  const Eigen::RowVector3d p = points.row(static_cast<Eigen::Index>(v));
+  for (const std::int32_t* j = graph.begin(v); j != graph.end(v); ++j)
+    near.emplace_back((points.row(*j) - p).squaredNorm(), *j);
+}
+
 // The local plane of point v on its own side of a sheet, by consensus over
 // its `m` nearest graph neighbors: of the planes through v and two of its 8
 // nearest, the one the neighbors fit best with residuals truncated at a
@@ -41,10 +51,8 @@ Eigen::Vector3d local_normal(const Points& points, const NeighborGraph& graph, s
                              std::vector<std::pair<double, std::int32_t>>& near, std::vector<Eigen::Vector3d>& rel,
                              double& sigma) {
   sigma = 0;
-  near.clear();
+  neighbor_distances(points, graph, v, near);
   const Eigen::Vector3d p = points.row(static_cast<Eigen::Index>(v)).transpose();
-  for (const std::int32_t* j = graph.begin(v); j != graph.end(v); ++j)
-    near.emplace_back((points.row(*j).transpose() - p).squaredNorm(), *j);
   const std::size_t take = std::min(near.size(), static_cast<std::size_t>(m));
   if (take < 3) return Eigen::Vector3d::Zero();
   // Ties by id: the same neighbors whatever the order of the CSR row.
@@ -97,18 +105,16 @@ Eigen::Vector3d local_normal(const Points& points, const NeighborGraph& graph, s
 // Whether v may have a neighbor on another sheet: the least-squares plane of
 // v and its `quick` nearest neighbors (a cheap plane of v's own side where
 // the other side is farther than those) has some graph neighbor of v off it
-// by more than `offset_mu` mu_v and `noise_factor` noise deviations, and
-// by more than `min_slope` of the edge (the fit's own residual is no
+// by more than `offset_mu` mu_v and by more than `min_slope` of the edge
+// (the cut's noise bound needs the consensus planes; the fit's own residual is no
 // bound: the other side may be among those few neighbors). A point that is
 // not flagged keeps all its edges: every neighbor lies near its plane, so
 // no edge of it crosses to another side.
 bool near_other_side(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density, std::size_t v,
-                     int quick, const SheetOptions& opt, double noise_sigma,
+                     int quick, const SheetOptions& opt,
                      std::vector<std::pair<double, std::int32_t>>& near) {
-  near.clear();
+  neighbor_distances(points, graph, v, near);
   const Eigen::Vector3d p = points.row(static_cast<Eigen::Index>(v)).transpose();
-  for (const std::int32_t* j = graph.begin(v); j != graph.end(v); ++j)
-    near.emplace_back((points.row(*j).transpose() - p).squaredNorm(), *j);
   const std::size_t take = std::min(near.size(), static_cast<std::size_t>(quick));
   if (take < 3) return false;
   // The `take` nearest as a set (the pairs are distinct, so the set is unique).
@@ -126,7 +132,7 @@ bool near_other_side(const Points& points, const NeighborGraph& graph, const Eig
   solver.computeDirect(cov);
   const Eigen::Vector3d nrm = solver.eigenvectors().col(0);
   if (!nrm.allFinite()) return true;
-  const double limit = std::max(opt.offset_mu * density(static_cast<Eigen::Index>(v)), opt.noise_factor * noise_sigma);
+  const double limit = opt.offset_mu * density(static_cast<Eigen::Index>(v));
   const double slope2 = opt.min_slope * opt.min_slope;
   for (const auto& [d2, j] : near) {
     const double off = std::abs(nrm.dot(points.row(j).transpose() - p - c));
@@ -138,12 +144,11 @@ bool near_other_side(const Points& points, const NeighborGraph& graph, const Eig
 }  // namespace
 
 std::size_t separate_sheets(const Points& points, NeighborGraph& graph, const Eigen::VectorXd& density,
-                            double noise_sigma, const SheetOptions& opt) {
+                            const SheetOptions& opt) {
   opt.validate();
   const std::size_t n = graph.num_vertices();
   FEATLINE_CHECK(static_cast<std::size_t>(points.rows()) == n && static_cast<std::size_t>(density.size()) == n,
                  "separate_sheets: points, graph and density differ in size");
-  FEATLINE_CHECK(noise_sigma >= 0 && std::isfinite(noise_sigma), "separate_sheets: noise must be finite and >= 0");
   const int team = detail::resolve_threads(opt.threads);
   // The points that may neighbor another side; only their edges can go.
   std::vector<std::uint8_t> flagged(n, 0);
@@ -153,7 +158,7 @@ std::size_t separate_sheets(const Points& points, NeighborGraph& graph, const Ei
 #pragma omp for schedule(static)
     for (std::int64_t i = 0; i < static_cast<std::int64_t>(n); ++i)
       flagged[static_cast<std::size_t>(i)] =
-          near_other_side(points, graph, density, static_cast<std::size_t>(i), opt.quick_neighbors, opt, noise_sigma,
+          near_other_side(points, graph, density, static_cast<std::size_t>(i), opt.quick_neighbors, opt,
                           near);
   }
   std::vector<std::int32_t> slot(n, -1), ids;
@@ -188,7 +193,7 @@ std::size_t separate_sheets(const Points& points, NeighborGraph& graph, const Ei
     const Eigen::Vector3d d = points.row(j).transpose() - points.row(static_cast<Eigen::Index>(v)).transpose();
     const double off = std::min(std::abs(na.dot(d)), std::abs(nb.dot(d)));
     const double noise =
-        std::max({noise_sigma, local_sigma[static_cast<std::size_t>(a)], local_sigma[static_cast<std::size_t>(b)]});
+        std::max(local_sigma[static_cast<std::size_t>(a)], local_sigma[static_cast<std::size_t>(b)]);
     const double limit =
         std::max(opt.offset_mu * std::min(density(static_cast<Eigen::Index>(v)), density(j)), opt.noise_factor * noise);
     return off > limit && off > opt.min_slope * d.norm();

@@ -53,12 +53,12 @@ struct SheetOptions {
 
 /// Removes from `graph` its edges between the two sides of a thin sheet (see
 /// the file comment); the graph stays symmetric and is left untouched when
-/// no edge goes. `noise_sigma` is a lower bound of the noise's standard
-/// deviation in length units (0: the local plane fits alone).
+/// no edge goes. The noise bound is each side's own: the residuals of the
+/// consensus planes (a cloud-wide estimate mixes the sides it is to find).
 /// @param[in] points N x 3; graph on N vertices; density N values (mu_i).
 /// @return the number of undirected edges removed; the result does not
 ///         depend on `threads`.
 std::size_t separate_sheets(const Points& points, NeighborGraph& graph, const Eigen::VectorXd& density,
-                            double noise_sigma, const SheetOptions& opt);
+                            const SheetOptions& opt);
 
 }  // namespace featline
