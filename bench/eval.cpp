@@ -64,13 +64,19 @@ using Vec3 = Eigen::Vector3d;
 
 constexpr const char* kUsage =
     "usage: eval [--points N] [--noise a,b,...] [--seed S] [--threads T] [--no-auto] [--rings R] [--tau T]\n"
-    "            [--bridge B] [--no-sheets] [--dump DIR] [--tsv] MODEL...\n"
+    "            [--bridge B] [--no-sheets] [--no-jumps] [--jump-gate D] [--jump-strong D] [--delaunay] [--jump-stats] [--dump DIR] [--tsv] MODEL...\n"
     "  MODEL     a triangle mesh (OFF, PLY, OBJ, STL) or shape:NAME (shape:list for the names)\n"
     "  --points  points sampled per model (default 50000)\n"
     "  --noise   noise levels, per-axis standard deviation in units of h (default 0,0.2,0.5)\n"
     "  --seed    sampling seed (default 1); the noise uses seed + 1\n"
     "  --no-auto the fixed parameters (ExtractOptions::automatic off) instead of the noise's choice\n"
     "  --no-sheets  keep the edges between the sides of thin sheets (Tuning::separate_sheets off)\n"
+    "  --no-jumps   crease candidates without the normal jumps (Tuning::normal_jumps off)\n"
+    "  --jump-gate, --jump-strong  Tuning::jump_gate and jump_strong (degrees)\n"
+    "  --delaunay   the Delaunay neighbor graph instead of kNN\n"
+    "  --jump-stats per row, the normal jumps' quantiles (degrees) of the points within 0.5 mu of a true\n"
+    "               crease, 0.5-1.5 mu from one and over 2 mu from every crease or ambiguous edge, and the\n"
+    "               shares above 10, 15, 20 and 25 degrees\n"
     "  --tsv     tab-separated key=value lines instead of a markdown table\n"
     "  --rings, --tau, --bridge  fixed values of these automatic parameters\n"
     "  --dump    write every noisy cloud, its labels and its lines to DIR/MODEL_NOISE.{xyz,ply,obj}\n";
@@ -83,9 +89,12 @@ struct Config {
   bool tsv = false;
   bool automatic = true;
   bool sheets = true;
+  bool jumps = true;
+  bool delaunay = false;
+  bool jump_stats = false;
   std::string dump;
   std::optional<int> rings, bridge;
-  std::optional<double> tau;
+  std::optional<double> tau, jump_gate, jump_strong;
   std::vector<std::string> models;
 };
 
@@ -478,11 +487,50 @@ Row measure(const Truth& t, const Points& pts, const featline::FeatureResult& re
 
 // --- output ------------------------------------------------------------------
 
+
 std::string fmt(double v, int digits = 2) {
   if (v < 0) return "-";
   std::ostringstream os;
   os << std::fixed << std::setprecision(digits) << v;
   return os.str();
+}
+
+// --jump-stats: the normal jumps (FeatureResult::normal_jump, degrees) by
+// distance to the truth: within 0.5 mu of a true crease ("near"), 0.5-1.5 mu
+// from one ("band"), over 2 mu from every crease and ambiguous edge ("far").
+void jump_stats(const Truth& t, const Points& pts, const featline::FeatureResult& res, double mu) {
+  if (res.normal_jump.size() != pts.rows()) {
+    std::cout << "  jumps: none (the normal jumps are off)\n";
+    return;
+  }
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::vector<double> by_class[3];
+  for (Eigen::Index i = 0; i < pts.rows(); ++i) {
+    const Vec3 p = pts.row(i).transpose();
+    const double d_true = t.clean.creases.empty() ? kInf : nearest_segment_distance(p, t.clean.creases);
+    const double d_any = t.allowed.empty() ? kInf : nearest_segment_distance(p, t.allowed);
+    const double deg = res.normal_jump[i] * 180.0 / 3.14159265358979323846;
+    if (d_true < 0.5 * mu) by_class[0].push_back(deg);
+    else if (d_true < 1.5 * mu) by_class[1].push_back(deg);
+    else if (d_any > 2 * mu) by_class[2].push_back(deg);
+  }
+  const char* names[3] = {"near", "band", "far"};
+  const double above[4] = {10, 15, 20, 25};
+  std::cout << "  jumps";
+  for (int c = 0; c < 3; ++c) {
+    std::vector<double>& v = by_class[c];
+    std::sort(v.begin(), v.end());
+    const auto quantile = [&](double f) {
+      return v.empty() ? -1.0 : v[std::min(v.size() - 1, static_cast<std::size_t>(f * static_cast<double>(v.size())))];
+    };
+    std::cout << " | " << names[c] << " n=" << v.size() << " p10/50/90=" << fmt(quantile(0.1), 1) << '/'
+              << fmt(quantile(0.5), 1) << '/' << fmt(quantile(0.9), 1) << " >10,15,20,25:";
+    for (double th : above) {
+      const auto over = std::count_if(v.begin(), v.end(), [&](double x) { return x > th; });
+      std::cout << ' ' << fmt(v.empty() ? 0.0 : static_cast<double>(over) / static_cast<double>(v.size()), 3);
+    }
+  }
+  std::cout << '\n';
 }
 
 void print_header() {
@@ -593,6 +641,16 @@ Config parse(int argc, char** argv) {
       c.threads = std::stoi(value());
     } else if (a == "--no-sheets") {
       c.sheets = false;
+    } else if (a == "--no-jumps") {
+      c.jumps = false;
+    } else if (a == "--jump-gate") {
+      c.jump_gate = std::stod(value());
+    } else if (a == "--jump-strong") {
+      c.jump_strong = std::stod(value());
+    } else if (a == "--delaunay") {
+      c.delaunay = true;
+    } else if (a == "--jump-stats") {
+      c.jump_stats = true;
     } else if (a == "--no-auto") {
       c.automatic = false;
     } else if (a == "--tsv") {
@@ -625,6 +683,10 @@ int run(int argc, char** argv) {
   if (c.threads > 0) opt.threads = c.threads;
   opt.automatic = c.automatic;
   opt.tuning.separate_sheets = c.sheets;
+  opt.tuning.normal_jumps = c.jumps;
+  opt.tuning.jump_gate = c.jump_gate;
+  opt.tuning.jump_strong = c.jump_strong;
+  if (c.delaunay) opt.graph = featline::GraphKind::Delaunay;
   opt.rings = c.rings;
   opt.tau = c.tau;
   opt.tuning.bridge_hops = c.bridge;
@@ -660,6 +722,7 @@ int run(int argc, char** argv) {
         featline::write_labels_ply(stem.str() + ".ply", cloud, res);
         featline::write_lines(stem.str() + ".obj", cloud, res);
       }
+      if (c.jump_stats) jump_stats(t, cloud.points, res, mu);
       Row r = measure(t, cloud.points, res, h, mu);
       r.model = t.name;
       r.noise = nz;

@@ -18,6 +18,7 @@ add_library(feature
   src/detect/neighborhoods.cpp
   src/detect/penalties.cpp
   src/detect/normals.cpp
+  src/detect/normal_jumps.cpp
   src/detect/edge_weights.cpp
   src/detect/spanning_graph.cpp
   src/detect/pruning.cpp

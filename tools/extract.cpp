@@ -70,6 +70,9 @@ nlohmann::ordered_json options_json(const ExtractArgs& a) {
           {"tau", o.tau.value_or(0.0)},
           {"tau_border", *t.tau_border},
           {"border_depth", *t.border_depth},
+          {"normal_jumps", *t.normal_jumps},
+          {"jump_gate", *t.jump_gate},
+          {"jump_strong", *t.jump_strong},
           {"rho", a.rho.value_or(0.0)},
           {"directional", a.directional},
           {"curvature", a.curvature},
@@ -358,6 +361,18 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
                 "merge junctions joined by strips shorter than this x rings x mu (0: off)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  g->add_flag("!--no-normal-jumps", *t.normal_jumps,
+              "crease candidates from the ellipsoid penalties alone (by default one end of a crease edge must show a "
+              "jump of the one-sided normals, and edges whose ends jump clearly are kept whatever tau)");
+  g->add_option("--jump-gate", *t.jump_gate,
+                "degrees: the normal jump a crease edge needs at one end (raised with the noise; 0: no gate)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 90.0));
+  g->add_option("--jump-strong", *t.jump_strong,
+                "degrees: the mean normal jump of its ends that keeps a crease edge whatever tau (raised with the "
+                "noise; 90: never)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 90.0));
   g->add_flag("!--no-separate-sheets", *t.separate_sheets,
               "keep the graph's edges between the two sides of thin sheets (by default an edge whose ends' "
               "local planes are nearly parallel and each well off the other's is cut)");

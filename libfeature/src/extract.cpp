@@ -8,6 +8,7 @@
 
 #include "detail/parallel.h"
 #include "detect/density.h"
+#include "detect/normal_jumps.h"
 #include "detect/normals.h"
 #include "detect/patterns.h"
 #include "detect/spanning_graph.h"
@@ -79,6 +80,8 @@ struct StageOptions {
   bool separate_sheets = true;
   SheetOptions sheets;
   PenaltyOptions penalties;
+  bool normal_jumps = true;
+  double jump_gate = 0.0, jump_strong = 25.0;  // degrees
   EdgeWeightOptions weights;
   PruneOptions prune;
   std::optional<double> rho;  // unset: sqrt(N) / 2
@@ -100,6 +103,9 @@ void for_each_tuned(T& t, S& s, F&& f) {
   f(t.delaunay_long_triangle_filter, s.delaunay.long_triangle_filter);
   f(t.curvature_scale, s.penalties.curvature_scale);
   f(t.kappa_mu_ref, s.penalties.kappa_mu_ref);
+  f(t.normal_jumps, s.normal_jumps);
+  f(t.jump_gate, s.jump_gate);
+  f(t.jump_strong, s.jump_strong);
   f(t.gamma, s.weights.gamma);
   f(t.tau_border, s.weights.tau_border);
   f(t.border_depth, s.weights.border_depth);
@@ -210,6 +216,8 @@ void ExtractOptions::validate() const {
   if (recover) s.recovery.validate();
   FEATLINE_CHECK(!s.rho || (*s.rho > 0 && std::isfinite(*s.rho)), "rho must be positive and finite");
   FEATLINE_CHECK(s.merge_junctions >= 0 && std::isfinite(s.merge_junctions), "merge_junctions must be >= 0");
+  FEATLINE_CHECK(s.jump_gate >= 0 && s.jump_gate <= 90 && s.jump_strong >= 0 && s.jump_strong <= 90,
+                 "jump_gate and jump_strong must lie in [0, 90] degrees");
   FEATLINE_CHECK(s.bridge_hops >= 0 && s.bridge_hops <= 8 && s.border_bridge_hops >= 0 && s.border_bridge_hops <= 8,
                  "bridge_hops and border_bridge_hops must lie in [0, 8]");
 }
@@ -473,7 +481,6 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
   result.crease_penalty = to_input_order(pen.crease, order, threads);
   result.border_penalty = to_input_order(pen.border1.cwiseMin(pen.border2), order, threads);
   result.corner_penalty = to_input_order(pen.corner, order, threads);
-
   result.normals.resize(N, 3);
   if (cloud.has_normals()) {
     clock.start("normals");
@@ -502,8 +509,27 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
     return result;
   }
 
+  // Normal jumps (docs/design.md#normal-jumps) over the same graph. The
+  // noise's own jumps are about sigma radians at the median (sigma: the
+  // residual per spacing), so the thresholds rise with 2.7 and 4.3 times it
+  // and the rescue fades out where sigma nears 0.37, the noise of a cloud
+  // without a surface.
+  NormalJumps jumps;
+  EdgeWeightOptions weight_opt = opt.weights;
+  if (opt.normal_jumps) {
+    clock.start("normal jumps");
+    NormalJumpOptions jo;
+    jo.threads = threads;
+    jumps = normal_jumps(pts, graph, mu, result.noise.sigma, jo);
+    result.normal_jump = to_input_order(jumps.jump, order, threads);
+    constexpr double kRadian = 3.14159265358979323846 / 180.0;
+    const double sigma = result.noise.sigma;
+    weight_opt.jump_gate = opt.jump_gate > 0 ? std::max(opt.jump_gate * kRadian, 2.7 * sigma) : 0.0;
+    weight_opt.jump_strong = std::max(opt.jump_strong * kRadian, 4.3 * sigma);
+  }
   clock.start("edge weights");
-  const EdgeCandidates cand = compute_edge_weights(pts, graph, mu, pen, opt.weights);
+  const EdgeCandidates cand =
+      compute_edge_weights(pts, graph, mu, pen, weight_opt, opt.normal_jumps ? &jumps.jump : nullptr);
   result.rho = opt.rho ? *opt.rho : std::sqrt(static_cast<double>(n)) / 2.0;
   const int rho_edges = std::max(1, static_cast<int>(std::lround(result.rho)));
   clock.stop();
@@ -631,6 +657,7 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& gi
   r.crease_penalty = spread(d.crease_penalty);
   r.border_penalty = spread(d.border_penalty);
   r.corner_penalty = spread(d.corner_penalty);
+  r.normal_jump = spread(d.normal_jump);
   r.labels.assign(n, 0);
   // A copy lies on its first occurrence's crease or border, but a junction
   // or an end is the one vertex of the pattern.

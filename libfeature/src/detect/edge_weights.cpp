@@ -39,15 +39,18 @@ void EdgeWeightOptions::validate() const {
   FEATLINE_CHECK(gamma >= 0 && gamma <= 1, "gamma must lie in [0, 1]");
   FEATLINE_CHECK(tau > 0 && tau_border > 0, "tau and tau_border must be positive");
   FEATLINE_CHECK(border_depth >= 0, "border_depth must be >= 0");
+  FEATLINE_CHECK(jump_gate >= 0 && jump_strong >= 0, "jump_gate and jump_strong must be >= 0");
   FEATLINE_CHECK(threads >= 0, "threads must be >= 0");
 }
 
 EdgeCandidates compute_edge_weights(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density,
-                                    const PointPenalties& pen, const EdgeWeightOptions& opt) {
+                                    const PointPenalties& pen, const EdgeWeightOptions& opt,
+                                    const Eigen::VectorXd* jump) {
   opt.validate();
   const std::int64_t n = static_cast<std::int64_t>(graph.num_vertices());
   FEATLINE_CHECK(points.rows() == n && density.size() == n && pen.crease.size() == n,
                  "points, graph, density and penalties differ in size");
+  FEATLINE_CHECK(!jump || jump->size() == n, "jump and graph differ in size");
   const std::int64_t blocks = (n + kBlock - 1) / kBlock;
   std::vector<std::vector<WeightedEdge>> crease(static_cast<std::size_t>(blocks));
   std::vector<std::vector<WeightedEdge>> border(static_cast<std::size_t>(blocks));
@@ -82,7 +85,16 @@ EdgeCandidates compute_edge_weights(const Points& points, const NeighborGraph& g
         const double crease_part = opt.alpha * (wk_i + pen.w_kappa[j]) +
                                    (1.0 - opt.alpha) * (std::min(dir.crease(crease_i, ci, off_i), corner_i) +
                                                         std::min(dir.crease(pen.crease[j], cj, off_j), pen.corner[j]));
-        if (crease_part <= opt.tau)
+        bool candidate = crease_part <= opt.tau;
+        if (jump) {
+          const double ji = (*jump)[i], jj = (*jump)[j];
+          // docs/design.md#normal-jumps: a crease edge needs a jump at one
+          // end; where both ends jump by a clear angle it is a candidate
+          // even when the ellipsoids' penalties, which fade with the
+          // crease's angle (Eq. (3)-(5)), exceed tau.
+          candidate = (candidate || 0.5 * (ji + jj) >= opt.jump_strong) && std::max(ji, jj) >= opt.jump_gate;
+        }
+        if (candidate)
           cr.push_back({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j),
                         static_cast<float>(crease_part + length_term)});
 

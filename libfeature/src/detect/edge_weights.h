@@ -20,6 +20,12 @@ struct EdgeWeightOptions {
   /// (docs/design.md#border-depth). 0: the paper's weight.
   double border_depth = 1.0;
   DirectionalTerm directional = DirectionalTerm::Along;  ///< docs/design.md#directional-term
+  /// Normal jumps (docs/design.md#normal-jumps), radians; used only where a
+  /// jump array is given. A crease edge needs a jump of at least jump_gate at
+  /// one end, and is a candidate whatever tau where its ends' jumps average
+  /// at least jump_strong.
+  double jump_gate = 0.0;
+  double jump_strong = 0.0;
   int threads = 0;
   void validate() const;
 };
@@ -38,8 +44,11 @@ struct EdgeCandidates {
 };
 
 /// Crease weight w_c(e) and border weight w_b(e) of every graph edge
-/// (Sec. 3.2); keeps the edges whose penalty part is at most tau.
+/// (Sec. 3.2); keeps the edges whose penalty part is at most tau. With
+/// `jump` (N normal jumps in radians, normal_jumps) the crease candidates
+/// are those of EdgeWeightOptions::jump_gate and jump_strong.
 EdgeCandidates compute_edge_weights(const Points& points, const NeighborGraph& graph, const Eigen::VectorXd& density,
-                                    const PointPenalties& pen, const EdgeWeightOptions& opt = {});
+                                    const PointPenalties& pen, const EdgeWeightOptions& opt = {},
+                                    const Eigen::VectorXd* jump = nullptr);
 
 }  // namespace featline
