@@ -9,7 +9,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <set>
 #include <utility>
 #include <vector>
@@ -67,6 +69,44 @@ TEST(Sheets, ThinPlateLosesItsCrossEdges) {
   const std::size_t c1 = cross_edges(s.cloud.points, after.graph, 0.9);
   ASSERT_GT(c0, 100000u);
   EXPECT_LT(static_cast<double>(c1), 0.25 * static_cast<double>(c0)) << c0 << " -> " << c1;
+}
+
+// Isotropic noise of `sigma_h` mean nearest-neighbor distances per axis.
+Points with_noise(const Points& clean, double sigma_h, std::uint64_t seed) {
+  const NeighborGraph g = knn_graph(clean, KnnOptions{1, 0, 0});
+  double h = 0;
+  for (std::size_t i = 0; i < g.num_vertices(); ++i) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const std::int32_t* j = g.begin(i); j != g.end(i); ++j)
+      best = std::min(best, (clean.row(*j) - clean.row(static_cast<Eigen::Index>(i))).norm());
+    h += best;
+  }
+  h /= static_cast<double>(g.num_vertices());
+  Points p = clean;
+  testing::Rng rng(seed);
+  for (Eigen::Index i = 0; i < p.rows(); ++i)
+    for (int d = 0; d < 3; ++d) p(i, d) += sigma_h * h * rng.normal();
+  return p;
+}
+
+TEST(Sheets, ThinPlateSidesApartEverywhere) {
+  // In places a face point's nearest neighbors hold as many points of the
+  // other face as of its own; a single plane's consensus then tilts through
+  // both faces and leaves the point's cross edges. The consensus of two
+  // parallel planes (and the neighbors' vote on the normal, under noise)
+  // separates the sides at nearly every point: cleanly and at 0.2 h.
+  const testing::Shape s = testing::sample_slab(50000, 1, 1.5);
+  KnnOptions ko;
+  ko.long_edge_factor = 4;
+  for (double sigma_h : {0.0, 0.2}) {
+    const Points p = sigma_h > 0 ? with_noise(s.cloud.points, sigma_h, 2) : s.cloud.points;
+    const NeighborGraph before = knn_graph(p, ko);
+    const Cut after = separate(p);
+    // Sides by the clean points (noise may move a point across z = 0).
+    const std::size_t c0 = cross_edges(s.cloud.points, before, 0.9);
+    const std::size_t c1 = cross_edges(s.cloud.points, after.graph, 0.9);
+    EXPECT_LT(static_cast<double>(c1), 0.02 * static_cast<double>(c0)) << sigma_h << ": " << c0 << " -> " << c1;
+  }
 }
 
 TEST(Sheets, SurfacesWithoutSheetsKeepTheirEdges) {

@@ -22,6 +22,7 @@ void SheetOptions::validate() const {
   FEATLINE_CHECK(offset_mu >= 0 && std::isfinite(offset_mu), "sheet offset_mu must be finite and >= 0");
   FEATLINE_CHECK(noise_factor >= 0 && std::isfinite(noise_factor), "sheet noise_factor must be finite and >= 0");
   FEATLINE_CHECK(min_slope >= 0 && min_slope < 1, "sheet min_slope must lie in [0, 1)");
+  FEATLINE_CHECK(normal_agreement > 0 && normal_agreement <= 1, "sheet normal_agreement must lie in (0, 1]");
   FEATLINE_CHECK(threads >= 0, "threads must be >= 0");
 }
 
@@ -37,19 +38,41 @@ void neighbor_distances(const Points& points, const NeighborGraph& graph, std::s
     near.emplace_back((points.row(*j) - p).squaredNorm(), *j);
 }
 
+// The signed offset of the other side of a sheet among offsets `off` along
+// a candidate normal: the sign of the larger set of offsets beyond the band,
+// at their mean (0: none beyond the band).
+double other_side(const std::vector<double>& off, double band) {
+  double pos = 0, neg = 0;
+  int np = 0, nn = 0;
+  for (double x : off) {
+    if (x > band) pos += x, ++np;
+    else if (x < -band) neg += x, ++nn;
+  }
+  if (np == 0 && nn == 0) return 0;
+  return np >= nn ? pos / np : neg / nn;
+}
+
 // The local plane of point v on its own side of a sheet, by consensus over
-// its `m` nearest graph neighbors: of the planes through v and two of its 8
-// nearest, the one the neighbors fit best with residuals truncated at a
-// third of their mean distance, refitted by least squares to v and the
-// neighbors within that band. Where the other side of a thin sheet is among
-// the neighbors, it holds fewer of them than v's own side, whose plane
-// therefore fits best (on exact or mildly noisy data). Returns the
-// unit normal (zero when no plane is found) and in `sigma` the noise the
-// inliers show about it: their RMS residual, corrected for the plane's
-// three fitted degrees of freedom.
+// its `m` nearest graph neighbors under a model of two parallel planes: v's
+// own side through v, and the other side of a thin sheet, if any, parallel
+// to it at the mean offset of the neighbors beyond the band (a third of
+// their mean distance). Each neighbor's residual is its distance to the
+// nearer plane, truncated at the band (MSAC scoring, Torr & Zisserman 2000);
+// the candidate normals are those of the planes through v and two of its 8
+// nearest, or `candidates` when given. A single plane's consensus needs v's
+// side to hold most of the neighbors: where the other side holds as many
+// (a sparse patch of v's side), a plane tilted through both sides fits best.
+// Under the two planes the true normal fits the neighbors of both sides. The
+// winner is refined by least squares: each neighbor joins the plane it lies
+// within the band of, and the normal is the least eigenvector of the
+// covariance of both sides, each about its own centroid (twice). Returns the
+// unit normal (zero when no plane is found) and in `sigma` the noise the own
+// side's inliers show about it (RMS residual, corrected for the plane's
+// three fitted degrees of freedom).
 Eigen::Vector3d local_normal(const Points& points, const NeighborGraph& graph, std::size_t v, int m,
+                             const std::vector<Eigen::Vector3d>* candidates,
                              std::vector<std::pair<double, std::int32_t>>& near, std::vector<Eigen::Vector3d>& rel,
-                             double& sigma) {
+                             std::vector<double>& off, double& sigma) {
   sigma = 0;
   neighbor_distances(points, graph, v, near);
   const Eigen::Vector3d p = points.row(static_cast<Eigen::Index>(v)).transpose();
@@ -64,42 +87,78 @@ Eigen::Vector3d local_normal(const Points& points, const NeighborGraph& graph, s
     mean_dist += std::sqrt(near[a].first);
   }
   const double band = mean_dist / static_cast<double>(take) / 3.0;
-  const std::size_t seeds = std::min<std::size_t>(take, 8);
-  // MSAC scoring (Torr & Zisserman 2000): the sum of the squared residuals
-  // truncated at the band, smallest wins. A plain inlier count would prefer
-  // a plane tilted through a line of v's side and a cluster of the other's.
   const double band2 = band * band;
+  off.resize(take);
   Eigen::Vector3d best = Eigen::Vector3d::Zero();
   double best_cost = std::numeric_limits<double>::infinity();
-  for (std::size_t a = 0; a < seeds; ++a)
-    for (std::size_t b = a + 1; b < seeds; ++b) {
-      Eigen::Vector3d nrm = rel[a].cross(rel[b]);
-      const double len = nrm.norm();
-      // Nearly collinear seeds define no plane.
-      if (!(len > 0.2 * rel[a].norm() * rel[b].norm())) continue;
-      nrm /= len;
-      double cost = 0;
-      for (const Eigen::Vector3d& d : rel) cost += std::min(band2, nrm.dot(d) * nrm.dot(d));
-      if (cost < best_cost) best_cost = cost, best = nrm;
+  auto score = [&](const Eigen::Vector3d& nrm) {
+    for (std::size_t a = 0; a < take; ++a) off[a] = nrm.dot(rel[a]);
+    const double t = other_side(off, band);
+    double cost = 0;
+    for (double x : off) cost += std::min({band2, x * x, (x - t) * (x - t)});
+    if (cost < best_cost) best_cost = cost, best = nrm;
+  };
+  if (candidates) {
+    for (const Eigen::Vector3d& nrm : *candidates) score(nrm);
+  } else {
+    const std::size_t seeds = std::min<std::size_t>(take, 8);
+    for (std::size_t a = 0; a < seeds; ++a)
+      for (std::size_t b = a + 1; b < seeds; ++b) {
+        const Eigen::Vector3d nrm = rel[a].cross(rel[b]);
+        const double len = nrm.norm();
+        // Nearly collinear seeds define no plane.
+        if (len > 0.2 * rel[a].norm() * rel[b].norm()) score(nrm / len);
+      }
+  }
+  if (best.isZero()) return best;
+  Eigen::Vector3d nrm = best;
+  double shift = 0, t = 0;  // the own plane's and the other plane's offsets along nrm
+  Eigen::Vector3d own_c = Eigen::Vector3d::Zero();
+  std::size_t own = 0;
+  for (int it = 0; it < 3; ++it) {
+    for (std::size_t a = 0; a < take; ++a) off[a] = nrm.dot(rel[a]) - shift;
+    if (it == 0) t = other_side(off, band);
+    // Which plane each neighbor joins: 1 own, 2 other, 0 neither.
+    auto side = [&](double x) {
+      const double d0 = std::abs(x), d1 = t != 0 ? std::abs(x - t) : std::numeric_limits<double>::infinity();
+      return d0 <= d1 ? (d0 <= band ? 1 : 0) : (d1 <= band ? 2 : 0);
+    };
+    Eigen::Vector3d c1 = Eigen::Vector3d::Zero(), c2 = Eigen::Vector3d::Zero();  // v, at 0, is on its own side
+    std::size_t n1 = 1, n2 = 0;
+    for (std::size_t a = 0; a < take; ++a) {
+      const int s = side(off[a]);
+      if (s == 1) c1 += rel[a], ++n1;
+      else if (s == 2) c2 += rel[a], ++n2;
     }
-  std::size_t best_count = 0;
-  for (const Eigen::Vector3d& d : rel) best_count += std::abs(best.dot(d)) <= band ? 1 : 0;
-  if (best_count < 2) return Eigen::Vector3d::Zero();
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();  // relative to p, which is an inlier
-  std::size_t inliers = 1;
-  for (const Eigen::Vector3d& d : rel)
-    if (std::abs(best.dot(d)) <= band) c += d, ++inliers;
-  c /= static_cast<double>(inliers);
-  Eigen::Matrix3d cov = c * c.transpose();
-  for (const Eigen::Vector3d& d : rel)
-    if (std::abs(best.dot(d)) <= band) cov += (d - c) * (d - c).transpose();
-  Eigen::Vector3d values;
-  Eigen::Matrix3d vectors;
-  eigen_symmetric3(cov, values, vectors);
-  // A line of inliers has no plane: its two smallest eigenvalues vanish.
-  if (!(values(1) > 1e-12 * values(2)) || inliers < 4) return Eigen::Vector3d::Zero();
-  sigma = std::sqrt(std::max(values(0), 0.0) / static_cast<double>(inliers - 3));
-  return vectors.col(0);
+    c1 /= static_cast<double>(n1);
+    if (n2 > 0) c2 /= static_cast<double>(n2);
+    Eigen::Matrix3d cov = c1 * c1.transpose();
+    for (std::size_t a = 0; a < take; ++a) {
+      const int s = side(off[a]);
+      if (s == 1) cov += (rel[a] - c1) * (rel[a] - c1).transpose();
+      else if (s == 2) cov += (rel[a] - c2) * (rel[a] - c2).transpose();
+    }
+    Eigen::Vector3d values;
+    Eigen::Matrix3d vectors;
+    eigen_symmetric3(cov, values, vectors);
+    // A line of inliers has no plane: its two smallest eigenvalues vanish.
+    if (!(values(1) > 1e-12 * values(2)) || n1 < 3 || n1 + n2 < 4) return Eigen::Vector3d::Zero();
+    nrm = vectors.col(0).dot(nrm) < 0 ? Eigen::Vector3d(-vectors.col(0)) : Eigen::Vector3d(vectors.col(0));
+    shift = nrm.dot(c1);
+    t = n2 > 0 ? nrm.dot(c2) - shift : 0;
+    if (std::abs(t) < band) t = 0;
+    own_c = c1;
+    own = n1;
+  }
+  if (own < 4) return Eigen::Vector3d::Zero();
+  double ss = nrm.dot(own_c) * nrm.dot(own_c);  // v's own residual
+  for (const Eigen::Vector3d& d : rel) {
+    const double x = nrm.dot(d - own_c);
+    const double d1 = t != 0 ? std::abs(x - t) : std::numeric_limits<double>::infinity();
+    if (std::abs(x) <= band && std::abs(x) <= d1) ss += x * x;
+  }
+  sigma = std::sqrt(ss / static_cast<double>(own - 3));
+  return nrm;
 }
 
 // Whether v may have a neighbor on another sheet: the least-squares plane of
@@ -175,14 +234,54 @@ std::size_t separate_sheets(const Points& points, NeighborGraph& graph, const Ei
   {
     std::vector<std::pair<double, std::int32_t>> near;
     std::vector<Eigen::Vector3d> rel;
+    std::vector<double> off;
 #pragma omp for schedule(static)
     for (std::int64_t s = 0; s < m; ++s) {
       const auto k = static_cast<std::size_t>(s);
-      normal[k] = local_normal(points, graph, static_cast<std::size_t>(ids[k]), opt.plane_neighbors, near, rel,
-                               local_sigma[k]);
+      normal[k] = local_normal(points, graph, static_cast<std::size_t>(ids[k]), opt.plane_neighbors, nullptr, near,
+                               rel, off, local_sigma[k]);
     }
   }
   const double cos_parallel = std::cos(opt.parallel_deg * 3.14159265358979323846 / 180.0);
+  // The planes of a sheet's two sides share their normal's direction, so the
+  // neighbors' normals vote on v's: where v's normal is off the principal
+  // axis of its flagged neighbors' (and its own) normal tensor by more than
+  // parallel_deg and that axis holds `normal_agreement` of the tensor's
+  // trace, v's plane is fitted again from that axis (noise lets the
+  // consensus of the few seeds through v settle on a tilted plane; the
+  // neighbors' planes come from other seeds). One pass, reading the first
+  // planes only: the result does not depend on the order.
+  std::vector<Eigen::Vector3d> voted = normal;
+  std::vector<double> voted_sigma = local_sigma;
+#pragma omp parallel num_threads(team)
+  {
+    std::vector<std::pair<double, std::int32_t>> near;
+    std::vector<Eigen::Vector3d> rel, axis(1);
+    std::vector<double> off;
+#pragma omp for schedule(static)
+    for (std::int64_t s = 0; s < m; ++s) {
+      const auto k = static_cast<std::size_t>(s);
+      const auto v = static_cast<std::size_t>(ids[k]);
+      Eigen::Matrix3d tensor = normal[k] * normal[k].transpose();
+      for (const std::int32_t* j = graph.begin(v); j != graph.end(v); ++j) {
+        const std::int32_t b = slot[static_cast<std::size_t>(*j)];
+        if (b >= 0) tensor += normal[static_cast<std::size_t>(b)] * normal[static_cast<std::size_t>(b)].transpose();
+      }
+      const double trace = tensor.trace();
+      if (!(trace > 0)) continue;
+      Eigen::Vector3d values;
+      Eigen::Matrix3d vectors;
+      eigen_symmetric3(tensor, values, vectors);
+      if (values(2) < opt.normal_agreement * trace) continue;
+      if (!normal[k].isZero() && std::abs(normal[k].dot(vectors.col(2))) >= cos_parallel) continue;
+      axis[0] = vectors.col(2);
+      double sg = 0;
+      const Eigen::Vector3d nrm = local_normal(points, graph, v, opt.plane_neighbors, &axis, near, rel, off, sg);
+      if (!nrm.isZero()) voted[k] = nrm, voted_sigma[k] = sg;
+    }
+  }
+  normal = std::move(voted);
+  local_sigma = std::move(voted_sigma);
   // Whether the edge v-j joins two sides of a sheet. Symmetric in v and j.
   auto across = [&](std::size_t v, std::int32_t j) {
     const std::int32_t a = slot[v], b = slot[static_cast<std::size_t>(j)];

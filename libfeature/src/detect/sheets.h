@@ -25,9 +25,13 @@ namespace featline {
 /// Options of separate_sheets.
 struct SheetOptions {
   /// Each end's local plane: the consensus plane of it and its
-  /// `plane_neighbors` nearest graph neighbors (sheets.cpp), its own side's
-  /// when the other side is among them.
+  /// `plane_neighbors` nearest graph neighbors under a model of two parallel
+  /// planes (sheets.cpp), its own side's when the other side is among them.
   int plane_neighbors = 13;
+  /// A point's plane is fitted again from its neighbors' normals where they
+  /// agree (their tensor's principal axis holds this share of its trace)
+  /// and its own is off that axis by more than parallel_deg (sheets.cpp).
+  double normal_agreement = 0.75;
   /// The consensus planes are fitted only at the points whose least-squares
   /// plane over their `quick_neighbors` nearest has some neighbor off it as
   /// an edge to be cut would be (sheets.cpp): the other points keep their edges.
