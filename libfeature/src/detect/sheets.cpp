@@ -65,7 +65,7 @@ double other_side(const std::vector<double>& off, double band) {
 // Under the two planes the true normal fits the neighbors of both sides. The
 // winner is refined by least squares: each neighbor joins the plane it lies
 // within the band of, and the normal is the least eigenvector of the
-// covariance of both sides, each about its own centroid (twice). Returns the
+// covariance of both sides, each about its own centroid (three times). Returns the
 // unit normal (zero when no plane is found) and in `sigma` the noise the own
 // side's inliers show about it (RMS residual, corrected for the plane's
 // three fitted degrees of freedom).
@@ -150,14 +150,20 @@ Eigen::Vector3d local_normal(const Points& points, const NeighborGraph& graph, s
     own_c = c1;
     own = n1;
   }
-  if (own < 4) return Eigen::Vector3d::Zero();
+  // The noise: the residuals of the neighbors within 1.5 bands of the own
+  // plane, whichever plane they joined. The band truncates the noise's
+  // tails, and the planes refined on it fit them closer than a plane through
+  // v does: the residuals within the band alone read the noise low, and a
+  // noisy surface lost edges to the cut. The other side of a sheet the cut
+  // is for lies beyond (about 3 bands off on a plate 1 mu thick).
   double ss = nrm.dot(own_c) * nrm.dot(own_c);  // v's own residual
+  std::size_t in_band = 1;
   for (const Eigen::Vector3d& d : rel) {
     const double x = nrm.dot(d - own_c);
-    const double d1 = t != 0 ? std::abs(x - t) : std::numeric_limits<double>::infinity();
-    if (std::abs(x) <= band && std::abs(x) <= d1) ss += x * x;
+    if (std::abs(x) <= 1.5 * band) ss += x * x, ++in_band;
   }
-  sigma = std::sqrt(ss / static_cast<double>(own - 3));
+  if (own < 4 || in_band < 4) return Eigen::Vector3d::Zero();
+  sigma = std::sqrt(ss / static_cast<double>(in_band - 3));
   return nrm;
 }
 
