@@ -150,7 +150,7 @@ Eigen::Vector3d local_normal(const Points& points, const NeighborGraph& graph, s
     own_c = c1;
     own = n1;
   }
-  // The noise: the residuals of the neighbors within 1.5 bands of the own
+  // The noise: the residuals of the neighbors within 1.25 bands of the own
   // plane, whichever plane they joined. The band truncates the noise's
   // tails, and the planes refined on it fit them closer than a plane through
   // v does: the residuals within the band alone read the noise low, and a
@@ -160,7 +160,7 @@ Eigen::Vector3d local_normal(const Points& points, const NeighborGraph& graph, s
   std::size_t in_band = 1;
   for (const Eigen::Vector3d& d : rel) {
     const double x = nrm.dot(d - own_c);
-    if (std::abs(x) <= 1.5 * band) ss += x * x, ++in_band;
+    if (std::abs(x) <= 1.25 * band) ss += x * x, ++in_band;
   }
   if (own < 4 || in_band < 4) return Eigen::Vector3d::Zero();
   sigma = std::sqrt(ss / static_cast<double>(in_band - 3));
