@@ -34,3 +34,6 @@ target_compile_definitions(bench_render PRIVATE FEATLINE_DATA="${PROJECT_SOURCE_
 # The yardstick of issue 24 (bench/run_eval.sh): detection and recovery on meshes and analytic shapes.
 add_executable(eval eval.cpp)
 target_link_libraries(eval PRIVATE featline::feature featline_internal featline_testing featline_warnings)
+add_executable(diag_enrich diag_enrich.cpp)
+target_link_libraries(diag_enrich PRIVATE featline::feature featline_internal featline_testing featline_warnings)
+target_compile_definitions(diag_enrich PRIVATE FEATLINE_DATA="${PROJECT_SOURCE_DIR}/data")
