@@ -10,7 +10,7 @@
 // Times: medians over --runs of extract and enrich, and their ratio from the
 // same runs; one Delaunay run each. The 1M row times extract and enrich only.
 //
-//   bench_enrich [--runs R] [--threads T] [--quick] [--snap]
+//   bench_enrich [--runs R] [--threads T] [--quick] [--snap] [--seed S]
 //
 // Prints a markdown table.
 
@@ -49,10 +49,10 @@ double median(std::vector<double> v) {
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
-ft::Shape sample(const std::string& shape, std::size_t n, double noise) {
-  if (shape == "cube") return ft::sample_cube_surface(n, 1, noise);
+ft::Shape sample(const std::string& shape, std::size_t n, double noise, unsigned seed) {
+  if (shape == "cube") return ft::sample_cube_surface(n, seed, noise);
   static const featline::TriangleMesh fandisk = featline::read_triangle_mesh(FEATLINE_DATA "/fandisk.off");
-  return ft::sample_mesh(fandisk, n, 1, noise);
+  return ft::sample_mesh(fandisk, n, seed, noise);
 }
 
 // Length (in mu) of the sharp triangle edges whose midpoint is farther than
@@ -69,8 +69,9 @@ double false_sharp(const featline::Points& points, const featline::Triangles& tr
   return length / mu;
 }
 
-void row(const std::string& shape, std::size_t n, double noise, int runs, int threads, bool snap, bool quality) {
-  const ft::Shape s = sample(shape, n, noise);
+void row(const std::string& shape, std::size_t n, double noise, int runs, int threads, bool snap, bool quality,
+         unsigned seed) {
+  const ft::Shape s = sample(shape, n, noise, seed);
   featline::ExtractOptions eopt;
   eopt.threads = threads;
   featline::EnrichOptions opt;
@@ -121,6 +122,7 @@ void row(const std::string& shape, std::size_t n, double noise, int runs, int th
 
 int main(int argc, char** argv) {
   int runs = 3, threads = 0;
+  unsigned seed = 1;
   bool quick = false, snap = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -132,8 +134,10 @@ int main(int argc, char** argv) {
       quick = true;
     } else if (a == "--snap") {
       snap = true;
+    } else if (a == "--seed" && i + 1 < argc) {
+      seed = static_cast<unsigned>(std::strtoul(argv[++i], nullptr, 10));
     } else {
-      std::cerr << "usage: bench_enrich [--runs R] [--threads T] [--quick] [--snap]\n";
+      std::cerr << "usage: bench_enrich [--runs R] [--threads T] [--quick] [--snap] [--seed S]\n";
       return 2;
     }
   }
@@ -142,13 +146,14 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (threads > 0) omp_set_num_threads(threads);
-  std::printf("threads %d, runs %d%s\n\n", threads > 0 ? threads : omp_get_max_threads(), runs, snap ? ", --snap" : "");
+  std::printf("threads %d, runs %d, seed %u%s\n\n", threads > 0 ? threads : omp_get_max_threads(), runs, seed,
+              snap ? ", --snap" : "");
   std::printf(
       "| shape | points | noise (mu) | added (line / crease / corner) | extract ms | enrich ms | enrich / extract | "
       "sharp-edge share, 1 mu: raw -> enriched | 0.5 mu | 0.25 mu | false sharp mu | Delaunay ms raw / enriched |\n"
       "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string shape : {"cube", "fandisk"})
-    for (const double noise : {0.0, 0.2}) row(shape, quick ? 20000 : 50000, noise, runs, threads, snap, true);
-  if (!quick) row("fandisk", 1000000, 0.0, runs, threads, snap, false);
+    for (const double noise : {0.0, 0.2}) row(shape, quick ? 20000 : 50000, noise, runs, threads, snap, true, seed);
+  if (!quick) row("fandisk", 1000000, 0.0, runs, threads, snap, false, seed);
   return 0;
 }

@@ -6,7 +6,15 @@
 //   DUMP_AT=x,y,z diag_enrich ...   also lists the points (kind, offset in
 //                                   mu, surface distance, side label), the
 //                                   kept triangles and the sharp edges
-//                                   within 1.5 mu of (x, y, z)
+//                                   within 1.5 mu of (x, y, z), and the
+//                                   Gabriel triangles (before the umbrella
+//                                   filter) within 1 mu, kept or not
+//   POLES=1 (with DUMP_AT)          also the Delaunay pole direction of each
+//                                   point within 1 mu (what the umbrella
+//                                   filter winds its fan around)
+//   DROP_MU=d diag_enrich ...       only: the 1 mu share of the enriched
+//                                   cloud without the input points within
+//                                   d mu of a resampled line vertex
 //
 // Prints: the true sharp length covered raw but not enriched ("lost") and
 // the reverse, the lost pieces in clusters (position, distance to the
@@ -24,6 +32,7 @@
 #include <algorithm>
 #include <cmath>
 #include "detect/delaunay.h"
+#include "detect/delaunay_internal.h"
 #include "featline/enrich.h"
 #include "featline/io.h"
 #include "featline/extract.h"
@@ -54,6 +63,24 @@ int main(int argc, char** argv) {
   double mu = f.mean_density, tol = tolmu * mu;
   auto raw = featline::delaunay_graph(s.cloud.points);
   auto enr = featline::delaunay_graph(e.points);
+  if (const char* dm = std::getenv("DROP_MU")) {
+    const double drop = std::atof(dm) * mu;
+    auto rl = featline::resample_feature_lines(s.cloud.points, f, 0.5 * mu);
+    std::vector<Eigen::Index> keep;
+    for (Eigen::Index i = 0; i < e.points.rows(); ++i) {
+      bool near = false;
+      if (i < s.cloud.points.rows())
+        for (Eigen::Index j = 0; j < rl.vertices.rows() && !near; ++j) near = (e.points.row(i) - rl.vertices.row(j)).norm() < drop;
+      if (!near) keep.push_back(i);
+    }
+    featline::Points q(static_cast<Eigen::Index>(keep.size()), 3);
+    for (std::size_t i = 0; i < keep.size(); ++i) q.row(static_cast<Eigen::Index>(i)) = e.points.row(keep[i]);
+    auto d2 = featline::delaunay_graph(q);
+    std::printf("DROP %g mu: dropped %zu, share 1mu raw %.4f enriched %.4f dropped %.4f\n", std::atof(dm), (size_t)(e.points.rows() - (Eigen::Index)keep.size()),
+      ft::sharp_edge_share(s.cloud.points, raw.triangles, s.creases, mu, 30.0, 1.0), ft::sharp_edge_share(e.points, enr.triangles, s.creases, mu, 30.0, 1.0),
+      ft::sharp_edge_share(q, d2.triangles, s.creases, mu, 30.0, 1.0));
+    return 0;
+  }
   auto ar = along(s.cloud.points, raw, s.creases, tol), ae = along(e.points, enr, s.creases, tol);
   auto lines = featline::resample_feature_lines(s.cloud.points, f, 0.5 * mu);
   // degree of truth endpoints
@@ -121,8 +148,27 @@ int main(int argc, char** argv) {
   }
   if (const char* at = std::getenv("DUMP_AT")) {
     V c; std::sscanf(at, "%lf,%lf,%lf", &c[0], &c[1], &c[2]);
-    for (Eigen::Index i = 0; i < e.points.rows(); ++i) { V p = e.points.row(i).transpose(); if ((p - c).norm() < 1.5 * mu) std::printf("pt %ld kind %d rel %.3f %.3f %.3f sd %.3f side %d\n", (long)i, e.added[(size_t)i], (p-c)[0]/mu, (p-c)[1]/mu, (p-c)[2]/mu, sd.distance(p)/mu, i < s.cloud.points.rows() ? f.recovery.side[(size_t)i] : -9); }
+    for (Eigen::Index i = 0; i < e.points.rows(); ++i) { V p = e.points.row(i).transpose(); if ((p - c).norm() < 1.5 * mu) std::printf("pt %ld kind %d rel %.3f %.3f %.3f n %.2f %.2f %.2f sd %.3f side %d\n", (long)i, e.added[(size_t)i], (p-c)[0]/mu, (p-c)[1]/mu, (p-c)[2]/mu, e.normals(i,0), e.normals(i,1), e.normals(i,2), sd.distance(p)/mu, i < s.cloud.points.rows() ? f.recovery.side[(size_t)i] : -9); }
     for (auto& t : enr.triangles) { bool in = true; for (int j = 0; j < 3; ++j) in = in && (e.points.row(t[j]).transpose() - c).norm() < 1.5 * mu; if (in) std::printf("tri %d %d %d\n", t[0], t[1], t[2]); }
+    if (std::getenv("POLES")) {
+      namespace fd = featline::detect;
+      fd::Frame fr;
+      V lo = e.points.colwise().minCoeff().transpose(), hi = e.points.colwise().maxCoeff().transpose();
+      V ctr = 0.5 * (lo + hi); double ext = (hi - lo).maxCoeff() * 0.5;
+      fr.q.resize(e.points.rows(), 3);
+      for (Eigen::Index i = 0; i < e.points.rows(); ++i) fr.q.row(i) = (e.points.row(i) - ctr.transpose()) / ext;
+      fr.axes = Eigen::Matrix3d::Identity(); fr.thickness[0] = fr.thickness[1] = 1.0; fr.lo = lo; fr.hi = hi; fr.extent = 1.0;
+      fd::Gabriel gb = fd::gabriel_triangles(fr, 1, 2);
+      for (Eigen::Index i = 0; i < e.points.rows(); ++i) { V p = e.points.row(i).transpose(); if ((p - c).norm() < 1.0 * mu) { V d = gb.poles.dir[(size_t)i]; if (d.norm() > 0) d.normalize(); std::printf("pole %ld kind %d %.2f %.2f %.2f hull %d\n", (long)i, e.added[(size_t)i], d[0], d[1], d[2], gb.poles.on_hull[(size_t)i]); } }
+    }
+    {
+      featline::DelaunayOptions go; go.umbrella = false;
+      auto gab = featline::delaunay_graph(e.points, go);
+      for (auto& t : gab.triangles) { bool in = true; for (int j = 0; j < 3; ++j) in = in && (e.points.row(t[j]).transpose() - c).norm() < 1.0 * mu; if (!in) continue;
+        bool kept = std::binary_search(enr.triangles.begin(), enr.triangles.end(), t);
+        V a = e.points.row(t[0]).transpose(), b = e.points.row(t[1]).transpose(), cc = e.points.row(t[2]).transpose(); V nn = (b - a).cross(cc - a).normalized();
+        std::printf("gab %d %d %d kept %d n %.2f %.2f %.2f\n", t[0], t[1], t[2], (int)kept, nn[0], nn[1], nn[2]); }
+    }
     for (auto& x : ft::sharp_mesh_edges(e.points, enr.triangles, 30.0)) if ((0.5*(x.a+x.b) - c).norm() < 1.5 * mu) std::printf("sharp rel %.3f %.3f %.3f -> %.3f %.3f %.3f\n", (x.a-c)[0]/mu, (x.a-c)[1]/mu, (x.a-c)[2]/mu, (x.b-c)[0]/mu, (x.b-c)[1]/mu, (x.b-c)[2]/mu);
   }
   {
