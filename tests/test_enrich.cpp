@@ -7,6 +7,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -128,7 +129,9 @@ TEST(Enrich, CubeLayoutAndPlacement) {
   std::cout << "  line to edge: median " << quantile(line_off, 0.5) << ", 95% " << quantile(line_off, 0.95)
             << " mu; to the surface: 95% " << quantile(surface_off, 0.95) << ", max " << quantile(surface_off, 1.0)
             << " mu\n";
-  EXPECT_LT(quantile(line_off, 0.5), 0.05);
+  // A line point away from the corners lies 0.1 spacing into the wedge of
+  // its right-angle edge (wedge_offset in enrich.cpp), off the edge by that.
+  EXPECT_NEAR(quantile(line_off, 0.5), 0.1 * e.spacing / c.mu, 0.01);
   EXPECT_LT(quantile(line_off, 0.95), 0.3);
   EXPECT_LT(quantile(surface_off, 0.95), 0.1);
   EXPECT_LT(quantile(surface_off, 1.0), 1.0);
@@ -170,6 +173,61 @@ TEST(Enrich, FandiskDelaunayKeepsTheEdges) {
               << e.num_added() << " points added)\n";
     EXPECT_GT(enriched, 0.93);
     EXPECT_GT(enriched, raw + 0.08);
+  }
+}
+
+// A closed L-shaped block: the L polygon (0,0) (2,0) (2,1) (1,1) (1,2) (0,2)
+// extruded over z in [0, 1]. Its edge at (1, 1) is a concave right-angle
+// crease, and several of its convex edges lie off the convex hull, where
+// the Delaunay poles of points on the crease are not the faces' bisector.
+TriangleMesh l_block_mesh() {
+  const double poly[6][2] = {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}};
+  TriangleMesh m;
+  m.vertices.resize(12, 3);
+  for (int i = 0; i < 6; ++i) {
+    m.vertices.row(i) << poly[i][0], poly[i][1], 0.0;
+    m.vertices.row(6 + i) << poly[i][0], poly[i][1], 1.0;
+  }
+  std::vector<std::array<int, 3>> f;
+  // Bottom (normal -z) and top (+z): the L as the two rectangles' triangles.
+  for (const auto& t : std::vector<std::array<int, 3>>{{0, 3, 1}, {1, 3, 2}, {0, 5, 3}, {5, 4, 3}}) {
+    f.push_back({t[0], t[1], t[2]});
+    f.push_back({6 + t[0], 6 + t[2], 6 + t[1]});
+  }
+  for (int i = 0; i < 6; ++i) {  // the sides, outward
+    const int j = (i + 1) % 6;
+    f.push_back({i, j, 6 + j});
+    f.push_back({i, 6 + j, 6 + i});
+  }
+  m.faces.resize(static_cast<Eigen::Index>(f.size()), 3);
+  for (std::size_t k = 0; k < f.size(); ++k) m.faces.row(static_cast<Eigen::Index>(k)) << f[k][0], f[k][1], f[k][2];
+  return m;
+}
+
+// The Delaunay filter's umbrellas (Sec. 2.1) wind around each point's pole;
+// on a crease off the convex hull the pole of a point on the line lies
+// along one face's normal, so that the line points are moved into the wedge
+// between their faces (wedge_offset in enrich.cpp): without that, the
+// enriched cloud's triangles kept fewer true sharp edges than the raw one's.
+TEST(Enrich, LBlockDelaunayKeepsAtLeastTheRawEdges) {
+  const TriangleMesh mesh = l_block_mesh();
+  for (const std::uint64_t seed : {1, 2}) {
+    SCOPED_TRACE(seed);
+    const testing::Shape s = testing::sample_mesh(mesh, 20000, seed, 0.0);
+    ASSERT_EQ(s.creases.size(), 18u);  // the 18 edges of the L prism, each one segment
+    const FeatureResult f = extract_features(s.cloud);
+    const double mu = f.mean_density;
+    const EnrichResult e = enrich_point_cloud(s.cloud, f);
+    for (const double tol : {1.0, 0.5}) {
+      const double raw = delaunay_share(s.cloud.points, s.creases, mu, tol);
+      const double enriched = delaunay_share(e.points, s.creases, mu, tol);
+      std::cout << "L block 20k seed " << seed << " within " << tol << " mu: sharp-edge share raw " << raw
+                << ", enriched " << enriched << '\n';
+      EXPECT_GE(enriched, raw) << tol;
+      if (tol < 1.0) {
+        EXPECT_GT(enriched, 0.99);  // without the offset 0.98
+      }
+    }
   }
 }
 

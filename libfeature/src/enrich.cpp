@@ -281,7 +281,32 @@ class Enricher {
     return row(result_.normals, id);
   }
 
-  // Every line vertex, once (Sec. 5.2: "resample along the recovered feature lines").
+  // Offset of a crease line point into the wedge between its two faces.
+  // The Delaunay filter's umbrella at a point (Sec. 2.1) winds its fan
+  // around the point's pole. The pole of a point on a crease lies on the
+  // side away from the wedge, often along one face's normal; seen along it,
+  // the other face's points project onto the line itself when the faces
+  // meet at a right angle (and onto the first face's side when sharper), so
+  // whether the fan through the other face closes is left to roundoff, and
+  // the crease edges lose their triangles on that face. Moved by delta
+  // along the bisector w of the two face directions d0, d1 (angle theta
+  // between them), the other face's point at distance h along d1 lies at
+  // h cos(theta) - delta cos(theta / 2) along d0: delta makes it at least
+  // kWedgeMargin h beyond the line, up to kWedgeMax h; faces flatter than
+  // that need no offset, and a shallow crease keeps its angle.
+  Vec3 wedge_offset(const SidePlanes& sp) const {
+    constexpr double kWedgeMargin = 0.07, kWedgeMax = 0.25;
+    if (!sp.valid[0] || !sp.valid[1]) return Vec3::Zero();
+    const Vec3 w = sp.d[0] + sp.d[1];
+    if (w.norm() < 1e-9) return Vec3::Zero();
+    const double c = std::clamp(sp.d[0].dot(sp.d[1]), -1.0, 1.0);
+    const double half = std::sqrt(0.5 * (1.0 + c));  // cos(theta / 2)
+    const double delta = std::min(kWedgeMax, (c + kWedgeMargin) / half);
+    return delta > 0 ? Vec3(delta * h_ * w.normalized()) : Vec3(Vec3::Zero());
+  }
+
+  // Every line vertex, once (Sec. 5.2: "resample along the recovered feature
+  // lines"); a crease vertex away from junctions moved by wedge_offset.
   void add_lines(SpacingGrid& grid) {
     std::vector<char> done(static_cast<std::size_t>(lines_.vertices.rows()), 0);
     for (std::size_t s = 0; s < lines_.chains.size(); ++s)
@@ -289,9 +314,12 @@ class Enricher {
         const std::int32_t v = lines_.chains[s][i];
         if (done[static_cast<std::size_t>(v)]) continue;
         done[static_cast<std::size_t>(v)] = 1;
-        const Vec3 x = row(lines_.vertices, v);
+        Vec3 x = row(lines_.vertices, v);
         Vec3 nn = Vec3::Zero();
-        if (crease(s) && planes_[s][i].valid[0] && planes_[s][i].valid[1]) nn = planes_[s][i].n[0] + planes_[s][i].n[1];
+        if (crease(s) && planes_[s][i].valid[0] && planes_[s][i].valid[1]) {
+          nn = planes_[s][i].n[0] + planes_[s][i].n[1];
+          if (!is_junction_vertex(v)) x += wedge_offset(planes_[s][i]);
+        }
         if (nn.norm() < 1e-9) nn = nearest_normal(x);
         push(x, nn, Added::Line, grid);
         ++out_.line_points;

@@ -17,7 +17,7 @@ namespace featline {
 /// What an enriched point is (the `added` property of ENRICHED.ply).
 enum class Added : std::uint8_t {
   Original = 0,     ///< an input point (moved onto its plane when snapped)
-  Line = 1,         ///< on a recovered crease or border line, or a recovered corner
+  Line = 1,         ///< on a recovered crease (up to 0.25 spacing into its wedge) or border line, or a recovered corner
   CreasePlane = 2,  ///< on a fitted plane beside a crease
   CornerPlane = 3,  ///< on a plane of a corner
 };
@@ -55,7 +55,13 @@ struct EnrichResult {
 /// Enriches a cloud along the features of `result` (Sec. 5.2).
 /// 1. Lines: each strip's recovered line is resampled at `spacing`
 ///    (resample_feature_lines), the strips meeting at a junction sharing its
-///    recovered corner; every vertex becomes a point.
+///    recovered corner; every vertex becomes a point. A crease vertex away
+///    from junctions whose faces meet at theta degrees (between their
+///    in-face directions) is moved into the wedge between them, along the
+///    bisector, by min(0.25, (cos theta + 0.07) / cos(theta / 2)) `spacing`
+///    where that is positive (0.1 at a right angle, none beyond 94 degrees),
+///    so that the Delaunay filter's umbrellas close through both faces
+///    (docs/design.md#enrich-wedge).
 /// 2. Crease planes: at each vertex of a crease line, each side's plane is
 ///    the plane through the line's tangent that best fits (total least
 ///    squares, through the line) the input points the recovery put on that
