@@ -362,10 +362,10 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   g->add_flag("!--no-normal-jumps", *t.normal_jumps,
-              "crease candidates from the ellipsoid penalties alone (by default one end of a crease edge must show a "
-              "jump of the one-sided normals, and edges whose ends jump clearly are kept whatever tau)");
+              "crease candidates from the ellipsoid penalties alone (by default an edge whose ends' one-sided "
+              "normals jump by a clear angle is a crease candidate whatever tau)");
   g->add_option("--jump-gate", *t.jump_gate,
-                "degrees: the normal jump a crease edge needs at one end (raised with the noise; 0: no gate)")
+                "degrees: the normal jump a crease edge needs at one end (raised with the noise; 0: no such gate)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 90.0));
   g->add_option("--jump-strong", *t.jump_strong,

@@ -40,12 +40,13 @@ struct Tuning {
   std::optional<CurvatureScale> curvature_scale;  ///< the curvature penalty (4). Default Spacing
   std::optional<double> kappa_mu_ref;             ///< Spacing: kappa mu of a zero curvature penalty. Default 0.75
   /// Crease evidence from the jumps of one-sided normals between neighbors
-  /// (docs/design.md#normal-jumps): a crease edge needs a jump of at least
-  /// jump_gate at one end, and is a candidate whatever tau where its ends'
-  /// jumps average at least jump_strong. Default on.
+  /// (docs/design.md#normal-jumps): a crease edge whose ends' jumps average
+  /// at least jump_strong is a candidate whatever tau. Default on.
   std::optional<bool> normal_jumps;
-  /// Degrees; raised with the noise to 1.7 and 2.7 times the noise estimate's sigma (in radians).
-  /// 0 turns the gate off, 90 the rescue. Defaults 15 and 25.
+  /// Degrees, in [0, 90]. jump_strong (default 25; 90: never) is raised to
+  /// 4.3 times the noise estimate's sigma in radians where that is larger.
+  /// jump_gate (default 0: off) makes a crease edge need a jump of at least
+  /// this (or 2.7 sigma) at one end.
   std::optional<double> jump_gate;
   std::optional<double> jump_strong;
   std::optional<double> gamma;                    ///< border weight mix (Sec. 3.2). Default 0.5
