@@ -481,6 +481,7 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
   result.crease_penalty = to_input_order(pen.crease, order, threads);
   result.border_penalty = to_input_order(pen.border1.cwiseMin(pen.border2), order, threads);
   result.corner_penalty = to_input_order(pen.corner, order, threads);
+
   result.normals.resize(N, 3);
   if (cloud.has_normals()) {
     clock.start("normals");

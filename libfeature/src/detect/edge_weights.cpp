@@ -88,10 +88,10 @@ EdgeCandidates compute_edge_weights(const Points& points, const NeighborGraph& g
         bool candidate = crease_part <= opt.tau;
         if (jump) {
           const double ji = (*jump)[i], jj = (*jump)[j];
-          // docs/design.md#normal-jumps: a crease edge needs a jump at one
-          // end; where both ends jump by a clear angle it is a candidate
-          // even when the ellipsoids' penalties, which fade with the
-          // crease's angle (Eq. (3)-(5)), exceed tau.
+          // docs/design.md#normal-jumps: where the ends' jumps average a
+          // clear angle the edge is a candidate even when the ellipsoids'
+          // penalties, which fade with the crease's angle (Eq. (3)-(5)),
+          // exceed tau; with a gate, an edge needs a jump at one end.
           candidate = (candidate || 0.5 * (ji + jj) >= opt.jump_strong) && std::max(ji, jj) >= opt.jump_gate;
         }
         if (candidate)
