@@ -92,6 +92,24 @@ TEST(Hostile, AllPointsIdentical) {
   EXPECT_THROW(enrich_point_cloud(c, r), std::invalid_argument);
 }
 
+// Subnormal coordinates with copies: the spacing underflows to 0, the
+// extraction stops as degenerate before the normal jumps, and the copies'
+// per-point arrays are spread back to the input without them (found by
+// fuzz_extract).
+TEST(Hostile, SubnormalCopiesStopBeforeTheJumps) {
+  PointCloud c;
+  c.points.resize(300, 3);
+  for (Eigen::Index i = 0; i < 300; ++i) {
+    const Eigen::Index k = i % 150;  // every point twice
+    c.points.row(i) << std::ldexp(static_cast<double>(k % 10), -1070), std::ldexp(static_cast<double>(k / 10), -1070),
+        std::ldexp(static_cast<double>((k * 7) % 3), -1070);
+  }
+  const FeatureResult r = extract_features(c);
+  EXPECT_EQ(r.status, Status::Degenerate);
+  EXPECT_TRUE(r.normal_jump.size() == 0 || r.normal_jump.size() == 300);
+  EXPECT_EQ(r.labels.size(), 300u);
+}
+
 TEST(Hostile, TwoPointsAreRejectedClearly) {
   PointCloud c;
   c.points.resize(2, 3);

@@ -658,7 +658,9 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& gi
   r.crease_penalty = spread(d.crease_penalty);
   r.border_penalty = spread(d.border_penalty);
   r.corner_penalty = spread(d.corner_penalty);
-  r.normal_jump = spread(d.normal_jump);
+  // Empty where the jumps did not run (Tuning::normal_jumps off, or a
+  // degenerate cloud stopped before them).
+  if (d.normal_jump.size() > 0) r.normal_jump = spread(d.normal_jump);
   r.labels.assign(n, 0);
   // A copy lies on its first occurrence's crease or border, but a junction
   // or an end is the one vertex of the pattern.

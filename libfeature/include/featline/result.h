@@ -214,7 +214,10 @@ struct FeatureResult {
   Eigen::VectorXd crease_penalty;    ///< N, scalar factor of Eq. (5), in [0, 1]
   Eigen::VectorXd border_penalty;    ///< N, min of the scalar factors of Eq. (6) and (7)
   Eigen::VectorXd corner_penalty;    ///< N, Eq. (8)
-  Eigen::VectorXd normal_jump;       ///< N, radians: largest angle between one-sided normals of neighbors
+  /// N, radians: the largest angle between a point's one-sided normal and its
+  /// near neighbors' (docs/design.md#normal-jumps); empty when
+  /// Tuning::normal_jumps is off or the status is Degenerate
+  Eigen::VectorXd normal_jump;
   std::vector<std::uint8_t> labels;  ///< N, LabelBits
 
   std::vector<Edge> crease_edges;  ///< pruned crease pattern
