@@ -79,7 +79,9 @@ constexpr const char* kUsage =
     "               shares above 10, 15, 20 and 25 degrees\n"
     "  --tsv     tab-separated key=value lines instead of a markdown table\n"
     "  --rings, --tau, --bridge  fixed values of these automatic parameters\n"
-    "  --dump    write every noisy cloud, its labels and its lines to DIR/MODEL_NOISE.{xyz,ply,obj}\n";
+    "  --dump    write every noisy cloud, its labels and its lines to DIR/MODEL_NOISE.{xyz,ply,obj}, the true\n"
+    "            creases to DIR/MODEL_NOISE_truth.txt (a segment per line, 6 numbers) and the normal jumps\n"
+    "            (radians, a point per line) to DIR/MODEL_NOISE_jump.txt\n";
 
 struct Config {
   std::size_t points = 50000;
@@ -720,6 +722,16 @@ int run(int argc, char** argv) {
             os << cloud.points(i, 0) << ' ' << cloud.points(i, 1) << ' ' << cloud.points(i, 2) << '\n';
         });
         featline::write_labels_ply(stem.str() + ".ply", cloud, res);
+        if (res.normal_jump.size() > 0)
+          featline::write_file_atomically(stem.str() + "_jump.txt", [&](std::ostream& os) {
+            for (Eigen::Index i = 0; i < res.normal_jump.size(); ++i) os << res.normal_jump[i] << '\n';
+          });
+        featline::write_file_atomically(stem.str() + "_truth.txt", [&](std::ostream& os) {
+          os << std::setprecision(17);
+          for (const auto& sg : t.clean.creases)
+            os << sg.a.x() << ' ' << sg.a.y() << ' ' << sg.a.z() << ' ' << sg.b.x() << ' ' << sg.b.y() << ' ' << sg.b.z()
+               << '\n';
+        });
         featline::write_lines(stem.str() + ".obj", cloud, res);
       }
       if (c.jump_stats) jump_stats(t, cloud.points, res, mu);

@@ -102,6 +102,33 @@ TEST(NormalJumps, CurvedSideHasNoJump) {
   }
 }
 
+// Sampled along scan rows (rows 2 spacings apart, each row 4 times
+// denser than the surface), most of a point's 13 neighbors lie on its own
+// row: its 1-ring lies along a line and fits every plane through it. Such
+// rings give no normal, so the faces away from the edges keep jumps of a
+// few degrees, clean and under noise of 0.1 spacing (about 0.2 h); they
+// took 2% of the face points over 25 degrees at that noise, crease
+// candidates on flat faces.
+TEST(NormalJumps, ScanRowsGiveNoJumpOnFaces) {
+  testing::SampleOptions iso;
+  iso.noise_model = testing::NoiseModel::Isotropic;
+  for (const double noise : {0.0, 0.1}) {
+    SCOPED_TRACE(noise);
+    const testing::Shape s = testing::sample_cube_rows(30000, 5, 2.0, noise, 2.0, iso);
+    const Jumps r = jumps_of(s);
+    std::size_t face = 0, high = 0;
+    for (Eigen::Index i = 0; i < s.cloud.points.rows(); ++i) {
+      const Eigen::Vector3d p = s.cloud.points.row(i).transpose();
+      if (distance_to(p, s.creases) <= 3 * r.mu) continue;
+      ++face;
+      high += r.j.jump[i] > 25 * kDegree ? 1 : 0;
+    }
+    std::cout << "  noise " << noise << " spacing: " << high << " of " << face << " face points jump over 25 degrees\n";
+    ASSERT_GT(face, 10000u);
+    EXPECT_LT(static_cast<double>(high), 0.002 * static_cast<double>(face));
+  }
+}
+
 // A 40-degree crease (a wedge of dihedral 140 degrees): the ellipsoid
 // penalties alone keep none of its edges under tau; with the jumps the
 // crease is found, clean and noisy.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "detail/parallel.h"
@@ -29,8 +30,13 @@ NormalJumps normal_jumps(const Points& points, const NeighborGraph& graph, const
   // one contiguous record per point.
   struct RingPlane {
     double n[3], c[3], residual;
+    bool planar;  // the ring spans a plane, not a line (see below)
   };
   std::vector<RingPlane> plane(n);
+  // A ring whose middle eigenvalue is under this share of its largest lies
+  // along a line: its spread across the line is under a quarter of its
+  // length (a plane's ring spreads about evenly).
+  constexpr double kLineRatio = 0.05;
   const auto coords = [&](std::int32_t q, double* x) {
     x[0] = points(q, 0);
     x[1] = points(q, 1);
@@ -71,6 +77,11 @@ NormalJumps normal_jumps(const Points& points, const NeighborGraph& graph, const
     pl.c[1] = p[1] + my;
     pl.c[2] = p[2] + mz;
     pl.residual = std::sqrt(std::max(values[0], 0.0));
+    // A ring along a line (most of a point's neighbors on its own scan row)
+    // fits every plane through that line about equally: its least
+    // eigenvector is set by a few off-row points and the noise, not by the
+    // surface.
+    pl.planar = values[1] >= kLineRatio * values[2];
   }
 
   NormalJumps out;
@@ -96,10 +107,18 @@ NormalJumps normal_jumps(const Points& points, const NeighborGraph& graph, const
       // Candidates: p's own plane first, then its neighbors'.
       const std::size_t m = static_cast<std::size_t>(e - b) + 1;
       scores.resize(m);
-      scores[0] = score(static_cast<std::int32_t>(i));
+      constexpr double kNone = std::numeric_limits<double>::infinity();
+      // Rings along a line take part only where none of the candidates
+      // spans a plane (docs/design.md#normal-jumps).
+      bool any_planar = plane[static_cast<std::size_t>(i)].planar;
+      for (std::size_t k = 1; k < m && !any_planar; ++k) any_planar = plane[static_cast<std::size_t>(b[k - 1])].planar;
+      const auto scored = [&](std::int32_t q) {
+        return !any_planar || plane[static_cast<std::size_t>(q)].planar ? score(q) : kNone;
+      };
+      scores[0] = scored(static_cast<std::int32_t>(i));
       std::size_t best = 0;
       for (std::size_t k = 1; k < m; ++k) {
-        scores[k] = score(b[k - 1]);
+        scores[k] = scored(b[k - 1]);
         if (scores[k] < scores[best]) best = k;
       }
       const auto id = [&](std::size_t k) { return k == 0 ? static_cast<std::int32_t>(i) : b[k - 1]; };
