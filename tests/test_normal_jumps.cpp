@@ -102,13 +102,13 @@ TEST(NormalJumps, CurvedSideHasNoJump) {
   }
 }
 
-// Sampled along scan rows (rows 2 spacings apart, each row 4 times
-// denser than the surface), most of a point's 13 neighbors lie on its own
-// row: its 1-ring lies along a line and fits every plane through it. Such
-// rings give no normal, so the faces away from the edges keep jumps of a
-// few degrees, clean and under noise of 0.1 spacing (about 0.2 h); they
-// took 2% of the face points over 25 degrees at that noise, crease
-// candidates on flat faces.
+// Sampled along scan rows (rows 2 spacings apart, the points of a row
+// about 4 times closer together than that), most of a point's 13
+// neighbors lie on its own row: its 1-ring lies along a line and fits
+// every plane through it. Such rings give no normal, so the faces away
+// from the edges keep jumps of a few degrees, clean and under noise of 0.1
+// spacing (about 0.2 h); they took 2% of the face points over 25 degrees
+// at that noise, crease candidates on flat faces.
 TEST(NormalJumps, ScanRowsGiveNoJumpOnFaces) {
   testing::SampleOptions iso;
   iso.noise_model = testing::NoiseModel::Isotropic;
