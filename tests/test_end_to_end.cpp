@@ -352,14 +352,32 @@ TEST(EndToEnd, ExtremeScales) {
 /// tripped fit_plane's check on its weights in the sanitizer build).
 TEST(EndToEnd, MixtureFitsAtSubnormalScale) {
   const Shape s = testing::sample_cube_surface(4000, 32, 0.73);
+  const double scale = std::ldexp(1.0, -530);  // mu about 4e-161: sigma^2 is subnormal, 1 / (2 sigma^2) infinite
   PointCloud tiny = s.cloud;
-  tiny.points *= std::ldexp(1.0, -530);  // mu about 4e-161: sigma^2 is subnormal, 1 / (2 sigma^2) infinite
+  tiny.points *= scale;
   const FeatureResult r = extract_features(tiny);
   ASSERT_TRUE(r.recovered);
   EXPECT_EQ(r.parameters.mixture_iterations, 3);
   EXPECT_TRUE(all_finite(r));
   EXPECT_TRUE(r.recovery.positions.allFinite());
-  EXPECT_EQ(count_features(r).junctions, 8u);
+  // The cube's corners with a junction within 2 mu: as many as the same
+  // cloud gives at its own scale. At this noise (0.73 spacing) that is 6
+  // of 8, and the count of junctions, spurious ones included, moves with
+  // any change to the pattern.
+  const auto corners_found = [&](const FeatureResult& f, double unit) {
+    std::size_t hit = 0;
+    for (const Eigen::Vector3d& c : s.corners) {
+      bool near = false;
+      for (std::size_t i = 0; i < f.labels.size() && !near; ++i)
+        near = (f.labels[i] & kLabelJunction) &&
+               (s.cloud.points.row(static_cast<Eigen::Index>(i)).transpose() - c).norm() < 2 * f.mean_density / unit;
+      hit += near ? 1 : 0;
+    }
+    return hit;
+  };
+  const std::size_t at_scale = corners_found(r, scale);
+  EXPECT_GE(at_scale, 6u);
+  EXPECT_EQ(at_scale, corners_found(extract_features(s.cloud), 1.0));
 }
 
 /// Without input normals, e0 is oriented outward over a closed surface,

@@ -284,5 +284,58 @@ TEST(MergeJunctions, DoubledStrandLosesItsLongerCopy) {
   EXPECT_EQ(merge_junctions(p, pattern, corner, 0.2), pattern);
 }
 
+
+// Two parallel lines 3 units apart (y = 0 and y = 3, x from -10 to 10),
+// joined at x = 0 by a bent strip of 4 edges: a rung. Both lines run on
+// straight through its ends, so it goes and each line is one strip again.
+TEST(RemoveRungs, ShortStripBetweenTwoStraightLinesGoes) {
+  std::vector<Eigen::Vector3d> pts = {Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 3, 0)};
+  const std::vector<int> a_left = arm(pts, pts[0], -Eigen::Vector3d::UnitX(), 10);
+  const std::vector<int> a_right = arm(pts, pts[0], Eigen::Vector3d::UnitX(), 10);
+  const std::vector<int> b_left = arm(pts, pts[1], -Eigen::Vector3d::UnitX(), 10);
+  const std::vector<int> b_right = arm(pts, pts[1], Eigen::Vector3d::UnitX(), 10);
+  std::vector<int> rung{0};
+  for (const Eigen::Vector3d& q : {Eigen::Vector3d(0.5, 0.8, 0), Eigen::Vector3d(-0.4, 1.5, 0), Eigen::Vector3d(0.3, 2.2, 0)}) {
+    rung.push_back(static_cast<int>(pts.size()));
+    pts.push_back(q);
+  }
+  rung.push_back(1);
+  std::vector<Edge> lines;
+  for (const auto& a : {chain(0, a_left), chain(0, a_right), chain(1, b_left), chain(1, b_right)})
+    for (const Edge& e : path_edges(a, false)) lines.push_back(e);
+  std::vector<Edge> pattern = lines;
+  for (const Edge& e : path_edges(rung, false)) pattern.push_back(e);
+  std::sort(pattern.begin(), pattern.end());
+  std::sort(lines.begin(), lines.end());
+  const Points p = to_points(pts);
+  // The rung is about 3.6 units long.
+  EXPECT_EQ(remove_rungs(p, pattern, 5.0), lines);
+  EXPECT_EQ(decompose_strips(pts.size(), remove_rungs(p, pattern, 5.0), FeatureKind::Crease).size(), 2u);
+  // Longer than the allowance, or off: it stays.
+  EXPECT_EQ(remove_rungs(p, pattern, 3.0), pattern);
+  EXPECT_EQ(remove_rungs(p, pattern, 0.0), pattern);
+}
+
+// The same short strip where a line turns at one of its ends (an L there:
+// a corner), or ends there (a T's stem): no rung, it stays.
+TEST(RemoveRungs, CornersAndLineEndsKeepTheirStrips) {
+  for (const bool turn : {true, false}) {
+    SCOPED_TRACE(turn);
+    std::vector<Eigen::Vector3d> pts = {Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 3, 0)};
+    const std::vector<int> a_left = arm(pts, pts[0], -Eigen::Vector3d::UnitX(), 10);
+    const std::vector<int> a_right = arm(pts, pts[0], Eigen::Vector3d::UnitX(), 10);
+    // At 1 the second line turns by 90 degrees (left arm along +y), or has one arm only.
+    const std::vector<int> b_one = arm(pts, pts[1], -Eigen::Vector3d::UnitX(), 10);
+    const std::vector<int> b_two = turn ? arm(pts, pts[1], Eigen::Vector3d::UnitY(), 10) : std::vector<int>{};
+    std::vector<Edge> pattern = {ed(0, 1)};
+    for (const auto& a : {chain(0, a_left), chain(0, a_right), chain(1, b_one)})
+      for (const Edge& e : path_edges(a, false)) pattern.push_back(e);
+    if (turn)
+      for (const Edge& e : path_edges(chain(1, b_two), false)) pattern.push_back(e);
+    std::sort(pattern.begin(), pattern.end());
+    EXPECT_EQ(remove_rungs(to_points(pts), pattern, 5.0), pattern);
+  }
+}
+
 }  // namespace
 }  // namespace featline

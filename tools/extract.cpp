@@ -79,6 +79,7 @@ nlohmann::ordered_json options_json(const ExtractArgs& a) {
           {"kappa_ref", *t.kappa_mu_ref},
           {"bridge", t.bridge_hops.value_or(-1)},
           {"merge_junctions", *t.merge_junctions},
+          {"rung_length", *t.rung_length},
           {"auto", a.auto_parameters},
           {"border_bridge", *t.border_bridge_hops},
           {"branch_factor", *t.branch_factor},
@@ -359,6 +360,11 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
       ->check(CLI::PositiveNumber);
   g->add_option("--merge-junctions", *t.merge_junctions,
                 "merge junctions joined by strips shorter than this x rings x mu (0: off)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  g->add_option("--rung-length", *t.rung_length,
+                "remove rungs: strips shorter than this x rings x mu between two junctions where the line runs on "
+                "straight (0: off)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   g->add_flag("!--no-normal-jumps", *t.normal_jumps,

@@ -88,6 +88,7 @@ struct StageOptions {
   int bridge_hops = 0;
   int border_bridge_hops = 3;
   double merge_junctions = 2.5;
+  double rung_length = 5.0;  // in rings times the mean density; 0: off
   RecoveryOptions recovery;
   AutoParameters used;  // the automatic parameters as resolved
 };
@@ -114,6 +115,7 @@ void for_each_tuned(T& t, S& s, F&& f) {
   f(t.min_component_factor, s.prune.min_component_factor);
   f(t.border_bridge_hops, s.border_bridge_hops);
   f(t.merge_junctions, s.merge_junctions);
+  f(t.rung_length, s.rung_length);
   auto& r = s.recovery;
   f(t.loss, r.refine_options.loss);
   f(t.refine_iterations, r.refine_options.max_iterations);
@@ -216,6 +218,7 @@ void ExtractOptions::validate() const {
   if (recover) s.recovery.validate();
   FEATLINE_CHECK(!s.rho || (*s.rho > 0 && std::isfinite(*s.rho)), "rho must be positive and finite");
   FEATLINE_CHECK(s.merge_junctions >= 0 && std::isfinite(s.merge_junctions), "merge_junctions must be >= 0");
+  FEATLINE_CHECK(s.rung_length >= 0 && std::isfinite(s.rung_length), "rung_length must be finite and >= 0");
   FEATLINE_CHECK(s.jump_gate >= 0 && s.jump_gate <= 90 && s.jump_strong >= 0 && s.jump_strong <= 90,
                  "jump_gate and jump_strong must lie in [0, 90] degrees");
   FEATLINE_CHECK(s.bridge_hops >= 0 && s.bridge_hops <= 8 && s.border_bridge_hops >= 0 && s.border_bridge_hops <= 8,
@@ -295,6 +298,10 @@ Patterns find_patterns(const Points& pts, const NeighborGraph& graph, const Poin
       }
       t = std::chrono::steady_clock::now();
       crease = prune_pattern(n, msg, cand.crease, rho, opt.prune, &graph);
+      // Rungs between two creases a few mu apart (docs/design.md#rungs),
+      // before junctions are merged: merging a rung's two ends would pinch
+      // the two lines into one point.
+      if (opt.rung_length > 0) crease = remove_rungs(pts, crease, opt.rung_length * opt.penalties.rings * mean_density);
       t_prune.ms = since(t);
       if (opt.merge_junctions > 0 && !crease.empty()) {
         t = std::chrono::steady_clock::now();

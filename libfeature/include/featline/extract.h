@@ -63,6 +63,10 @@ struct Tuning {
   /// Merge junctions joined by crease strips shorter than this times rings
   /// times the mean mu (0: off). Default 2.5.
   std::optional<double> merge_junctions;
+  /// Remove rungs: crease strips shorter than this times rings times the
+  /// mean mu between two junctions of 3 strips where the line runs on
+  /// straight (0: off). Default 5.
+  std::optional<double> rung_length;
 
   // Recovery (Sec. 4).
   std::optional<int> recovery_rings;  ///< neighborhood of a wedge fit, in graph edges (Table 1 "dist"). Automatic

@@ -232,4 +232,76 @@ std::vector<Edge> merge_junctions(const Points& points, const std::vector<Edge>&
   return edges_of(out);
 }
 
+std::vector<Edge> remove_rungs(const Points& points, const std::vector<Edge>& pattern, double max_length,
+                               double straight_deg) {
+  const auto n = static_cast<std::size_t>(points.rows());
+  FEATLINE_CHECK(max_length >= 0 && std::isfinite(max_length), "max_length must be finite and >= 0");
+  FEATLINE_CHECK(straight_deg >= 0 && straight_deg < 90, "straight_deg must lie in [0, 90)");
+  if (max_length == 0 || pattern.empty()) return pattern;
+  const std::vector<Strip> strips = decompose_strips(n, pattern, FeatureKind::Crease);
+  std::vector<int> degree(n, 0);
+  for (const Edge& e : pattern) {
+    ++degree[static_cast<std::size_t>(e.a)];
+    ++degree[static_cast<std::size_t>(e.b)];
+  }
+  // The strips at each junction, with the end of each that lies there.
+  std::vector<std::vector<std::pair<std::size_t, bool>>> at(n);  // (strip, starts here)
+  for (std::size_t s = 0; s < strips.size(); ++s) {
+    const Strip& st = strips[s];
+    if (st.closed || st.vertices.size() < 2) continue;
+    if (degree[static_cast<std::size_t>(st.vertices.front())] >= 3)
+      at[static_cast<std::size_t>(st.vertices.front())].push_back({s, true});
+    if (degree[static_cast<std::size_t>(st.vertices.back())] >= 3)
+      at[static_cast<std::size_t>(st.vertices.back())].push_back({s, false});
+  }
+  const auto length = [&](const Strip& s) {
+    double len = 0;
+    for (std::size_t i = 1; i < s.vertices.size(); ++i)
+      len += (points.row(s.vertices[i]) - points.row(s.vertices[i - 1])).norm();
+    return len;
+  };
+  // The direction in which a strip leaves a junction: to its vertex about
+  // `reach` along it (or its far end).
+  const double reach = 0.5 * max_length;
+  const auto leaving = [&](std::size_t s, bool from_front) {
+    const Strip& st = strips[s];
+    const std::size_t m = st.vertices.size();
+    const auto vertex = [&](std::size_t k) { return st.vertices[from_front ? k : m - 1 - k]; };
+    const Eigen::RowVector3d p0 = points.row(vertex(0));
+    double walked = 0;
+    std::size_t k = 1;
+    for (; k + 1 < m && walked < reach; ++k) walked += (points.row(vertex(k)) - points.row(vertex(k - 1))).norm();
+    return Eigen::Vector3d((points.row(vertex(k)) - p0).transpose());
+  };
+  const double cos_straight = std::cos(straight_deg * 3.14159265358979323846 / 180.0);
+  // Whether the line runs straight through junction v past strip s: v joins
+  // exactly three strips and the two others leave it in opposite directions.
+  const auto straight_past = [&](std::int32_t v, std::size_t s) {
+    const auto& list = at[static_cast<std::size_t>(v)];
+    if (degree[static_cast<std::size_t>(v)] != 3 || list.size() != 3) return false;
+    std::vector<Eigen::Vector3d> other;
+    for (const auto& [t, front] : list)
+      if (t != s) other.push_back(leaving(t, front));
+    if (other.size() != 2) return false;
+    const double len = other[0].norm() * other[1].norm();
+    return len > 0 && other[0].dot(other[1]) <= -cos_straight * len;
+  };
+  std::vector<char> drop(strips.size(), 0);
+  bool any = false;
+  for (std::size_t s = 0; s < strips.size(); ++s) {
+    const Strip& st = strips[s];
+    if (st.closed || st.vertices.size() < 2) continue;
+    const std::int32_t a = st.vertices.front(), b = st.vertices.back();
+    if (a == b || degree[static_cast<std::size_t>(a)] < 3 || degree[static_cast<std::size_t>(b)] < 3) continue;
+    if (length(st) > max_length || !straight_past(a, s) || !straight_past(b, s)) continue;
+    drop[s] = 1;
+    any = true;
+  }
+  if (!any) return pattern;
+  std::vector<Strip> kept;
+  for (std::size_t s = 0; s < strips.size(); ++s)
+    if (!drop[s]) kept.push_back(strips[s]);
+  return edges_of(kept);
+}
+
 }  // namespace featline

@@ -33,6 +33,20 @@ std::vector<Strip> decompose_strips(std::size_t num_vertices, const std::vector<
 std::vector<Edge> merge_junctions(const Points& points, const std::vector<Edge>& pattern,
                                   const Eigen::VectorXd& corner_penalty, double max_length);
 
+/// Removes the rungs between two lines (this project's addition to Sec.
+/// 3.3): where two creases run a few mu apart, the spanning graph joins
+/// them here and there by a short strip across (docs/design.md#rungs). A
+/// rung is an open strip of length at most `max_length` between two
+/// junctions of three strips each, at both of which the two other strips
+/// leave in opposite directions within `straight_deg` degrees: the line
+/// runs on past it. Corners (strips leaving at an angle) and lines ending
+/// on another line (one end not a junction) are kept. So would be a short
+/// crease of its own joining two lines that both run on past it; the normal
+/// jumps do not tell it from a rung (docs/design.md#rungs).
+/// @return the new pattern, edges a < b, sorted
+std::vector<Edge> remove_rungs(const Points& points, const std::vector<Edge>& pattern, double max_length,
+                               double straight_deg = 35.0);
+
 /// Per-point labels from the crease and border patterns (LabelBits):
 /// degree 1 in the crease pattern is an end point, >= 3 a junction.
 std::vector<std::uint8_t> classify_points(std::size_t num_vertices, const std::vector<Edge>& crease,
