@@ -114,6 +114,14 @@ std::vector<std::uint8_t> classify_points(std::size_t num_vertices, const std::v
 
 namespace {
 
+// Length of a strip along its vertices, first to last.
+double open_length(const Points& points, const Strip& s) {
+  double len = 0;
+  for (std::size_t i = 1; i < s.vertices.size(); ++i)
+    len += (points.row(s.vertices[i]) - points.row(s.vertices[i - 1])).norm();
+  return len;
+}
+
 // Edges of strips, a < b, sorted and unique.
 std::vector<Edge> edges_of(const std::vector<Strip>& strips) {
   std::vector<Edge> out;
@@ -191,12 +199,7 @@ std::vector<Edge> merge_junctions(const Points& points, const std::vector<Edge>&
     ++degree[static_cast<std::size_t>(e.b)];
   }
   const auto is_junction = [&](std::int32_t v) { return degree[static_cast<std::size_t>(v)] >= 3; };
-  const auto length = [&](const Strip& s) {
-    double len = 0;
-    for (std::size_t i = 1; i < s.vertices.size(); ++i)
-      len += (points.row(s.vertices[i]) - points.row(s.vertices[i - 1])).norm();
-    return len;
-  };
+  const auto length = [&](const Strip& s) { return open_length(points, s); };
   detail::DisjointSet clusters(n);
   bool any = false;
   for (const Strip& s : strips) {
@@ -244,22 +247,22 @@ std::vector<Edge> remove_rungs(const Points& points, const std::vector<Edge>& pa
     ++degree[static_cast<std::size_t>(e.a)];
     ++degree[static_cast<std::size_t>(e.b)];
   }
-  // The strips at each junction, with the end of each that lies there.
-  std::vector<std::vector<std::pair<std::size_t, bool>>> at(n);  // (strip, starts here)
+  // The open strips' ends at junctions, (junction, strip, the strip starts
+  // there), sorted by junction: a few per junction, not a list per point.
+  struct End {
+    std::int32_t v;
+    std::size_t s;
+    bool front;
+  };
+  std::vector<End> ends;
   for (std::size_t s = 0; s < strips.size(); ++s) {
     const Strip& st = strips[s];
     if (st.closed || st.vertices.size() < 2) continue;
-    if (degree[static_cast<std::size_t>(st.vertices.front())] >= 3)
-      at[static_cast<std::size_t>(st.vertices.front())].push_back({s, true});
-    if (degree[static_cast<std::size_t>(st.vertices.back())] >= 3)
-      at[static_cast<std::size_t>(st.vertices.back())].push_back({s, false});
+    if (degree[static_cast<std::size_t>(st.vertices.front())] >= 3) ends.push_back({st.vertices.front(), s, true});
+    if (degree[static_cast<std::size_t>(st.vertices.back())] >= 3) ends.push_back({st.vertices.back(), s, false});
   }
-  const auto length = [&](const Strip& s) {
-    double len = 0;
-    for (std::size_t i = 1; i < s.vertices.size(); ++i)
-      len += (points.row(s.vertices[i]) - points.row(s.vertices[i - 1])).norm();
-    return len;
-  };
+  std::sort(ends.begin(), ends.end(), [](const End& x, const End& y) { return x.v < y.v || (x.v == y.v && x.s < y.s); });
+  const auto length = [&](const Strip& s) { return open_length(points, s); };
   // The direction in which a strip leaves a junction: to its vertex about
   // `reach` along it (or its far end).
   const double reach = 0.5 * max_length;
@@ -277,11 +280,13 @@ std::vector<Edge> remove_rungs(const Points& points, const std::vector<Edge>& pa
   // Whether the line runs straight through junction v past strip s: v joins
   // exactly three strips and the two others leave it in opposite directions.
   const auto straight_past = [&](std::int32_t v, std::size_t s) {
-    const auto& list = at[static_cast<std::size_t>(v)];
-    if (degree[static_cast<std::size_t>(v)] != 3 || list.size() != 3) return false;
+    if (degree[static_cast<std::size_t>(v)] != 3) return false;
+    const auto first = std::lower_bound(ends.begin(), ends.end(), v, [](const End& x, std::int32_t w) { return x.v < w; });
+    const auto last = std::upper_bound(first, ends.end(), v, [](std::int32_t w, const End& x) { return w < x.v; });
+    if (last - first != 3) return false;
     std::vector<Eigen::Vector3d> other;
-    for (const auto& [t, front] : list)
-      if (t != s) other.push_back(leaving(t, front));
+    for (auto e = first; e != last; ++e)
+      if (e->s != s) other.push_back(leaving(e->s, e->front));
     if (other.size() != 2) return false;
     const double len = other[0].norm() * other[1].norm();
     return len > 0 && other[0].dot(other[1]) <= -cos_straight * len;
