@@ -64,7 +64,8 @@ using Vec3 = Eigen::Vector3d;
 
 constexpr const char* kUsage =
     "usage: eval [--points N] [--noise a,b,...] [--seed S] [--threads T] [--no-auto] [--rings R] [--tau T]\n"
-    "            [--bridge B] [--no-sheets] [--no-jumps] [--jump-gate D] [--jump-strong D] [--delaunay] [--jump-stats] [--dump DIR] [--tsv] MODEL...\n"
+    "            [--bridge B] [--no-sheets] [--no-jumps] [--jump-gate D] [--jump-strong D]\n"
+    "            [--branch-factor F] [--branch-rings R] [--rung-length L] [--delaunay] [--jump-stats] [--dump DIR] [--tsv] MODEL...\n"
     "  MODEL     a triangle mesh (OFF, PLY, OBJ, STL) or shape:NAME (shape:list for the names)\n"
     "  --points  points sampled per model (default 50000)\n"
     "  --noise   noise levels, per-axis standard deviation in units of h (default 0,0.2,0.5)\n"
@@ -73,6 +74,7 @@ constexpr const char* kUsage =
     "  --no-sheets  keep the edges between the sides of thin sheets (Tuning::separate_sheets off)\n"
     "  --no-jumps   crease candidates without the normal jumps (Tuning::normal_jumps off)\n"
     "  --jump-gate, --jump-strong  Tuning::jump_gate and jump_strong (degrees)\n"
+    "  --branch-factor, --branch-rings, --rung-length  Tuning::branch_factor, branch_rings and rung_length\n"
     "  --delaunay   the Delaunay neighbor graph instead of kNN\n"
     "  --jump-stats per row, the normal jumps' quantiles (degrees) of the points within 0.5 mu of a true\n"
     "               crease, 0.5-1.5 mu from one and over 2 mu from every crease or ambiguous edge, and the\n"
@@ -96,7 +98,7 @@ struct Config {
   bool jump_stats = false;
   std::string dump;
   std::optional<int> rings, bridge;
-  std::optional<double> tau, jump_gate, jump_strong;
+  std::optional<double> tau, jump_gate, jump_strong, branch_factor, rung_length, branch_rings;
   std::vector<std::string> models;
 };
 
@@ -649,6 +651,12 @@ Config parse(int argc, char** argv) {
       c.jump_gate = std::stod(value());
     } else if (a == "--jump-strong") {
       c.jump_strong = std::stod(value());
+    } else if (a == "--branch-factor") {
+      c.branch_factor = std::stod(value());
+    } else if (a == "--branch-rings") {
+      c.branch_rings = std::stod(value());
+    } else if (a == "--rung-length") {
+      c.rung_length = std::stod(value());
     } else if (a == "--delaunay") {
       c.delaunay = true;
     } else if (a == "--jump-stats") {
@@ -688,6 +696,9 @@ int run(int argc, char** argv) {
   opt.tuning.normal_jumps = c.jumps;
   opt.tuning.jump_gate = c.jump_gate;
   opt.tuning.jump_strong = c.jump_strong;
+  opt.tuning.branch_factor = c.branch_factor;
+  opt.tuning.rung_length = c.rung_length;
+  opt.tuning.branch_rings = c.branch_rings;
   if (c.delaunay) opt.graph = featline::GraphKind::Delaunay;
   opt.rings = c.rings;
   opt.tau = c.tau;

@@ -456,5 +456,28 @@ TEST(EndToEnd, DelaunayGraphReachesTheKnnF1) {
   }
 }
 
+// A plate 4.5 spacings (about 3 mu) thick: its rim faces are that narrow,
+// so one of each rim's two creases hangs off the other as branches shorter
+// than the paper's rho / 2, which pruning removed. Kept as lines of their
+// own (Tuning::branch_rings, docs/design.md#detached-branches), they raise
+// the recall, at the same precision and with no junction more.
+TEST(EndToEnd, NarrowFacesKeepBothCreases) {
+  for (const std::uint64_t seed : {1u, 2u}) {
+    SCOPED_TRACE(seed);
+    const Shape s = testing::sample_slab(50000, seed, 4.5);
+    ExtractOptions pieces, paper;
+    pieces.recover = paper.recover = false;
+    paper.tuning.branch_rings = 0.0;
+    const Outcome a = detect(seeded("slab 4.5 pieces", seed), s, pieces);
+    const Outcome b = detect(seeded("slab 4.5 paper", seed), s, paper);
+    std::cout << "  crease recall " << a.quality.crease.recall << " against " << b.quality.crease.recall
+              << ", precision " << a.quality.crease.precision << " against " << b.quality.crease.precision
+              << "; junctions " << a.counts.junctions << " against " << b.counts.junctions << "\n";
+    EXPECT_GT(a.quality.crease.recall, b.quality.crease.recall + 0.1);
+    EXPECT_GE(a.quality.crease.precision, b.quality.crease.precision - 0.02);
+    EXPECT_LE(a.counts.junctions, b.counts.junctions);
+  }
+}
+
 }  // namespace
 }  // namespace featline

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <ostream>
 #include <set>
 #include <stdexcept>
@@ -335,6 +336,117 @@ TEST(RemoveRungs, CornersAndLineEndsKeepTheirStrips) {
     std::sort(pattern.begin(), pattern.end());
     EXPECT_EQ(remove_rungs(to_points(pts), pattern, 5.0), pattern);
   }
+}
+
+// A line of 2 x 20 edges along x with a dead-end arm of 6 edges along y
+// from its middle: the arm comes off the junction (the edge at it goes)
+// and stays as a line of its own; an arm at least max_edges long stays on.
+TEST(DetachShortBranches, ShortArmOfALineBecomesALineOfItsOwn) {
+  std::vector<Eigen::Vector3d> pts = {Eigen::Vector3d::Zero()};
+  const std::vector<int> left = arm(pts, pts[0], -Eigen::Vector3d::UnitX(), 20);
+  const std::vector<int> right = arm(pts, pts[0], Eigen::Vector3d::UnitX(), 20);
+  const std::vector<int> spur = arm(pts, pts[0], Eigen::Vector3d::UnitY(), 6);
+  std::vector<Edge> pattern;
+  for (const auto& a : {chain(0, left), chain(0, right), chain(0, spur)})
+    for (const Edge& e : path_edges(a, false)) pattern.push_back(e);
+  std::vector<Edge> want;
+  for (const Edge& e : pattern)
+    if (!(e == ed(0, spur[0]))) want.push_back(e);
+  EXPECT_EQ(detach_short_branches(pts.size(), pattern, 10.0), want);
+  const std::vector<Strip> strips = decompose_strips(pts.size(), want, FeatureKind::Crease);
+  EXPECT_EQ(strips.size(), 2u);  // the line through 0, and the arm
+  EXPECT_EQ(detach_short_branches(pts.size(), pattern, 6.0), pattern);
+  EXPECT_EQ(detach_short_branches(pts.size(), pattern, 0.0), pattern);
+}
+
+// A line ending in a fork (one long branch, two short ones): the longer
+// short one continues the line, the other comes off. A Y of short arms
+// hanging off a line comes off, over two rounds. A loop through a
+// junction carries the line both ways, so a spur off it comes off.
+TEST(DetachShortBranches, ForksKeepOneWayOnAndTreesComeOffWhole) {
+  {
+    std::vector<Eigen::Vector3d> pts = {Eigen::Vector3d::Zero()};
+    const std::vector<int> stem = arm(pts, pts[0], -Eigen::Vector3d::UnitX(), 20);
+    const std::vector<int> a = arm(pts, pts[0], Eigen::Vector3d(1, 1, 0).normalized(), 7);
+    const std::vector<int> b = arm(pts, pts[0], Eigen::Vector3d(1, -1, 0).normalized(), 5);
+    std::vector<Edge> pattern;
+    for (const auto& c : {chain(0, stem), chain(0, a), chain(0, b)})
+      for (const Edge& e : path_edges(c, false)) pattern.push_back(e);
+    std::vector<Edge> want;
+    for (const Edge& e : pattern)
+      if (!(e == ed(0, b[0]))) want.push_back(e);
+    EXPECT_EQ(detach_short_branches(pts.size(), pattern, 10.0), want);
+  }
+  {
+    std::vector<Eigen::Vector3d> pts = {Eigen::Vector3d::Zero()};
+    const std::vector<int> left = arm(pts, pts[0], -Eigen::Vector3d::UnitX(), 20);
+    const std::vector<int> right = arm(pts, pts[0], Eigen::Vector3d::UnitX(), 20);
+    const std::vector<int> stem = arm(pts, pts[0], Eigen::Vector3d::UnitY(), 3);
+    const int fork = stem.back();
+    const std::vector<int> a = arm(pts, pts[static_cast<std::size_t>(fork)], Eigen::Vector3d(1, 1, 0).normalized(), 4);
+    const std::vector<int> b = arm(pts, pts[static_cast<std::size_t>(fork)], Eigen::Vector3d(-1, 1, 0).normalized(), 3);
+    std::vector<Edge> pattern;
+    for (const auto& c : {chain(0, left), chain(0, right), chain(0, stem), chain(fork, a), chain(fork, b)})
+      for (const Edge& e : path_edges(c, false)) pattern.push_back(e);
+    const std::vector<Edge> out = detach_short_branches(pts.size(), pattern, 10.0);
+    // At the fork the stem carries on and the longer arm with it, the
+    // shorter one comes off; then stem and arm (7 edges) come off at 0.
+    EXPECT_EQ(out.size(), pattern.size() - 2);
+    EXPECT_EQ(std::count(out.begin(), out.end(), ed(0, stem[0])), 0);
+    EXPECT_EQ(std::count(out.begin(), out.end(), ed(fork, b[0])), 0);
+    EXPECT_EQ(decompose_strips(pts.size(), out, FeatureKind::Crease).size(), 3u);
+  }
+  {
+    // A closed loop of 40 edges through 0 and a spur of 5 from 0.
+    std::vector<Eigen::Vector3d> pts;
+    std::vector<int> loop;
+    for (int i = 0; i < 40; ++i) {
+      const double t = 2 * 3.14159265358979323846 * i / 40.0;
+      loop.push_back(static_cast<int>(pts.size()));
+      pts.push_back(Eigen::Vector3d(6.4 * std::cos(t), 6.4 * std::sin(t), 0));
+    }
+    const std::vector<int> spur = arm(pts, pts[0], Eigen::Vector3d::UnitX(), 5);
+    std::vector<Edge> pattern = path_edges(loop, true);
+    for (const Edge& e : path_edges(chain(0, spur), false)) pattern.push_back(e);
+    const std::vector<Edge> out = detach_short_branches(pts.size(), pattern, 10.0);
+    EXPECT_EQ(out.size(), pattern.size() - 1);
+    EXPECT_EQ(std::count(out.begin(), out.end(), ed(0, spur[0])), 0);
+  }
+}
+
+// Short components stay on evidence of their own: a piece far from the
+// line whose points jump all along stays; one whose lower quarter does not
+// jump goes; one lying all along beside the line goes; the long line
+// stays whatever its jumps.
+TEST(KeepEvidentPieces, ShortPiecesNeedJumpsAndToBeApartFromTheLines) {
+  std::vector<Eigen::Vector3d> pts = {Eigen::Vector3d::Zero()};
+  const std::vector<int> line = arm(pts, pts[0], Eigen::Vector3d::UnitX(), 40);
+  const int far_start = static_cast<int>(pts.size());
+  pts.push_back(Eigen::Vector3d(0, 10, 0));
+  const std::vector<int> far_piece = arm(pts, pts.back(), Eigen::Vector3d::UnitX(), 8);
+  const int near_start = static_cast<int>(pts.size());
+  pts.push_back(Eigen::Vector3d(20, 1, 0));
+  const std::vector<int> near_piece = arm(pts, pts.back(), Eigen::Vector3d::UnitX(), 8);
+  std::vector<Edge> pattern;
+  for (const auto& c : {chain(0, line), chain(far_start, far_piece), chain(near_start, near_piece)})
+    for (const Edge& e : path_edges(c, false)) pattern.push_back(e);
+  const Points p = to_points(pts);
+  Eigen::VectorXd jump = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(pts.size()), 0.8);
+  for (int v : chain(0, line)) jump[v] = 0.0;  // the long line needs no evidence
+  std::vector<Edge> without_near;
+  for (const Edge& e : pattern)
+    if (e.a < near_start) without_near.push_back(e);
+  EXPECT_EQ(keep_evident_pieces(p, pattern, 20.0, jump, 0.5, 2.0), without_near);
+  // Beside is off: the near piece has its jumps, so it stays.
+  EXPECT_EQ(keep_evident_pieces(p, pattern, 20.0, jump, 0.5, 0.0), pattern);
+  // A third of the far piece's points without a jump: it goes too.
+  for (int k = 0; k < 3; ++k) jump[far_piece[static_cast<std::size_t>(k)]] = 0.1;
+  std::vector<Edge> line_only;
+  for (const Edge& e : pattern)
+    if (e.a < far_start) line_only.push_back(e);
+  EXPECT_EQ(keep_evident_pieces(p, pattern, 20.0, jump, 0.5, 2.0), line_only);
+  // Pieces at least min_edges long are left alone.
+  EXPECT_EQ(keep_evident_pieces(p, pattern, 8.0, jump, 0.5, 2.0), pattern);
 }
 
 }  // namespace

@@ -83,6 +83,7 @@ nlohmann::ordered_json options_json(const ExtractArgs& a) {
           {"auto", a.auto_parameters},
           {"border_bridge", *t.border_bridge_hops},
           {"branch_factor", *t.branch_factor},
+          {"branch_rings", *t.branch_rings},
           {"min_component_factor", *t.min_component_factor},
           {"border", o.border},
           {"recover", o.recover},
@@ -339,6 +340,11 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
       ->capture_default_str()
       ->check(CLI::IsMember({"along", "printed"}));
   g->add_option("--branch-factor", *t.branch_factor, "branches shallower than rho * this are pruned (Sec. 3.3)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  g->add_option("--branch-rings", *t.branch_rings,
+                "crease branches of at least this x rings graph edges, shorter than rho * branch-factor, stay as "
+                "lines of their own, cut off their junction (0: the paper's pruning alone)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   g->add_option("--min-component", *t.min_component_factor,

@@ -89,6 +89,7 @@ struct StageOptions {
   int border_bridge_hops = 3;
   double merge_junctions = 2.5;
   double rung_length = 5.0;  // in rings times the mean density; 0: off
+  double branch_rings = 5.0;  // crease branches: in rings, in graph edges; 0: the paper's limit alone
   RecoveryOptions recovery;
   AutoParameters used;  // the automatic parameters as resolved
 };
@@ -116,6 +117,7 @@ void for_each_tuned(T& t, S& s, F&& f) {
   f(t.border_bridge_hops, s.border_bridge_hops);
   f(t.merge_junctions, s.merge_junctions);
   f(t.rung_length, s.rung_length);
+  f(t.branch_rings, s.branch_rings);
   auto& r = s.recovery;
   f(t.loss, r.refine_options.loss);
   f(t.refine_iterations, r.refine_options.max_iterations);
@@ -219,6 +221,7 @@ void ExtractOptions::validate() const {
   FEATLINE_CHECK(!s.rho || (*s.rho > 0 && std::isfinite(*s.rho)), "rho must be positive and finite");
   FEATLINE_CHECK(s.merge_junctions >= 0 && std::isfinite(s.merge_junctions), "merge_junctions must be >= 0");
   FEATLINE_CHECK(s.rung_length >= 0 && std::isfinite(s.rung_length), "rung_length must be finite and >= 0");
+  FEATLINE_CHECK(s.branch_rings >= 0 && std::isfinite(s.branch_rings), "branch_rings must be finite and >= 0");
   FEATLINE_CHECK(s.jump_gate >= 0 && s.jump_gate <= 90 && s.jump_strong >= 0 && s.jump_strong <= 90,
                  "jump_gate and jump_strong must lie in [0, 90] degrees");
   FEATLINE_CHECK(s.bridge_hops >= 0 && s.bridge_hops <= 8 && s.border_bridge_hops >= 0 && s.border_bridge_hops <= 8,
@@ -260,7 +263,8 @@ struct Patterns {
 // pattern. Their stage times overlap.
 Patterns find_patterns(const Points& pts, const NeighborGraph& graph, const PointPenalties& pen,
                        const EdgeCandidates& cand, const StageOptions& opt, bool orient, bool border_pattern,
-                       double rho, int rho_edges, double mean_density, int threads) {
+                       double rho, int rho_edges, double mean_density, int threads, const Eigen::VectorXd* jump,
+                       double min_jump) {
   const std::size_t n = static_cast<std::size_t>(pts.rows());
   Patterns out;
   Points& oriented = out.oriented;
@@ -297,7 +301,16 @@ Patterns find_patterns(const Points& pts, const NeighborGraph& graph, const Poin
         t_bridge.ms = since(t);
       }
       t = std::chrono::steady_clock::now();
-      crease = prune_pattern(n, msg, cand.crease, rho, opt.prune, &graph);
+      // Crease branches down to branch_rings x rings edges are kept, those
+      // under the paper's rho x branch_factor cut off their junctions as
+      // lines of their own; they need the normal jumps as their evidence
+      // (docs/design.md#detached-branches).
+      PruneOptions crease_prune = opt.prune;
+      const bool pieces = jump && opt.branch_rings > 0 &&
+                          opt.branch_rings * opt.penalties.rings < opt.prune.branch_factor * rho;
+      if (pieces) crease_prune.branch_factor = opt.branch_rings * opt.penalties.rings / rho;
+      crease = prune_pattern(n, msg, cand.crease, rho, crease_prune, &graph);
+      if (pieces) crease = detach_short_branches(n, crease, opt.prune.branch_factor * rho);
       // Rungs between two creases a few mu apart (docs/design.md#rungs),
       // before junctions are merged: merging a rung's two ends would pinch
       // the two lines into one point.
@@ -312,6 +325,14 @@ Patterns find_patterns(const Points& pts, const NeighborGraph& graph, const Poin
           crease = std::move(merged);
         }
         t_merge.ms = since(t);
+      }
+      // The pieces, also those that rung removal and merging cut off, on
+      // their evidence: jumps of at least jump_strong, not beside a line
+      // within 2 mu.
+      if (pieces) {
+        t = std::chrono::steady_clock::now();
+        crease = keep_evident_pieces(pts, crease, opt.prune.branch_factor * rho, *jump, min_jump, 2.0 * mean_density);
+        t_prune.ms += since(t);
       }
     } catch (...) {
       failure[1] = std::current_exception();
@@ -544,7 +565,8 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
 
   if (given.progress) given.progress("normals and patterns");
   const Patterns found = find_patterns(pts, graph, pen, cand, opt, !cloud.has_normals(), given.border, result.rho,
-                                       rho_edges, result.mean_density, threads);
+                                       rho_edges, result.mean_density, threads,
+                                       opt.normal_jumps ? &jumps.jump : nullptr, weight_opt.jump_strong);
   if (!cloud.has_normals()) set_oriented(found.oriented);
   result.timings.insert(result.timings.end(), found.timings.begin(), found.timings.end());
   const std::vector<Edge>&crease = found.crease, &border = found.border;

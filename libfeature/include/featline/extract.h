@@ -67,6 +67,13 @@ struct Tuning {
   /// mean mu between two junctions of 3 strips where the line runs on
   /// straight (0: off). Default 5.
   std::optional<double> rung_length;
+  /// Crease branches (Sec. 3.3) shorter than rho * branch_factor but of at
+  /// least this times the penalty rings in graph edges are kept as lines of
+  /// their own, cut off the junction they hang from where two other strips
+  /// carry the line on, so that the creases of small features stay without
+  /// making junctions that are no corners (docs/design.md#detached-branches).
+  /// 0: the paper's pruning alone. Default 5.
+  std::optional<double> branch_rings;
 
   // Recovery (Sec. 4).
   std::optional<int> recovery_rings;  ///< neighborhood of a wedge fit, in graph edges (Table 1 "dist"). Automatic

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <tuple>
 
 #include "detect/disjoint_set.h"
+#include "geometry/kdtree.h"
 
 namespace featline {
 namespace {
@@ -307,6 +309,163 @@ std::vector<Edge> remove_rungs(const Points& points, const std::vector<Edge>& pa
   for (std::size_t s = 0; s < strips.size(); ++s)
     if (!drop[s]) kept.push_back(strips[s]);
   return edges_of(kept);
+}
+
+std::vector<Edge> detach_short_branches(std::size_t num_vertices, const std::vector<Edge>& pattern, double max_edges) {
+  FEATLINE_CHECK(max_edges >= 0 && std::isfinite(max_edges), "max_edges must be finite and >= 0");
+  std::vector<Edge> out = pattern;
+  if (max_edges == 0) return out;
+  std::vector<int> degree(num_vertices, 0);
+  // A detachment can leave a junction of two strips, whose strip then runs
+  // on to the next junction as a dead end: rounds until none changes.
+  for (int round = 0; round < 64 && !out.empty(); ++round) {
+    std::fill(degree.begin(), degree.end(), 0);
+    for (const Edge& e : out) {
+      ++degree[static_cast<std::size_t>(e.a)];
+      ++degree[static_cast<std::size_t>(e.b)];
+    }
+    const std::vector<Strip> strips = decompose_strips(num_vertices, out, FeatureKind::Crease);
+    // Per junction, its incident strips: (junction, edges, is a short dead
+    // end, the strip's vertex next to the junction).
+    struct End {
+      std::int32_t v;
+      std::size_t edges;
+      bool short_dead_end;
+      std::int32_t next;
+    };
+    std::vector<End> ends;
+    for (const Strip& st : strips) {
+      if (st.vertices.size() < 2) continue;
+      const std::int32_t a = st.vertices.front(), b = st.vertices.back();
+      const std::size_t m = st.vertices.size();
+      const int da = degree[static_cast<std::size_t>(a)], db = degree[static_cast<std::size_t>(b)];
+      if (st.closed) {  // a loop through a junction carries the line both ways
+        if (da >= 3) {
+          ends.push_back({a, m, false, st.vertices[1]});
+          ends.push_back({a, m, false, b});
+        }
+        continue;
+      }
+      const bool is_short = static_cast<double>(m - 1) < max_edges;
+      if (da >= 3) ends.push_back({a, m - 1, is_short && db == 1, st.vertices[1]});
+      if (db >= 3) ends.push_back({b, m - 1, is_short && da == 1, st.vertices[m - 2]});
+    }
+    std::sort(ends.begin(), ends.end(), [](const End& x, const End& y) {
+      return x.v < y.v || (x.v == y.v && (x.edges > y.edges || (x.edges == y.edges && x.next < y.next)));
+    });
+    std::vector<Edge> cut;
+    for (std::size_t i = 0; i < ends.size();) {
+      std::size_t j = i;
+      int others = 0;
+      while (j < ends.size() && ends[j].v == ends[i].v) others += ends[j++].short_dead_end ? 0 : 1;
+      // Two other strips carry the line past the junction: every short dead
+      // end goes. One: the longest short one continues the line. None: the
+      // two longest stay (as Sec. 3.3's step 2 keeps them).
+      int keep = others >= 2 ? 0 : 2 - others;
+      for (std::size_t k = i; k < j; ++k) {  // longest first
+        if (!ends[k].short_dead_end) continue;
+        if (keep > 0) {
+          --keep;
+          continue;
+        }
+        cut.push_back({std::min(ends[k].v, ends[k].next), std::max(ends[k].v, ends[k].next)});
+      }
+      i = j;
+    }
+    if (cut.empty()) break;
+    std::sort(cut.begin(), cut.end());
+    std::vector<Edge> kept;
+    kept.reserve(out.size());
+    for (const Edge& e : out)
+      if (!std::binary_search(cut.begin(), cut.end(), Edge{std::min(e.a, e.b), std::max(e.a, e.b)}))
+        kept.push_back(e);
+    out = std::move(kept);
+  }
+  return out;
+}
+
+std::vector<Edge> keep_evident_pieces(const Points& points, const std::vector<Edge>& pattern, double min_edges,
+                                      const Eigen::VectorXd& jump, double min_jump, double beside) {
+  const auto n = static_cast<std::size_t>(points.rows());
+  FEATLINE_CHECK(static_cast<std::size_t>(jump.size()) == n, "jump must have one value per point");
+  FEATLINE_CHECK(min_edges >= 0 && std::isfinite(min_edges), "min_edges must be finite and >= 0");
+  FEATLINE_CHECK(beside >= 0 && std::isfinite(beside), "beside must be finite and >= 0");
+  if (pattern.empty() || min_edges == 0) return pattern;
+  const EdgeAdjacency adj(n, pattern);
+  // Components, each as its vertices, in the order of their least vertex.
+  std::vector<char> seen(n, 0);
+  std::vector<std::vector<std::int32_t>> comps;
+  std::vector<std::size_t> comp_edges;
+  for (const Edge& e0 : pattern) {
+    const std::int32_t start = std::min(e0.a, e0.b);
+    if (seen[static_cast<std::size_t>(start)]) continue;
+    std::vector<std::int32_t> comp{start}, stack{start};
+    seen[static_cast<std::size_t>(start)] = 1;
+    std::size_t degree_sum = 0;
+    while (!stack.empty()) {
+      const std::int32_t v = stack.back();
+      stack.pop_back();
+      for (auto e = adj.offsets[static_cast<std::size_t>(v)]; e < adj.offsets[static_cast<std::size_t>(v) + 1]; ++e) {
+        ++degree_sum;
+        const std::int32_t w = adj.entries[static_cast<std::size_t>(e)].first;
+        if (seen[static_cast<std::size_t>(w)]) continue;
+        seen[static_cast<std::size_t>(w)] = 1;
+        comp.push_back(w);
+        stack.push_back(w);
+      }
+    }
+    comps.push_back(std::move(comp));
+    comp_edges.push_back(degree_sum / 2);
+  }
+  std::vector<char> is_short(comps.size(), 0), in_short(n, 0);
+  bool any = false;
+  for (std::size_t c = 0; c < comps.size(); ++c)
+    if (static_cast<double>(comp_edges[c]) < min_edges) {
+      is_short[c] = 1;
+      any = true;
+      for (const std::int32_t v : comps[c]) in_short[static_cast<std::size_t>(v)] = 1;
+    }
+  if (!any) return pattern;
+  // The rest of the pattern, to tell a strand beside a line.
+  std::vector<std::int32_t> rest;
+  for (std::size_t c = 0; c < comps.size(); ++c)
+    if (!is_short[c]) rest.insert(rest.end(), comps[c].begin(), comps[c].end());
+  std::sort(rest.begin(), rest.end());
+  Points rest_points(static_cast<Eigen::Index>(rest.size()), 3);
+  for (std::size_t i = 0; i < rest.size(); ++i) rest_points.row(static_cast<Eigen::Index>(i)) = points.row(rest[i]);
+  std::optional<KdTree3> tree;
+  if (!rest.empty()) tree.emplace(rest_points);
+  std::vector<char> drop(n, 0);
+  std::vector<double> j;
+  for (std::size_t c = 0; c < comps.size(); ++c) {
+    if (!is_short[c]) continue;
+    const std::vector<std::int32_t>& comp = comps[c];
+    // A crease's points jump nearly all along it; a spur into a face, or
+    // noise, has stretches that do not (the lower quartile).
+    j.clear();
+    for (const std::int32_t v : comp) j.push_back(jump[v]);
+    const std::size_t q = j.size() / 4;
+    std::nth_element(j.begin(), j.begin() + static_cast<std::ptrdiff_t>(q), j.end());
+    bool weak = j[q] < min_jump;
+    // A piece lying all along within `beside` of the rest doubles a line.
+    if (!weak && tree && beside > 0) {
+      weak = true;
+      for (const std::int32_t v : comp) {
+        const Eigen::RowVector3d p = points.row(v);
+        if (!tree->any_closer(p.data(), beside * beside)) {
+          weak = false;
+          break;
+        }
+      }
+    }
+    if (weak)
+      for (const std::int32_t v : comp) drop[static_cast<std::size_t>(v)] = 1;
+  }
+  std::vector<Edge> out;
+  out.reserve(pattern.size());
+  for (const Edge& e : pattern)
+    if (!drop[static_cast<std::size_t>(e.a)]) out.push_back(e);
+  return out;
 }
 
 }  // namespace featline

@@ -47,6 +47,31 @@ std::vector<Edge> merge_junctions(const Points& points, const std::vector<Edge>&
 std::vector<Edge> remove_rungs(const Points& points, const std::vector<Edge>& pattern, double max_length,
                                double straight_deg = 35.0);
 
+/// Detaches the short branches (this project's reading of Sec. 3.3): at a
+/// junction, an open strip ending at an end point and of fewer than
+/// `max_edges` edges is cut off the junction (its edge at the junction is
+/// removed) and stays as a line of its own, where two other strips carry
+/// the line on; with one other strip the longest short one stays attached,
+/// with none the two longest. Repeated until none changes, so a short tree
+/// hanging off a line comes off (a shorter fork of it as a piece of its
+/// own). Pruning with a lower branch limit
+/// keeps the creases of small features; this keeps them from making
+/// junctions that are no corners (docs/design.md#detached-branches).
+/// @return the new pattern (the input's edges less those cut, in its order)
+std::vector<Edge> detach_short_branches(std::size_t num_vertices, const std::vector<Edge>& pattern, double max_edges);
+
+/// Keeps a component of fewer than `min_edges` edges only on evidence of
+/// its own (docs/design.md#detached-branches): the lower quartile of its
+/// points' normal jumps is at least `min_jump` (radians), and not every
+/// point of it lies within `beside` (length units) of the pattern's longer
+/// components (a strand doubling a line). Longer components stay as they
+/// are.
+/// @param points  N x 3
+/// @param jump    N, the normal jumps (radians)
+/// @return the new pattern (the input's edges less the removed, in its order)
+std::vector<Edge> keep_evident_pieces(const Points& points, const std::vector<Edge>& pattern, double min_edges,
+                                      const Eigen::VectorXd& jump, double min_jump, double beside);
+
 /// Per-point labels from the crease and border patterns (LabelBits):
 /// degree 1 in the crease pattern is an end point, >= 3 a junction.
 std::vector<std::uint8_t> classify_points(std::size_t num_vertices, const std::vector<Edge>& crease,
