@@ -303,8 +303,9 @@ Patterns find_patterns(const Points& pts, const NeighborGraph& graph, const Poin
       t = std::chrono::steady_clock::now();
       // Crease branches down to branch_rings x rings edges are kept, those
       // under the paper's rho x branch_factor cut off their junctions as
-      // lines of their own; they need the normal jumps as their evidence
-      // (docs/design.md#detached-branches).
+      // lines of their own; they need the normal jumps as their evidence,
+      // which the Delaunay graph's 1-rings of about 6 are too small to give
+      // (`jump` is null there; docs/design.md#detached-branches).
       PruneOptions crease_prune = opt.prune;
       const bool pieces = jump && opt.branch_rings > 0 &&
                           opt.branch_rings * opt.penalties.rings < opt.prune.branch_factor * rho;
@@ -566,7 +567,8 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
   if (given.progress) given.progress("normals and patterns");
   const Patterns found = find_patterns(pts, graph, pen, cand, opt, !cloud.has_normals(), given.border, result.rho,
                                        rho_edges, result.mean_density, threads,
-                                       opt.normal_jumps ? &jumps.jump : nullptr, weight_opt.jump_strong);
+                                       opt.normal_jumps && given.graph == GraphKind::Knn ? &jumps.jump : nullptr,
+                                       weight_opt.jump_strong);
   if (!cloud.has_normals()) set_oriented(found.oriented);
   result.timings.insert(result.timings.end(), found.timings.begin(), found.timings.end());
   const std::vector<Edge>&crease = found.crease, &border = found.border;

@@ -72,7 +72,7 @@ struct Tuning {
   /// their own, cut off the junction they hang from where two other strips
   /// carry the line on, so that the creases of small features stay without
   /// making junctions that are no corners (docs/design.md#detached-branches).
-  /// 0: the paper's pruning alone. Default 5.
+  /// kNN graph with normal jumps only; 0: the paper's pruning alone. Default 5.
   std::optional<double> branch_rings;
 
   // Recovery (Sec. 4).
