@@ -30,6 +30,21 @@ inline CLI::Validator above(double lo, const std::string& name) {
 /// A finite number > 0.
 inline CLI::Validator positive() { return above(0.0, "0"); }
 
+/// A finite number >= 0.
+inline CLI::Validator non_negative() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        try {
+          std::size_t end = 0;
+          const double x = std::stod(v, &end);
+          if (end == v.size() && std::isfinite(x) && x >= 0) return {};
+        } catch (const std::exception&) {
+        }
+        return "must be a number >= 0, got '" + v + "'";
+      },
+      ">= 0");
+}
+
 /// An integer >= 0.
 inline CLI::Validator non_negative_int() {
   return CLI::Validator(

@@ -314,7 +314,7 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
   app.add_option("--alpha", o.alpha, "crease weight: curvature share vs. direction (Sec. 3.2)" + auto_help("alpha"))
       ->check(CLI::Range(0.0, 1.0));
   app.add_option("--tau", o.tau, "crease penalty tolerance: edges above it are dropped (Sec. 3.2)" + auto_help("tau"))
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   app.add_flag("!--no-border", o.border, "skip the border pattern");
   app.add_flag("!--no-recover", o.recover, "skip feature recovery (Sec. 4): lines at the detected points");
   app.add_option("--refine", args->refine, "refinement of the wedge and corner fits: ceres (robust) or none")
@@ -327,30 +327,30 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
       ->check(CLI::Range(0.0, 1.0));
   g->add_option("--tau-border", *t.tau_border, "border penalty tolerance (Sec. 3.2)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   g->add_option("--border-depth", *t.border_depth,
                 "border weight of the cloud's reach beyond a point toward its angular gap, per spacing; 0: the "
                 "paper's weight")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   g->add_option("--rho", args->rho, "long-cycle allowance in edges; 0: sqrt(N)/2 (Sec. 3.2) [0]")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   g->add_option("--directional", args->directional,
                 "reading of the directional term of Sec. 3.2: along (favors edges along e2) or printed")
       ->capture_default_str()
       ->check(CLI::IsMember({"along", "printed"}));
   g->add_option("--branch-factor", *t.branch_factor, "branches shallower than rho * this are pruned (Sec. 3.3)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   g->add_option("--branch-rings", *t.branch_rings,
                 "crease branches of at least this x rings graph edges, shorter than rho * branch-factor, stay as "
                 "lines of their own, cut off their junction (0: the paper's pruning alone)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   g->add_option("--min-component", *t.min_component_factor,
                 "components with fewer than rho * this edges are dropped (0 keeps all)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   g->add_option("--bridge", t.bridge_hops,
                 "bridge crease gaps of up to this many graph edges (0: off)" + auto_help("bridge"))
       ->check(CLI::Range(0, 8));
@@ -363,16 +363,16 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
       ->check(CLI::IsMember({"spacing", "max"}));
   g->add_option("--kappa-ref", *t.kappa_mu_ref, "spacing: kappa*mu that makes the curvature penalty 0")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   g->add_option("--merge-junctions", *t.merge_junctions,
                 "merge junctions joined by strips shorter than this x rings x mu (0: off)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   g->add_option("--rung-length", *t.rung_length,
                 "remove rungs: strips shorter than this x rings x mu between two junctions where the line runs on "
                 "straight (0: off)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   g->add_flag("!--no-normal-jumps", *t.normal_jumps,
               "crease candidates from the ellipsoid penalties alone (by default an edge whose ends' one-sided "
               "normals jump by a clear angle is a crease candidate whatever tau)");
@@ -405,7 +405,7 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
       ->capture_default_str()
       ->check(CLI::IsMember({"huber", "cauchy"}));
   g->add_option("--loss-scale", t.loss_scale, "distance where the loss turns robust, in mu" + auto_help("loss_scale"))
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   g->add_option("--recovery-rings", t.recovery_rings,
                 "neighborhood of a wedge fit in graph edges (Table 1 dist)" + auto_help("recovery_rings"))
       ->check(CLI::Range(1, 16));
@@ -426,7 +426,7 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
                 "a wedge fit moves to the wider neighborhood where both sides' RMS residuals grow by at most "
                 "this share" +
                     auto_help("grow_tolerance"))
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   g->add_option("--mixture", t.mixture_iterations,
                 "rounds of the mixture fit of every wedge and corner: soft sides from the noise, "
                 "unbiased where noise carries points across a crease (0: hard sides)" +
@@ -440,15 +440,15 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
   g->add_option("--fit-agreement", *t.fit_agreement,
                 "largest distance, in mu, between two fits' lines at a vertex placed between them")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   g->add_option("--line-window", *t.line_window,
                 "the recovered lines are smoothed along their strips by local quadratic regression over "
                 "+-X mu (0: off)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   g->add_option("--knot-spacing", *t.knot_spacing, "knot spacing of the splines, in mu")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   app.footer("Automatic choices (the noise estimate's regimes, per graph; extract.h auto_choices):\n\n" +
              auto_choices_markdown());
   return [args, &common] { return run_extract(*args, common); };

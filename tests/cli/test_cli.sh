@@ -41,6 +41,10 @@ part_errors() {
   check_one_line "usage: missing input" 2 mesh -o "$tmp/a.off"
   check_one_line "usage: extra argument" 2 render "$data/fandisk.off" "$data/fandisk.off" -o "$tmp/a.png"
   check_one_line "usage: bad threads" 2 triangulate "$data/fandisk.off" -o "$tmp/a.off" --threads -2
+  # A number out of its range names the bound and the value, nothing else.
+  check_one_line "usage: negative tuning" 2 extract "$data/fandisk.off" -o "$tmp/a.ply" --branch-rings -1
+  grep -q "^featline: error: --branch-rings: must be a number >= 0, got '-1'$" "$tmp/err" ||
+    { echo "FAIL: the range error is not 'must be a number >= 0, got ...'"; fail=1; }
   grep -q 'Run with --help' "$tmp/err" && { echo "FAIL: a usage error still points to --help"; fail=1; }
   check_one_line "bad input: missing file" 3 enrich "$tmp/none.ply" -q -o "$tmp/a.ply"
   # A failure (exit 1): memory runs out (address space capped at 90 MB, about
