@@ -120,6 +120,12 @@ int run_mesh(const MeshArgs& args, const CommonOptions& common) {
   const double mesh_ms = ms_since(t_mesh);
 
   const mesher::MeshCheck& c = m.check;
+  // An empty mesh is no result: say why, write nothing.
+  if (c.triangles == 0) {
+    print_error(args.input + ": no mesh: the front made no triangle from the " + std::to_string(cloud.size()) +
+                " points (no surface at their spacing)");
+    return kFailure;
+  }
   const std::vector<std::string>& problems = c.problems;
   if (!problems.empty()) {
     if (common.quiet && !args.strict)

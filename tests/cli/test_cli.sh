@@ -209,6 +209,12 @@ part_mesh() {
     '"extract"' '"mesh"'; do
     grep -q "$key" "$tmp/mr.json" || { echo "FAIL: mesh report lacks $key"; fail=1; }
   done
+  # No surface (points on a line): exit 1, one line, nothing written.
+  awk 'BEGIN { for (i = 0; i < 200; ++i) printf "%.3f 0 0\n", i * 0.01 }' >"$tmp/line.xyz"
+  check_one_line "mesh: no surface" 1 mesh "$tmp/line.xyz" -q -o "$tmp/me.off" --report "$tmp/me.json"
+  grep -q "line.xyz: no mesh: the front made no triangle from the 200 points" "$tmp/err" ||
+    { echo "FAIL: an empty mesh does not say why"; fail=1; }
+  ls "$tmp" | grep -q '^me\.' && { echo "FAIL: an empty mesh wrote an output"; fail=1; }
   check "usage: mesh without -o" 2 mesh "$data/fandisk.off"
   check "usage: mesh bad edge" 2 mesh "$data/fandisk.off" -o "$tmp/mu.off" --edge -1
   check "usage: mesh min above max" 2 mesh "$data/fandisk.off" -o "$tmp/mu.off" --min-edge 3 --max-edge 2
