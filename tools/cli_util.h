@@ -12,19 +12,25 @@
 
 namespace featline::tools {
 
-/// A finite number above `lo` (written as `name`).
-inline CLI::Validator above(double lo, const std::string& name) {
+/// A finite number for which `ok` holds; `bound` (as "> 0") names the rule.
+template <class Ok>
+CLI::Validator number_where(Ok ok, const std::string& bound) {
   return CLI::Validator(
-      [lo, name](std::string& v) -> std::string {
+      [ok, bound](std::string& v) -> std::string {
         try {
           std::size_t end = 0;
           const double x = std::stod(v, &end);
-          if (end == v.size() && std::isfinite(x) && x > lo) return {};
+          if (end == v.size() && std::isfinite(x) && ok(x)) return {};
         } catch (const std::exception&) {
         }
-        return "must be a number > " + name + ", got '" + v + "'";
+        return "must be a number " + bound + ", got '" + v + "'";
       },
-      "> " + name);
+      bound);
+}
+
+/// A finite number above `lo` (written as `name`).
+inline CLI::Validator above(double lo, const std::string& name) {
+  return number_where([lo](double x) { return x > lo; }, "> " + name);
 }
 
 /// A finite number > 0.
@@ -32,17 +38,7 @@ inline CLI::Validator positive() { return above(0.0, "0"); }
 
 /// A finite number >= 0.
 inline CLI::Validator non_negative() {
-  return CLI::Validator(
-      [](std::string& v) -> std::string {
-        try {
-          std::size_t end = 0;
-          const double x = std::stod(v, &end);
-          if (end == v.size() && std::isfinite(x) && x >= 0) return {};
-        } catch (const std::exception&) {
-        }
-        return "must be a number >= 0, got '" + v + "'";
-      },
-      ">= 0");
+  return number_where([](double x) { return x >= 0; }, ">= 0");
 }
 
 /// An integer >= 0.

@@ -391,55 +391,45 @@ std::vector<Edge> keep_evident_pieces(const Points& points, const std::vector<Ed
   FEATLINE_CHECK(min_edges >= 0 && std::isfinite(min_edges), "min_edges must be finite and >= 0");
   FEATLINE_CHECK(beside >= 0 && std::isfinite(beside), "beside must be finite and >= 0");
   if (pattern.empty() || min_edges == 0) return pattern;
-  const EdgeAdjacency adj(n, pattern);
-  // Components, each as its vertices, in the order of their least vertex.
-  std::vector<char> seen(n, 0);
-  std::vector<std::vector<std::int32_t>> comps;
-  std::vector<std::size_t> comp_edges;
-  for (const Edge& e0 : pattern) {
-    const std::int32_t start = std::min(e0.a, e0.b);
-    if (seen[static_cast<std::size_t>(start)]) continue;
-    std::vector<std::int32_t> comp{start}, stack{start};
-    seen[static_cast<std::size_t>(start)] = 1;
-    std::size_t degree_sum = 0;
-    while (!stack.empty()) {
-      const std::int32_t v = stack.back();
-      stack.pop_back();
-      for (auto e = adj.offsets[static_cast<std::size_t>(v)]; e < adj.offsets[static_cast<std::size_t>(v) + 1]; ++e) {
-        ++degree_sum;
-        const std::int32_t w = adj.entries[static_cast<std::size_t>(e)].first;
-        if (seen[static_cast<std::size_t>(w)]) continue;
-        seen[static_cast<std::size_t>(w)] = 1;
-        comp.push_back(w);
-        stack.push_back(w);
-      }
-    }
-    comps.push_back(std::move(comp));
-    comp_edges.push_back(degree_sum / 2);
+  // Components by union-find, and their edges.
+  detail::DisjointSet sets(n);
+  for (const Edge& e : pattern) sets.unite(e.a, e.b);
+  std::vector<std::size_t> edges_at(n, 0);  // per component root
+  for (const Edge& e : pattern) ++edges_at[static_cast<std::size_t>(sets.find(e.a))];
+  const auto is_short = [&](std::int32_t v) {
+    return static_cast<double>(edges_at[static_cast<std::size_t>(sets.find(v))]) < min_edges;
+  };
+  // The pattern's vertices: the short components' grouped by root (the
+  // pieces), the rest's, to tell a strand beside a line.
+  std::vector<std::int32_t> verts;
+  verts.reserve(2 * pattern.size());
+  for (const Edge& e : pattern) {
+    verts.push_back(e.a);
+    verts.push_back(e.b);
   }
-  std::vector<char> is_short(comps.size(), 0), in_short(n, 0);
-  bool any = false;
-  for (std::size_t c = 0; c < comps.size(); ++c)
-    if (static_cast<double>(comp_edges[c]) < min_edges) {
-      is_short[c] = 1;
-      any = true;
-      for (const std::int32_t v : comps[c]) in_short[static_cast<std::size_t>(v)] = 1;
-    }
-  if (!any) return pattern;
-  // The rest of the pattern, to tell a strand beside a line.
+  std::sort(verts.begin(), verts.end());
+  verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+  std::vector<std::pair<std::int32_t, std::int32_t>> pieces;  // (root, vertex)
   std::vector<std::int32_t> rest;
-  for (std::size_t c = 0; c < comps.size(); ++c)
-    if (!is_short[c]) rest.insert(rest.end(), comps[c].begin(), comps[c].end());
-  std::sort(rest.begin(), rest.end());
+  for (const std::int32_t v : verts) {
+    if (is_short(v))
+      pieces.push_back({sets.find(v), v});
+    else
+      rest.push_back(v);
+  }
+  if (pieces.empty()) return pattern;
+  std::sort(pieces.begin(), pieces.end());
   Points rest_points(static_cast<Eigen::Index>(rest.size()), 3);
   for (std::size_t i = 0; i < rest.size(); ++i) rest_points.row(static_cast<Eigen::Index>(i)) = points.row(rest[i]);
   std::optional<KdTree3> tree;
   if (!rest.empty()) tree.emplace(rest_points);
   std::vector<char> drop(n, 0);
   std::vector<double> j;
-  for (std::size_t c = 0; c < comps.size(); ++c) {
-    if (!is_short[c]) continue;
-    const std::vector<std::int32_t>& comp = comps[c];
+  std::vector<std::int32_t> comp;
+  for (std::size_t i = 0; i < pieces.size();) {
+    comp.clear();
+    const std::int32_t root = pieces[i].first;
+    for (; i < pieces.size() && pieces[i].first == root; ++i) comp.push_back(pieces[i].second);
     // A crease's points jump nearly all along it; a spur into a face, or
     // noise, has stretches that do not (the lower quartile).
     j.clear();
