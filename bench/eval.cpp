@@ -159,6 +159,8 @@ const std::map<std::string, Generator>& analytic_shapes() {
       {"plane-hole", [](std::size_t n, std::uint64_t s) { return t::sample_plane_with_hole(n, s); }},
       // Two large faces 1.5 spacings (about 1 mu) apart: a thin wall.
       {"slab", [](std::size_t n, std::uint64_t s) { return t::sample_slab(n, s, 1.5); }},
+      // A plate 3 spacings (about 2 mu) thick.
+      {"plate-2mu", [](std::size_t n, std::uint64_t s) { return t::sample_slab(n, s, 3.0); }},
       // A plate 4.5 spacings (about 3 mu) thick: its rim faces are that narrow,
       // the two creases of each that close.
       // A crease of 40 degrees (faces meeting at 140), shallow.

@@ -39,7 +39,7 @@ if [[ $DO_BUILD == 1 ]]; then
 fi
 EVAL=$BUILD/bench/eval
 export OMP_NUM_THREADS=$THREADS
-SHAPES=(shape:cube shape:cylinder shape:sphere shape:open-box shape:plane-hole shape:slab shape:narrow-face
+SHAPES=(shape:cube shape:cylinder shape:sphere shape:open-box shape:plane-hole shape:slab shape:plate-2mu shape:narrow-face
         shape:wedge-40 shape:fillet-2mu shape:fillet-5mu shape:small-hole shape:cube-graded shape:cube-rows)
 MODELS=("$ROOT"/data/fandisk.off "$ROOT"/data/cad/*.off)
 

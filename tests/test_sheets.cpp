@@ -2,9 +2,11 @@
 /// The separation of the sides of thin sheets in the neighbor graph
 /// (detect/sheets.h): a plate one mu thick loses most of the kNN edges
 /// between its two faces; surfaces without sheets (a cube, a noisy plane, a
-/// small cylinder) keep their edges; the result is a symmetric graph that
-/// does not depend on the thread count. And end to end: the plate's creases
-/// are found with the separation and mostly missed without it.
+/// small cylinder, a sphere under heavy noise) keep their edges; under noise
+/// of half a spacing the plate's sides still come apart; the result is a
+/// symmetric graph that does not depend on the thread count. And end to
+/// end: the plate's creases are found with the separation and mostly missed
+/// without it, and under noise its faces carry few crease points.
 
 #include <gtest/gtest.h>
 
@@ -153,6 +155,55 @@ TEST(Sheets, PlateCreasesFoundEndToEnd) {
   const double rb = testing::feature_quality(s, b.labels, tol).crease.recall;
   EXPECT_GT(ra, 0.5);
   EXPECT_LT(rb, 0.2);
+}
+
+TEST(Sheets, NoisyPlateSidesApart) {
+  // Noise of half a spacing h per axis on the plate one mu thick: its sides
+  // are 6 noise deviations apart. The 1-ring's planes scatter there, and
+  // the noise bound of 5 deviations keeps most cross edges; the split of the
+  // 2-ring's offsets into two runs (sheets.cpp) finds both sides at nearly
+  // every point.
+  const testing::Shape s = testing::sample_slab(50000, 1, 1.5);
+  KnnOptions ko;
+  ko.long_edge_factor = 4;
+  for (double sigma_h : {0.35, 0.5}) {
+    const Points p = with_noise(s.cloud.points, sigma_h, 2);
+    const NeighborGraph before = knn_graph(p, ko);
+    const Cut after = separate(p);
+    const std::size_t c0 = cross_edges(s.cloud.points, before, 0.9);
+    const std::size_t c1 = cross_edges(s.cloud.points, after.graph, 0.9);
+    // Without the split, 25% and 73% of them stay.
+    EXPECT_LT(static_cast<double>(c1), (sigma_h < 0.4 ? 0.05 : 0.2) * static_cast<double>(c0))
+        << sigma_h << ": " << c0 << " -> " << c1;
+  }
+}
+
+TEST(Sheets, NoisySurfacesKeepTheirEdges) {
+  // Noise alone, up to 1.4 h per axis: its offsets split into two runs about
+  // 2.7 deviations apart, short of a sheet's evidence, and the few chance
+  // splits have no support around them. What goes is the noise bound's
+  // (sheets.cpp): about 0.02% of the edges at 0.5 h, 1% at 1.4 h.
+  const testing::Shape sphere = testing::sample_sphere(50000, 3);
+  for (double sigma_h : {0.5, 1.4}) {
+    const Cut c = separate(with_noise(sphere.cloud.points, sigma_h, 5));
+    const std::size_t edges = c.graph.num_edges() + c.cut;
+    EXPECT_LT(static_cast<double>(c.cut), (sigma_h < 1 ? 0.002 : 0.015) * static_cast<double>(edges))
+        << sigma_h << ": " << c.cut << " of " << edges;
+  }
+}
+
+TEST(Sheets, NoisyPlateCreasesEndToEnd) {
+  // The plate at 0.5 h: with most cross edges left (the 1-ring's planes
+  // alone), crease points covered its faces (precision 0.03, recall 0.25).
+  const testing::Shape s = testing::sample_slab(50000, 1, 1.5);
+  testing::Shape noisy = s;
+  noisy.cloud.points = with_noise(s.cloud.points, 0.5, 2);
+  ExtractOptions opt;
+  opt.recover = false;
+  const FeatureResult r = extract_features(noisy.cloud, opt);
+  const testing::FeatureQuality q = testing::feature_quality(s, r.labels, r.mean_density);
+  EXPECT_GT(q.crease.precision, 0.15);
+  EXPECT_GT(q.crease.recall, 0.35);
 }
 
 }  // namespace

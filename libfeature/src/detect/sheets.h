@@ -10,9 +10,11 @@
 /// mixes the two sides: a flat wall looks like a crease. An edge between
 /// two sides is recognised from the local planes at its ends: the planes
 /// are nearly parallel, and each end lies well off the other end's plane,
-/// in the direction of its normal. An edge across a crease joins planes at
-/// an angle, and an edge along a curved surface stays close to both planes,
-/// so neither is cut.
+/// in the direction of its normal, beyond the noise or, where the points
+/// around both ends show the sheet's two sides (their offsets along the
+/// normal split into two runs with a gap), nearer the other side's plane.
+/// An edge across a crease joins planes at an angle, and an edge along a
+/// curved surface stays close to both planes, so neither is cut.
 
 #include <cstddef>
 
@@ -28,6 +30,10 @@ struct SheetOptions {
   /// `plane_neighbors` nearest graph neighbors under a model of two parallel
   /// planes (sheets.cpp), its own side's when the other side is among them.
   int plane_neighbors = 13;
+  /// Where the points nearby may show a sheet's two sides, the planes of
+  /// both: the consensus over the `sheet_neighbors` nearest points of its
+  /// graph 2-ring, split along the normal into two runs (sheets.cpp).
+  int sheet_neighbors = 40;
   /// A point's plane is fitted again from its neighbors' normals where they
   /// agree (their tensor's principal axis holds this share of its trace)
   /// and its own is off that axis by more than parallel_deg (sheets.cpp).
@@ -47,6 +53,11 @@ struct SheetOptions {
   /// larger of the given one and the residuals of the two ends' plane fits,
   /// which see the noise of each side alone.
   double noise_factor = 5.0;
+  /// ... or, nearer than that, the other side is evident at both ends (its
+  /// plane at least `separation` noise deviations off the own one, the
+  /// noise's tails on one side only, sheets.cpp) and each end lies nearer
+  /// the other end's other side than its own.
+  double separation = 4.0;
   /// ... and the edge climbs off the planes at more than this share of its
   /// length (sine of its angle to them): an edge between the two sides
   /// runs across them, one along a curved side stays near its planes.
