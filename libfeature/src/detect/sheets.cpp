@@ -574,18 +574,20 @@ std::size_t separate_sheets(const Points& points, NeighborGraph& graph, const Ei
     }
   }
   // A sheet is a surface: the points of its sides see it, not v alone. v
-  // keeps the planes of its 2-ring (a sheet's, or a single side's fitted
-  // there) where at least a quarter of its flagged neighbors see a sheet;
-  // elsewhere a split is chance (some direction splits most scattered sets:
-  // the paper's random cube, points through a shell) and v's plane is its
-  // 1-ring's (ring_plane), as where no sheet may show. One pass over the
-  // first planes: the result does not depend on the order.
+  // keeps the planes of its 2-ring where they show a sheet evident and at
+  // least a quarter of its flagged neighbors see one too; alone, a split is
+  // chance (some direction splits most scattered sets: the paper's random
+  // cube, points through a shell). Every other point takes its 1-ring's
+  // plane (ring_plane), as before the 2-ring: the 2-ring's single plane
+  // next to a sheet (on the narrow rim face of a plate) let the noise bound
+  // cut the rim apart. One pass over the first planes: the result does not
+  // depend on the order.
   {
     std::vector<std::uint8_t> alone(ids.size(), 0);
 #pragma omp parallel for num_threads(team) schedule(static)
     for (std::int64_t s = 0; s < m; ++s) {
       const auto k = static_cast<std::size_t>(s);
-      if (planes[k].normal.isZero()) {
+      if (planes[k].other == 0) {
         alone[k] = 1;
         continue;
       }
