@@ -142,6 +142,81 @@ TwoRuns two_runs(const std::vector<double>& sorted, std::size_t min_size, std::v
   return best;
 }
 
+// Calls score(normal) on each candidate normal of a plane through v: the
+// given `candidates`, or the normals of the planes through v and two of the
+// first 8 offsets `rel` (its nearest, in order).
+template <class Score>
+void for_each_candidate(const std::vector<Eigen::Vector3d>& rel, const std::vector<Eigen::Vector3d>* candidates,
+                        Score&& score) {
+  if (candidates) {
+    for (const Eigen::Vector3d& nrm : *candidates) score(nrm);
+    return;
+  }
+  const std::size_t seeds = std::min<std::size_t>(rel.size(), 8);
+  for (std::size_t a = 0; a < seeds; ++a)
+    for (std::size_t b = a + 1; b < seeds; ++b) {
+      const Eigen::Vector3d nrm = rel[a].cross(rel[b]);
+      const double len = nrm.norm();
+      // Nearly collinear seeds define no plane.
+      if (len > 0.2 * rel[a].norm() * rel[b].norm()) score(nrm / len);
+    }
+}
+
+// The least-squares normal of two parallel planes: the points whose offset
+// `off[a]` side() puts on plane 1 (with v, at the origin) or plane 2 (0:
+// neither), each plane about its own centroid. Updates `nrm` (kept on the
+// side of the given one) and the centroids and counts; false where the
+// inliers span no plane.
+template <class Side>
+bool fit_two_planes(const std::vector<Eigen::Vector3d>& rel, const std::vector<double>& off, Side&& side,
+                    Eigen::Vector3d& nrm, Eigen::Vector3d& c1, Eigen::Vector3d& c2, std::size_t& n1,
+                    std::size_t& n2) {
+  const std::size_t take = rel.size();
+  c1 = c2 = Eigen::Vector3d::Zero();
+  n1 = 1, n2 = 0;
+  for (std::size_t a = 0; a < take; ++a) {
+    const int s = side(off[a]);
+    if (s == 1) c1 += rel[a], ++n1;
+    else if (s == 2) c2 += rel[a], ++n2;
+  }
+  c1 /= static_cast<double>(n1);
+  if (n2 > 0) c2 /= static_cast<double>(n2);
+  Eigen::Matrix3d cov = c1 * c1.transpose();
+  for (std::size_t a = 0; a < take; ++a) {
+    const int s = side(off[a]);
+    if (s == 1) cov += (rel[a] - c1) * (rel[a] - c1).transpose();
+    else if (s == 2) cov += (rel[a] - c2) * (rel[a] - c2).transpose();
+  }
+  Eigen::Vector3d values;
+  Eigen::Matrix3d vectors;
+  eigen_symmetric3(cov, values, vectors);
+  // A line of inliers has no plane: its two smallest eigenvalues vanish.
+  if (!(values(1) > 1e-12 * values(2)) || n1 < 3 || n1 + n2 < 4) return false;
+  nrm = vectors.col(0).dot(nrm) < 0 ? Eigen::Vector3d(-vectors.col(0)) : Eigen::Vector3d(vectors.col(0));
+  return true;
+}
+
+// The noise about the own plane (normal `nrm` through `own_c`, relative to
+// v): the residuals of v and the points within 1.25 bands of it, whichever
+// plane they joined, RMS corrected for the plane's three fitted degrees of
+// freedom. The band truncates the noise's tails, and the planes refined on
+// it fit them closer than a plane through v does: the residuals within the
+// band alone read the noise low, and a noisy surface lost edges to the cut.
+// The other side of a sheet the cut is for lies beyond (about 3 bands off on
+// a plate 1 mu thick). False with fewer than 4 such points.
+bool own_noise(const std::vector<Eigen::Vector3d>& rel, const Eigen::Vector3d& nrm, const Eigen::Vector3d& own_c,
+               double band, double& sigma) {
+  double ss = nrm.dot(own_c) * nrm.dot(own_c);  // v's own residual
+  std::size_t in_band = 1;
+  for (const Eigen::Vector3d& d : rel) {
+    const double x = nrm.dot(d - own_c);
+    if (std::abs(x) <= 1.25 * band) ss += x * x, ++in_band;
+  }
+  if (in_band < 4) return false;
+  sigma = std::sqrt(ss / static_cast<double>(in_band - 3));
+  return true;
+}
+
 // The local plane of point v on its own side of a sheet, by consensus over
 // its `m` nearest graph neighbors under a model of two parallel planes: v's
 // own side through v, and the other side of a thin sheet, if any, parallel
@@ -188,18 +263,7 @@ Eigen::Vector3d ring_plane(const Points& points, const NeighborGraph& graph, std
     for (double x : off) cost += std::min({band2, x * x, (x - t) * (x - t)});
     if (cost < best_cost) best_cost = cost, best = nrm;
   };
-  if (candidates) {
-    for (const Eigen::Vector3d& nrm : *candidates) score(nrm);
-  } else {
-    const std::size_t seeds = std::min<std::size_t>(take, 8);
-    for (std::size_t a = 0; a < seeds; ++a)
-      for (std::size_t b = a + 1; b < seeds; ++b) {
-        const Eigen::Vector3d nrm = rel[a].cross(rel[b]);
-        const double len = nrm.norm();
-        // Nearly collinear seeds define no plane.
-        if (len > 0.2 * rel[a].norm() * rel[b].norm()) score(nrm / len);
-      }
-  }
+  for_each_candidate(rel, candidates, score);
   if (best.isZero()) return best;
   Eigen::Vector3d nrm = best;
   double shift = 0, t = 0;  // the own plane's and the other plane's offsets along nrm
@@ -213,47 +277,16 @@ Eigen::Vector3d ring_plane(const Points& points, const NeighborGraph& graph, std
       const double d0 = std::abs(x), d1 = t != 0 ? std::abs(x - t) : std::numeric_limits<double>::infinity();
       return d0 <= d1 ? (d0 <= band ? 1 : 0) : (d1 <= band ? 2 : 0);
     };
-    Eigen::Vector3d c1 = Eigen::Vector3d::Zero(), c2 = Eigen::Vector3d::Zero();  // v, at 0, is on its own side
-    std::size_t n1 = 1, n2 = 0;
-    for (std::size_t a = 0; a < take; ++a) {
-      const int s = side(off[a]);
-      if (s == 1) c1 += rel[a], ++n1;
-      else if (s == 2) c2 += rel[a], ++n2;
-    }
-    c1 /= static_cast<double>(n1);
-    if (n2 > 0) c2 /= static_cast<double>(n2);
-    Eigen::Matrix3d cov = c1 * c1.transpose();
-    for (std::size_t a = 0; a < take; ++a) {
-      const int s = side(off[a]);
-      if (s == 1) cov += (rel[a] - c1) * (rel[a] - c1).transpose();
-      else if (s == 2) cov += (rel[a] - c2) * (rel[a] - c2).transpose();
-    }
-    Eigen::Vector3d values;
-    Eigen::Matrix3d vectors;
-    eigen_symmetric3(cov, values, vectors);
-    // A line of inliers has no plane: its two smallest eigenvalues vanish.
-    if (!(values(1) > 1e-12 * values(2)) || n1 < 3 || n1 + n2 < 4) return Eigen::Vector3d::Zero();
-    nrm = vectors.col(0).dot(nrm) < 0 ? Eigen::Vector3d(-vectors.col(0)) : Eigen::Vector3d(vectors.col(0));
+    Eigen::Vector3d c1, c2;  // v, at 0, is on its own side
+    std::size_t n1 = 0, n2 = 0;
+    if (!fit_two_planes(rel, off, side, nrm, c1, c2, n1, n2)) return Eigen::Vector3d::Zero();
     shift = nrm.dot(c1);
     t = n2 > 0 ? nrm.dot(c2) - shift : 0;
     if (std::abs(t) < band) t = 0;
     own_c = c1;
     own = n1;
   }
-  // The noise: the residuals of the neighbors within 1.25 bands of the own
-  // plane, whichever plane they joined. The band truncates the noise's
-  // tails, and the planes refined on it fit them closer than a plane through
-  // v does: the residuals within the band alone read the noise low, and a
-  // noisy surface lost edges to the cut. The other side of a sheet the cut
-  // is for lies beyond (about 3 bands off on a plate 1 mu thick).
-  double ss = nrm.dot(own_c) * nrm.dot(own_c);  // v's own residual
-  std::size_t in_band = 1;
-  for (const Eigen::Vector3d& d : rel) {
-    const double x = nrm.dot(d - own_c);
-    if (std::abs(x) <= 1.25 * band) ss += x * x, ++in_band;
-  }
-  if (own < 4 || in_band < 4) return Eigen::Vector3d::Zero();
-  sigma = std::sqrt(ss / static_cast<double>(in_band - 3));
+  if (own < 4 || !own_noise(rel, nrm, own_c, band, sigma)) return Eigen::Vector3d::Zero();
   return nrm;
 }
 
@@ -382,18 +415,7 @@ SidePlanes sheet_planes(const Points& points, const NeighborGraph& graph, std::s
     for (double x : off) cost += std::min({band2, x * x, (x - t) * (x - t)});
     if (cost < best_cost) best_cost = cost, best = nrm;
   };
-  if (candidates) {
-    for (const Eigen::Vector3d& nrm : *candidates) score(nrm);
-  } else {
-    const std::size_t seeds = std::min<std::size_t>(take, 8);
-    for (std::size_t a = 0; a < seeds; ++a)
-      for (std::size_t b = a + 1; b < seeds; ++b) {
-        const Eigen::Vector3d nrm = rel[a].cross(rel[b]);
-        const double len = nrm.norm();
-        // Nearly collinear seeds define no plane.
-        if (len > 0.2 * rel[a].norm() * rel[b].norm()) score(nrm / len);
-      }
-  }
+  for_each_candidate(rel, candidates, score);
   if (best.isZero()) return out;
   Eigen::Vector3d nrm = best;
   double shift = 0, t = 0;  // the own plane's and the other plane's offsets along nrm
@@ -437,27 +459,9 @@ SidePlanes sheet_planes(const Points& points, const NeighborGraph& graph, std::s
       if ((x < cut) == own_low) return std::abs(x - own_mean) <= reach ? 1 : 0;
       return std::abs(x - other_mean) <= reach ? 2 : 0;
     };
-    Eigen::Vector3d c1 = Eigen::Vector3d::Zero(), c2 = Eigen::Vector3d::Zero();  // v is on its own side
-    std::size_t n1 = 1, n2 = 0;
-    for (std::size_t a = 0; a < take; ++a) {
-      const int s = side(off[a]);
-      if (s == 1) c1 += rel[a], ++n1;
-      else if (s == 2) c2 += rel[a], ++n2;
-    }
-    c1 /= static_cast<double>(n1);
-    if (n2 > 0) c2 /= static_cast<double>(n2);
-    Eigen::Matrix3d cov = c1 * c1.transpose();
-    for (std::size_t a = 0; a < take; ++a) {
-      const int s = side(off[a]);
-      if (s == 1) cov += (rel[a] - c1) * (rel[a] - c1).transpose();
-      else if (s == 2) cov += (rel[a] - c2) * (rel[a] - c2).transpose();
-    }
-    Eigen::Vector3d values;
-    Eigen::Matrix3d vectors;
-    eigen_symmetric3(cov, values, vectors);
-    // A line of inliers has no plane: its two smallest eigenvalues vanish.
-    if (!(values(1) > 1e-12 * values(2)) || n1 < 3 || n1 + n2 < 4) return out;
-    nrm = vectors.col(0).dot(nrm) < 0 ? Eigen::Vector3d(-vectors.col(0)) : Eigen::Vector3d(vectors.col(0));
+    Eigen::Vector3d c1, c2;  // v is on its own side
+    std::size_t n1 = 0, n2 = 0;
+    if (!fit_two_planes(rel, off, side, nrm, c1, c2, n1, n2)) return out;
     shift = nrm.dot(c1);
     t = n2 >= 3 ? nrm.dot(c2) - shift : 0;
     own_c = c1;
@@ -474,22 +478,9 @@ SidePlanes sheet_planes(const Points& points, const NeighborGraph& graph, std::s
     }
     own = n1;
   }
-  // The noise: the residuals of the points within 1.25 bands of the own
-  // plane, whichever plane they joined. The band truncates the noise's
-  // tails, and the planes refined on it fit them closer than a plane through
-  // v does: the residuals within the band alone read the noise low, and a
-  // noisy surface lost edges to the cut. The other side of a sheet the cut
-  // is for lies beyond (about 3 bands off on a plate 1 mu thick).
-  double ss = nrm.dot(own_c) * nrm.dot(own_c);  // v's own residual
-  std::size_t in_band = 1;
-  for (const Eigen::Vector3d& d : rel) {
-    const double x = nrm.dot(d - own_c);
-    if (std::abs(x) <= 1.25 * band) ss += x * x, ++in_band;
-  }
-  if (own < 4 || in_band < 4) return out;
+  if (own < 4 || !own_noise(rel, nrm, own_c, band, out.sigma)) return out;
   out.normal = nrm;
   out.shift = shift;
-  out.sigma = std::sqrt(ss / static_cast<double>(in_band - 3));
   // The other side lies under v (its centroid relative to v, along the plane).
   const Eigen::Vector3d lateral = other_c - nrm.dot(other_c) * nrm;
   if (evident && t != 0 && lateral.norm() <= 0.7 * other_spread) out.other = t;
