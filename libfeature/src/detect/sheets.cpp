@@ -339,7 +339,7 @@ struct SidePlanes {
 //   0.7 of its points' spread about it, along the plane (RMS). A step's
 //   lower plane lies to one side of v; a sheet's other side surrounds it.
 // The noise is the RMS residual of the points within 1.25 bands of the own
-// plane, corrected for the plane's three fitted degrees of freedom (below).
+// plane, corrected for the plane's three fitted degrees of freedom (own_noise).
 // SidePlanes::other is 0 where the sheet is not evident.
 SidePlanes sheet_planes(const Points& points, const NeighborGraph& graph, std::size_t v, const SheetOptions& opt,
                         const std::vector<Eigen::Vector3d>* candidates, Scratch& scratch) {
