@@ -194,7 +194,8 @@ TEST(Sheets, NoisySurfacesKeepTheirEdges) {
 
 TEST(Sheets, NoisyPlateCreasesEndToEnd) {
   // The plate at 0.5 h: with most cross edges left (the 1-ring's planes
-  // alone), crease points covered its faces (precision 0.03, recall 0.25).
+  // alone), crease points covered its faces (on the yardstick, bench/eval,
+  // precision 0.03 and recall 0.25).
   const testing::Shape s = testing::sample_slab(50000, 1, 1.5);
   testing::Shape noisy = s;
   noisy.cloud.points = with_noise(s.cloud.points, 0.5, 2);

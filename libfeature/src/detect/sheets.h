@@ -53,10 +53,10 @@ struct SheetOptions {
   /// larger of the given one and the residuals of the two ends' plane fits,
   /// which see the noise of each side alone.
   double noise_factor = 5.0;
-  /// ... or, nearer than that, the other side is evident at both ends (its
-  /// plane at least `separation` noise deviations off the own one, the
-  /// noise's tails on one side only, sheets.cpp) and each end lies nearer
-  /// the other end's other side than its own.
+  /// ... or, nearer than that, a sheet is evident at both ends (the offsets
+  /// of the points around each split into two runs whose means lie
+  /// `separation` deviations apart, with a gap between them, sheets.cpp) and
+  /// each end lies nearer the other end's other side than its own plane.
   double separation = 4.0;
   /// ... and the edge climbs off the planes at more than this share of its
   /// length (sine of its angle to them): an edge between the two sides
