@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "detail/parallel.h"
+#include "detect/neighborhoods.h"
 #include "detect/penalties.h"
 
 namespace featline {
@@ -40,42 +41,15 @@ void neighbor_distances(const Points& points, const NeighborGraph& graph, std::s
     near.emplace_back((points.row(*j) - p).squaredNorm(), *j);
 }
 
-// Marks of the points a 2-ring has reached, per thread: a point is marked
-// when its mark equals the stamp of the current ring.
-struct RingMarks {
-  std::vector<std::uint32_t> mark;
-  std::uint32_t stamp = 0;
-};
-
 // The buffers of one thread's plane fits.
 struct Scratch {
-  RingMarks marks;
+  explicit Scratch(std::size_t num_vertices) : rings(num_vertices) {}
+  RingCollector rings;
+  std::vector<std::int32_t> ring;
   std::vector<std::pair<double, std::int32_t>> near;
   std::vector<Eigen::Vector3d> rel;
   std::vector<double> off, sorted, dev;
 };
-
-// The squared distance from v to each point of its 2-ring (its neighbors
-// and theirs, each once, v left out), with the point's id.
-void ring2_distances(const Points& points, const NeighborGraph& graph, std::size_t v, RingMarks& marks,
-                     std::vector<std::pair<double, std::int32_t>>& near) {
-  if (marks.mark.size() != graph.num_vertices()) marks.mark.assign(graph.num_vertices(), 0), marks.stamp = 0;
-  if (++marks.stamp == 0) std::fill(marks.mark.begin(), marks.mark.end(), 0), marks.stamp = 1;
-  near.clear();
-  const Eigen::RowVector3d p = points.row(static_cast<Eigen::Index>(v));
-  marks.mark[v] = marks.stamp;
-  auto reach = [&](std::int32_t j) {
-    std::uint32_t& m = marks.mark[static_cast<std::size_t>(j)];
-    if (m == marks.stamp) return;
-    m = marks.stamp;
-    near.emplace_back((points.row(j) - p).squaredNorm(), j);
-  };
-  for (const std::int32_t* j = graph.begin(v); j != graph.end(v); ++j) reach(*j);
-  for (const std::int32_t* j = graph.begin(v); j != graph.end(v); ++j) {
-    const auto u = static_cast<std::size_t>(*j);
-    for (const std::int32_t* k = graph.begin(u); k != graph.end(u); ++k) reach(*k);
-  }
-}
 
 // The signed offset of the other side of a sheet among offsets `off` along
 // a candidate normal: the sign of the larger set of offsets beyond the band,
@@ -350,8 +324,12 @@ SidePlanes sheet_planes(const Points& points, const NeighborGraph& graph, std::s
   auto& sorted = scratch.sorted;
   const int m = opt.sheet_neighbors;
   const double separation = opt.separation;
-  ring2_distances(points, graph, v, scratch.marks, near);
+  // v's 2-ring (v first) and each point's squared distance to v.
+  scratch.rings.collect(graph, static_cast<std::int32_t>(v), 2, scratch.ring);
   const Eigen::Vector3d p = points.row(static_cast<Eigen::Index>(v)).transpose();
+  near.clear();
+  for (std::size_t a = 1; a < scratch.ring.size(); ++a)
+    near.emplace_back((points.row(scratch.ring[a]).transpose() - p).squaredNorm(), scratch.ring[a]);
   const std::size_t take = std::min(near.size(), static_cast<std::size_t>(m));
   if (take < 3) return out;
   // The `take` nearest, the 13 nearest among them, and the 8 nearest of
@@ -557,7 +535,7 @@ std::size_t separate_sheets(const Points& points, NeighborGraph& graph, const Ei
   std::vector<SidePlanes> planes(ids.size());
 #pragma omp parallel num_threads(team)
   {
-    Scratch scratch;
+    Scratch scratch(n);
 #pragma omp for schedule(static)
     for (std::int64_t s = 0; s < m; ++s) {
       const auto k = static_cast<std::size_t>(s);
@@ -594,7 +572,7 @@ std::size_t separate_sheets(const Points& points, NeighborGraph& graph, const Ei
     }
 #pragma omp parallel num_threads(team)
     {
-      Scratch scratch;
+      Scratch scratch(n);
 #pragma omp for schedule(static)
       for (std::int64_t s = 0; s < m; ++s) {
         const auto k = static_cast<std::size_t>(s);
@@ -621,7 +599,7 @@ std::size_t separate_sheets(const Points& points, NeighborGraph& graph, const Ei
   std::vector<SidePlanes> voted = planes;
 #pragma omp parallel num_threads(team)
   {
-    Scratch scratch;
+    Scratch scratch(n);
     std::vector<Eigen::Vector3d> axis(1);
 #pragma omp for schedule(static)
     for (std::int64_t s = 0; s < m; ++s) {
