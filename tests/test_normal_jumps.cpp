@@ -151,6 +151,31 @@ TEST(NormalJumps, ShallowCreaseFoundEndToEnd) {
   }
 }
 
+// In a dense cloud the 40-degree crease's jumps have gaps (where the other
+// side's nearest points lie beyond the 6 nearest neighbors), so its spanning
+// graph comes in pieces of 15-150 edges. rho / 2 grows with sqrt(N) (79
+// edges at 100k points) and dropped them all; the pieces' evidence keeps
+// them (docs/design.md#detached-branches). The paper's pruning alone
+// (branch_rings 0) is the control.
+TEST(NormalJumps, ShallowCreaseFoundInDenseClouds) {
+  for (const std::uint64_t seed : {1u, 4u}) {
+    SCOPED_TRACE(seed);
+    const testing::Shape s = testing::sample_wedge(100000, seed, 140.0);
+    ExtractOptions with, paper;
+    paper.tuning.branch_rings = 0;
+    const FeatureResult a = extract_features(s.cloud, with);
+    const FeatureResult b = extract_features(s.cloud, paper);
+    const std::uint8_t mask = kLabelCrease | kLabelJunction | kLabelEnd;
+    const testing::LineQuality qa = testing::line_quality(s.cloud.points, a.labels, mask, s.creases, a.mean_density);
+    const testing::LineQuality qb = testing::line_quality(s.cloud.points, b.labels, mask, s.creases, b.mean_density);
+    std::cout << "  seed " << seed << ": P/R " << qa.precision << " / " << qa.recall << ", paper's pruning "
+              << qb.precision << " / " << qb.recall << "\n";
+    EXPECT_GT(qa.recall, 0.6);
+    EXPECT_GT(qa.precision, 0.95);
+    EXPECT_LT(qb.recall, 0.2);
+  }
+}
+
 // Thresholds given as options: a strong jump of 90 degrees keeps no edge
 // whatever tau, and the wedge's crease is lost as without the jumps.
 TEST(NormalJumps, StrongThresholdIsAnOption) {

@@ -309,7 +309,18 @@ Patterns find_patterns(const Points& pts, const NeighborGraph& graph, const Poin
       PruneOptions crease_prune = opt.prune;
       const bool pieces = jump && opt.branch_rings > 0 &&
                           opt.branch_rings * opt.penalties.rings < opt.prune.branch_factor * rho;
-      if (pieces) crease_prune.branch_factor = opt.branch_rings * opt.penalties.rings / rho;
+      if (pieces) {
+        crease_prune.branch_factor = opt.branch_rings * opt.penalties.rings / rho;
+        // Components too are judged on their evidence below, not dropped
+        // for being under rho x min_component_factor: rho grows with the
+        // cloud (sqrt(N) / 2) while the pieces that gaps in the evidence
+        // leave along a long shallow crease do not. A component with no
+        // line to continue needs twice a branch's length: the false pieces
+        // that noise and tight curvature leave on smooth faces are about a
+        // branch long (docs/design.md#detached-branches).
+        crease_prune.min_component_factor =
+            std::min(crease_prune.min_component_factor, 2.0 * crease_prune.branch_factor);
+      }
       crease = prune_pattern(n, msg, cand.crease, rho, crease_prune, &graph);
       if (pieces) crease = detach_short_branches(n, crease, opt.prune.branch_factor * rho);
       // Rungs between two creases a few mu apart (docs/design.md#rungs),

@@ -57,7 +57,10 @@ struct Tuning {
   std::optional<double> rho;                   ///< long-cycle allowance in edges, > 0 (Sec. 3.2). Default sqrt(N) / 2
   std::optional<DirectionalTerm> directional;  ///< the directional term of Sec. 3.2. Default Along
   std::optional<double> branch_factor;         ///< prune branches shallower than rho times this (Sec. 3.3). Default 0.5
-  std::optional<double> min_component_factor;  ///< drop components of fewer than rho times this edges. Default 0.5
+  /// Drop components of fewer than rho times this edges. Default 0.5. With
+  /// branch_rings, crease components down to twice its branch floor are
+  /// kept where their normal jumps are evidence (docs/design.md#detached-branches).
+  std::optional<double> min_component_factor;
   std::optional<int> bridge_hops;         ///< bridge crease gaps of up to this many edges, [0, 8] (0: off). Automatic
   std::optional<int> border_bridge_hops;  ///< the same for border loops, after pruning. Default 3
   /// Merge junctions joined by crease strips shorter than this times rings
@@ -72,6 +75,8 @@ struct Tuning {
   /// their own, cut off the junction they hang from where two other strips
   /// carry the line on, so that the creases of small features stay without
   /// making junctions that are no corners (docs/design.md#detached-branches).
+  /// Crease components of at least twice that, shorter than rho *
+  /// min_component_factor, are judged on the same evidence instead of dropped.
   /// kNN graph with normal jumps only; 0: the paper's pruning alone. Default 5.
   std::optional<double> branch_rings;
 
