@@ -344,8 +344,8 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
       ->check(non_negative());
   g->add_option("--branch-rings", *t.branch_rings,
                 "crease branches of at least this x rings graph edges, shorter than rho * branch-factor, stay as "
-                "lines of their own, cut off their junction; crease components of twice that are kept on the same "
-                "evidence whatever --min-component (0: the paper's pruning alone)")
+                "lines of their own, cut off their junction; crease components of at least twice that which "
+                "--min-component would drop are kept on the same evidence (0: the paper's pruning alone)")
       ->capture_default_str()
       ->check(non_negative());
   g->add_option("--min-component", *t.min_component_factor,
