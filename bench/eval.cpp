@@ -114,41 +114,6 @@ struct Truth {
 
 using Generator = std::function<Shape(std::size_t, std::uint64_t)>;
 
-// Two faces at a right angle joined by a round fillet of radius `r`: the
-// plane z = 0 for y <= 0, the quarter cylinder of axis (x, 0, r), the plane
-// y = r for z >= r, over x in [-1, 1] (extent 1 beyond the fillet). The
-// fillet is cut into 90 facets of 1 degree: no edge of the mesh is sharp.
-featline::TriangleMesh fillet_mesh(double r) {
-  std::vector<Eigen::Vector2d> profile{{-1.0, 0.0}};
-  for (int k = 0; k <= 90; ++k) {
-    const double a = k * 3.14159265358979323846 / 180.0;
-    profile.emplace_back(r * std::sin(a), r - r * std::cos(a));
-  }
-  profile.emplace_back(r, 1.0 + r);
-  featline::TriangleMesh m;
-  const auto np = static_cast<Eigen::Index>(profile.size());
-  m.vertices.resize(2 * np, 3);
-  for (Eigen::Index i = 0; i < np; ++i) {
-    const auto& q = profile[static_cast<std::size_t>(i)];
-    m.vertices.row(2 * i) << -1.0, q.x(), q.y();
-    m.vertices.row(2 * i + 1) << 1.0, q.x(), q.y();
-  }
-  m.faces.resize(2 * (np - 1), 3);
-  for (Eigen::Index i = 0; i + 1 < np; ++i) {
-    const int a = static_cast<int>(2 * i);
-    m.faces.row(2 * i) << a, a + 1, a + 2;
-    m.faces.row(2 * i + 1) << a + 1, a + 3, a + 2;
-  }
-  return m;
-}
-
-// The fillet shape with a radius of `spacings` nominal spacings of n points.
-Shape sample_fillet(std::size_t n, std::uint64_t seed, double spacings) {
-  // Area about 2 * (2 + pi r / 2); the spacing sqrt(area / n) for r small.
-  const double r = spacings * std::sqrt(4.0 / static_cast<double>(n));
-  return featline::testing::sample_mesh(fillet_mesh(r), n, seed, 0.0, 30.0);
-}
-
 const std::map<std::string, Generator>& analytic_shapes() {
   namespace t = featline::testing;
   static const std::map<std::string, Generator> shapes{
@@ -174,8 +139,8 @@ const std::map<std::string, Generator>& analytic_shapes() {
       // The cube sampled along rows 2 spacings apart, as a scanner.
       {"cube-rows", [](std::size_t n, std::uint64_t s) { return t::sample_cube_rows(n, s, 2.0); }},
       // Round fillets of radius 3 and 7 spacings (about 2 and 5 mu): no crease.
-      {"fillet-2mu", [](std::size_t n, std::uint64_t s) { return sample_fillet(n, s, 3.0); }},
-      {"fillet-5mu", [](std::size_t n, std::uint64_t s) { return sample_fillet(n, s, 7.0); }},
+      {"fillet-2mu", [](std::size_t n, std::uint64_t s) { return featline::testing::sample_fillet(n, s, 3.0); }},
+      {"fillet-5mu", [](std::size_t n, std::uint64_t s) { return featline::testing::sample_fillet(n, s, 7.0); }},
       {"narrow-face", [](std::size_t n, std::uint64_t s) { return t::sample_slab(n, s, 4.5); }},
   };
   return shapes;

@@ -23,6 +23,7 @@ add_library(feature
   src/detect/spanning_graph.cpp
   src/detect/pruning.cpp
   src/detect/patterns.cpp
+  src/detect/fillets.cpp
   src/detect/noise.cpp
   src/extract.cpp
   src/geometry/plane.cpp

@@ -71,6 +71,7 @@ nlohmann::ordered_json options_json(const ExtractArgs& a) {
           {"tau_border", *t.tau_border},
           {"border_depth", *t.border_depth},
           {"normal_jumps", *t.normal_jumps},
+          {"drop_fillets", *t.drop_fillets},
           {"jump_gate", *t.jump_gate},
           {"jump_strong", *t.jump_strong},
           {"rho", a.rho.value_or(0.0)},
@@ -215,6 +216,7 @@ int run_extract(const ExtractArgs& args, const CommonOptions& common) {
                         {"dropped_invalid", dropped_invalid},
                         {"graph_edges", c.graph_edges},
                         {"sheet_edges_cut", result.sheet_edges_cut},
+                        {"fillet_strips", result.fillet_strips},
                         {"crease_points", c.crease_points},
                         {"border_points", c.border_points},
                         {"junctions", c.junctions},
@@ -377,6 +379,9 @@ Runner add_extract(CLI::App& app, const CommonOptions& common) {
   g->add_flag("!--no-normal-jumps", *t.normal_jumps,
               "crease candidates from the ellipsoid penalties alone (by default an edge whose ends' one-sided "
               "normals jump by a clear angle is a crease candidate whatever tau)");
+  g->add_flag("!--no-drop-fillets", *t.drop_fillets,
+              "keep the crease strips that are fillets (by default a strip between two flat faces across which "
+              "the one-sided normals turn gradually, a round edge, is dropped)");
   g->add_option("--jump-gate", *t.jump_gate,
                 "degrees: the normal jump a crease edge needs at one end (raised with the noise; 0: no such gate)")
       ->capture_default_str()

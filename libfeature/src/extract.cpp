@@ -9,6 +9,7 @@
 #include "detail/parallel.h"
 #include "detect/density.h"
 #include "detect/normal_jumps.h"
+#include "detect/fillets.h"
 #include "detect/normals.h"
 #include "detect/patterns.h"
 #include "detect/spanning_graph.h"
@@ -82,6 +83,8 @@ struct StageOptions {
   PenaltyOptions penalties;
   bool normal_jumps = true;
   double jump_gate = 0.0, jump_strong = 25.0;  // degrees
+  bool drop_fillets = true;
+  FilletOptions fillets;
   EdgeWeightOptions weights;
   PruneOptions prune;
   std::optional<double> rho;  // unset: sqrt(N) / 2
@@ -106,6 +109,7 @@ void for_each_tuned(T& t, S& s, F&& f) {
   f(t.curvature_scale, s.penalties.curvature_scale);
   f(t.kappa_mu_ref, s.penalties.kappa_mu_ref);
   f(t.normal_jumps, s.normal_jumps);
+  f(t.drop_fillets, s.drop_fillets);
   f(t.jump_gate, s.jump_gate);
   f(t.jump_strong, s.jump_strong);
   f(t.gamma, s.weights.gamma);
@@ -582,7 +586,18 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
                                        weight_opt.jump_strong);
   if (!cloud.has_normals()) set_oriented(found.oriented);
   result.timings.insert(result.timings.end(), found.timings.begin(), found.timings.end());
-  const std::vector<Edge>&crease = found.crease, &border = found.border;
+  std::vector<Edge> crease = found.crease;
+  const std::vector<Edge>& border = found.border;
+  // Fillets read the one-sided normals, which the Delaunay graph's 1-rings
+  // of about 6 are too small to give (docs/design.md#fillets).
+  if (opt.drop_fillets && opt.normal_jumps && given.graph == GraphKind::Knn && !crease.empty()) {
+    clock.start("fillets");
+    FilletOptions fo = opt.fillets;
+    fo.threads = threads;
+    crease = drop_fillets(pts, graph, crease, jumps.normal, result.mean_density, result.noise.sigma, fo,
+                          &result.fillet_strips);
+    clock.stop();
+  }
 
   clock.start("strips");
   result.crease_edges = to_input_ids(crease, order);

@@ -522,6 +522,37 @@ MeshFeatures sharp_edges(const TriangleMesh& mesh, double angle_deg) {
   return out;
 }
 
+TriangleMesh fillet_mesh(double r) {
+  if (!(r > 0) || !(r < 1)) throw std::invalid_argument("fillet_mesh: the radius must lie in (0, 1)");
+  std::vector<Eigen::Vector2d> profile{{-1.0, 0.0}};
+  for (int k = 0; k <= 90; ++k) {
+    const double a = k * 3.14159265358979323846 / 180.0;
+    profile.emplace_back(r * std::sin(a), r - r * std::cos(a));
+  }
+  profile.emplace_back(r, 1.0 + r);
+  TriangleMesh m;
+  const auto np = static_cast<Eigen::Index>(profile.size());
+  m.vertices.resize(2 * np, 3);
+  for (Eigen::Index i = 0; i < np; ++i) {
+    const auto& q = profile[static_cast<std::size_t>(i)];
+    m.vertices.row(2 * i) << -1.0, q.x(), q.y();
+    m.vertices.row(2 * i + 1) << 1.0, q.x(), q.y();
+  }
+  m.faces.resize(2 * (np - 1), 3);
+  for (Eigen::Index i = 0; i + 1 < np; ++i) {
+    const int a = static_cast<int>(2 * i);
+    m.faces.row(2 * i) << a, a + 1, a + 2;
+    m.faces.row(2 * i + 1) << a + 1, a + 3, a + 2;
+  }
+  return m;
+}
+
+Shape sample_fillet(std::size_t n, std::uint64_t seed, double radius_spacings, double noise) {
+  check_n(n);
+  // Area about 2 * (2 + pi r / 2): the spacing sqrt(area / n) for r small.
+  return sample_mesh(fillet_mesh(radius_spacings * std::sqrt(4.0 / static_cast<double>(n))), n, seed, noise, 30.0);
+}
+
 Shape sample_mesh(const TriangleMesh& mesh, std::size_t n, std::uint64_t seed, double noise,
                   double crease_angle_deg, const SampleOptions& opt) {
   check_n(n);

@@ -194,6 +194,17 @@ struct MeshFeatures {
 /// angle. Zero-area faces are ignored.
 MeshFeatures sharp_edges(const TriangleMesh& mesh, double angle_deg);
 
+/// Two faces at a right angle joined by a round fillet of radius `r`: the
+/// plane z = 0 for y <= 0, the quarter cylinder of axis (x, 0, r), the plane
+/// y = r for z >= r, over x in [-1, 1] (extent 1 beyond the fillet). The
+/// fillet is cut into 90 facets of 1 degree: no edge of the mesh is sharp.
+TriangleMesh fillet_mesh(double r);
+
+/// fillet_mesh sampled by area, its radius `radius_spacings` nominal
+/// spacings sqrt(4 / n) (3: about 2 mu, 7: about 5 mu): no crease, the
+/// four sides of the sheet are its borders.
+Shape sample_fillet(std::size_t n, std::uint64_t seed, double radius_spacings, double noise = 0.0);
+
 /// Samples the triangles of `mesh` uniformly by area (normal: the face
 /// normal). The truth is sharp_edges(mesh, crease_angle_deg).
 Shape sample_mesh(const TriangleMesh& mesh, std::size_t n, std::uint64_t seed,

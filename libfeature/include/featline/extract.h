@@ -43,6 +43,11 @@ struct Tuning {
   /// (docs/design.md#normal-jumps): a crease edge whose ends' jumps average
   /// at least jump_strong is a candidate whatever tau. Default on.
   std::optional<bool> normal_jumps;
+  /// Drop the crease strips that are fillets: round edges between two flat
+  /// faces, across which the one-sided normals turn gradually instead of in
+  /// one step (docs/design.md#fillets). kNN graph with normal_jumps only.
+  /// Default on.
+  std::optional<bool> drop_fillets;
   /// Degrees, in [0, 90]. jump_strong (default 25; 90: never) is raised to
   /// 4.3 times the noise estimate's sigma in radians where that is larger.
   /// jump_gate (default 0: off) makes a crease edge need a jump of at least

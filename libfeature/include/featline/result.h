@@ -231,6 +231,7 @@ struct FeatureResult {
   AutoParameters parameters;       ///< the automatic parameters used: given, or chosen from `noise`
   std::size_t graph_edges = 0;     ///< undirected edges of the neighbor graph
   std::size_t sheet_edges_cut = 0; ///< graph edges cut between the sides of thin sheets (Tuning::separate_sheets)
+  std::size_t fillet_strips = 0;   ///< crease strips dropped as fillets (Tuning::drop_fillets)
   double mean_density = 0.0;       ///< mean of mu over all points
   double rho = 0.0;                ///< long-cycle allowance used (Sec. 3.2)
   std::vector<StageTime> timings;  ///< stages in the order they ran
