@@ -1,8 +1,8 @@
 #pragma once
 /// @file fillets.h
-/// Crease strips that are fillets: round edges whose one-sided normals turn
-/// across them gradually, between two flat faces, where a crease's turn in
-/// one step (docs/design.md#fillets).
+/// Crease strips that are fillets: round edges between two flat faces,
+/// across which the one-sided normals turn gradually, where across a crease
+/// they turn in one step (docs/design.md#fillets).
 
 #include <Eigen/Core>
 #include <cstddef>
