@@ -139,8 +139,8 @@ const std::map<std::string, Generator>& analytic_shapes() {
       // The cube sampled along rows 2 spacings apart, as a scanner.
       {"cube-rows", [](std::size_t n, std::uint64_t s) { return t::sample_cube_rows(n, s, 2.0); }},
       // Round fillets of radius 3 and 7 spacings (about 2 and 5 mu): no crease.
-      {"fillet-2mu", [](std::size_t n, std::uint64_t s) { return featline::testing::sample_fillet(n, s, 3.0); }},
-      {"fillet-5mu", [](std::size_t n, std::uint64_t s) { return featline::testing::sample_fillet(n, s, 7.0); }},
+      {"fillet-2mu", [](std::size_t n, std::uint64_t s) { return t::sample_fillet(n, s, 3.0); }},
+      {"fillet-5mu", [](std::size_t n, std::uint64_t s) { return t::sample_fillet(n, s, 7.0); }},
       {"narrow-face", [](std::size_t n, std::uint64_t s) { return t::sample_slab(n, s, 4.5); }},
   };
   return shapes;

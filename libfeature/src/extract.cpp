@@ -5,11 +5,12 @@
 #include <exception>
 #include <limits>
 #include <optional>
+#include <utility>
 
 #include "detail/parallel.h"
 #include "detect/density.h"
-#include "detect/normal_jumps.h"
 #include "detect/fillets.h"
+#include "detect/normal_jumps.h"
 #include "detect/normals.h"
 #include "detect/patterns.h"
 #include "detect/spanning_graph.h"
@@ -580,13 +581,13 @@ FeatureResult extract_distinct(const PointCloud& cloud, const ExtractOptions& gi
   clock.stop();
 
   if (given.progress) given.progress("normals and patterns");
-  const Patterns found = find_patterns(pts, graph, pen, cand, opt, !cloud.has_normals(), given.border, result.rho,
-                                       rho_edges, result.mean_density, threads,
-                                       opt.normal_jumps && given.graph == GraphKind::Knn ? &jumps.jump : nullptr,
-                                       weight_opt.jump_strong);
+  Patterns found = find_patterns(pts, graph, pen, cand, opt, !cloud.has_normals(), given.border, result.rho,
+                                 rho_edges, result.mean_density, threads,
+                                 opt.normal_jumps && given.graph == GraphKind::Knn ? &jumps.jump : nullptr,
+                                 weight_opt.jump_strong);
   if (!cloud.has_normals()) set_oriented(found.oriented);
   result.timings.insert(result.timings.end(), found.timings.begin(), found.timings.end());
-  std::vector<Edge> crease = found.crease;
+  std::vector<Edge> crease = std::move(found.crease);  // drop_fillets may take strips out
   const std::vector<Edge>& border = found.border;
   // Fillets read the one-sided normals, which the Delaunay graph's 1-rings
   // of about 6 are too small to give (docs/design.md#fillets).
