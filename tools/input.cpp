@@ -19,6 +19,12 @@ PointCloud read_input(const std::string& path, const std::string& format, bool d
   if (info.dropped_invalid > 0 && !common.quiet)
     std::cerr << "featline: warning: " << path << ": dropped " << info.dropped_invalid
               << " point(s) with non-finite values\n";
+  if (cloud.has_normals() && !cloud.has_usable_normals()) {
+    // Placeholder columns (all zero, say): estimated like a cloud without normals.
+    cloud.normals.resize(0, 3);
+    if (!common.quiet)
+      std::cerr << "featline: warning: " << path << ": some normals are zero or not finite; all are estimated\n";
+  }
   if (cloud.size() < min_points) throw IoError(path + ": " + std::to_string(cloud.size()) + " points, " + need);
   return cloud;
 }

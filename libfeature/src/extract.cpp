@@ -663,6 +663,14 @@ FeatureResult extract_features(const PointCloud& cloud, const ExtractOptions& gi
   const std::size_t n = cloud.size();
   FEATLINE_CHECK(n > static_cast<std::size_t>(given.k), "extract_features needs more than k points");
   FEATLINE_CHECK(cloud.normals.rows() == 0 || cloud.has_normals(), "normals must be given for every point or none");
+  // Normal columns that are zero or not finite somewhere (a file's
+  // placeholders) give no orientation there: all normals are then
+  // estimated and oriented as for a cloud without them.
+  if (cloud.has_normals() && !cloud.has_usable_normals()) {
+    PointCloud bare;
+    bare.points = cloud.points;
+    return extract_features(bare, given);
+  }
   FEATLINE_CHECK(cloud.points.allFinite(), "extract_features needs finite points");
   FEATLINE_CHECK(cloud.points.cwiseAbs().maxCoeff() <= kMaxCoordinate,
                  "extract_features needs coordinates of magnitude at most 1e150 (kMaxCoordinate)");

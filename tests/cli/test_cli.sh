@@ -245,6 +245,14 @@ part_mesh() {
     { echo "FAIL: the cube mesh is not closed"; fail=1; }
   grep -q " 0 border loops, euler 2," "$tmp/out" || { echo "FAIL: the cube mesh is no closed sphere"; fail=1; }
 
+  # Normal columns of zeros are placeholders: a warning, and the normals are
+  # estimated (the same mesh as from the bare points).
+  awk '{ print $1, $2, $3, 0, 0, 0 }' "$tmp/cube.xyz" >"$tmp/cube0.xyz"
+  check "mesh zero normals" 0 mesh "$tmp/cube0.xyz" -o "$tmp/cube0.off"
+  grep -q "^featline: warning: .*cube0.xyz: some normals are zero or not finite; all are estimated$" "$tmp/err" ||
+    { echo "FAIL: zero normals give no warning"; fail=1; }
+  cmp -s "$tmp/cube.off" "$tmp/cube0.off" || { echo "FAIL: zero normals change the mesh"; fail=1; }
+
   # Repeated runs give the same bytes.
   check "mesh again" 0 mesh "$data/fandisk.off" -q -o "$tmp/m2b.ply" --features "$tmp/mf2b.ply" --threads 2
   cmp -s "$tmp/m2.ply" "$tmp/m2b.ply" && cmp -s "$tmp/mf2.ply" "$tmp/mf2b.ply" ||

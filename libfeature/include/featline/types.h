@@ -4,6 +4,7 @@
 /// planes, the options' enums, error types and the stage-entry check macro.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -80,6 +81,16 @@ struct PointCloud {
   std::size_t size() const { return static_cast<std::size_t>(points.rows()); }
   /// True when normals are present for every point.
   bool has_normals() const { return normals.rows() == points.rows() && normals.rows() > 0; }
+  /// True when normals are present and every one is finite and not zero
+  /// (extract_features estimates them all otherwise).
+  bool has_usable_normals() const {
+    if (!has_normals()) return false;
+    for (Eigen::Index i = 0; i < normals.rows(); ++i) {
+      const double len = normals.row(i).norm();
+      if (!(len > 0) || !std::isfinite(len)) return false;
+    }
+    return true;
+  }
 };
 
 /// Undirected graph on point ids in compressed sparse row form: the
