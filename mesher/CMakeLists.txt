@@ -1,6 +1,7 @@
 add_library(mesher
   src/chains.cpp
   src/check.cpp
+  src/cover.cpp
   src/crease_graph.cpp
   src/front.cpp
   src/holes.cpp

@@ -170,6 +170,7 @@ int run_mesh(const MeshArgs& args, const CommonOptions& common) {
                         {"border_edges", border},
                         {"faces", m.faces},
                         {"holes_filled", m.holes_filled},
+                        {"seeds", m.seeds},
                         {"repaired", m.repaired},
                         {"pieces_dropped", m.pieces_dropped},
                         {"open_fronts", m.open_fronts},

@@ -42,29 +42,50 @@ std::int32_t Front::add_node(std::int32_t v, const Vec3& n, std::int32_t face) {
   return id;
 }
 
-bool Front::seed(const Vec3& at, const Vec3& outward) {
+bool Front::seed(const Vec3& at, const Vec3& outward, std::int32_t face) {
   Vec3 x, n;
   double k, rms = 0;
-  if (!s_.project(at, outward, x, n, k, -1, 2, &rms)) return false;
-  const double h = size_for(k, rms);
+  if (!s_.project(at, outward, x, n, k, face, 2, &rms)) return false;
   const Vec3 u = n.unitOrthogonal(), w = n.cross(u);
-  std::int32_t tri[3];
-  for (int i = 0; i < 3; ++i) {
-    const double a = kPi / 2 + 2 * kPi * i / 3;
-    Vec3 y, m;
-    double ky, ry = 0;
-    if (!s_.project(x + h / std::sqrt(3.0) * (std::cos(a) * u + std::sin(a) * w), n, y, m, ky, -1, 2, &ry))
-      return false;
-    tri[i] = add_vertex(y, m, size_for(ky, ry));
+  // The size the curvature allows, halved while the triangle would cover
+  // a feature line or the mesh (a small island of points between borders).
+  const double h0 = size_for(k, rms);
+  for (double h = h0; h == h0 || h >= 0.99 * opt_.min_edge * mu_; h *= 0.5) {
+    Vec3 y[3], m[3];
+    double hy[3];
+    bool placed = true;
+    for (int i = 0; i < 3 && placed; ++i) {
+      const double a = kPi / 2 + 2 * kPi * i / 3;
+      double ky, ry = 0;
+      placed = s_.project(x + h / std::sqrt(3.0) * (std::cos(a) * u + std::sin(a) * w), n, y[i], m[i], ky, face, 2, &ry) &&
+               (y[i] - x).norm() <= h && m[i].dot(n) >= 0.5;  // not thrown off: a surface of this size
+      hy[i] = std::min(size_for(ky, ry), opt_.gradation * h);
+    }
+    if (!placed) continue;
+    std::int32_t tri[3];
+    for (int i = 0; i < 3; ++i) tri[i] = add_vertex(y[i], m[i], hy[i], face);
+    if (!valid(tri[0], tri[1], tri[2], m[0], m[1], m[2], {})) {
+      for (int i = 0; i < 3; ++i) {
+        auto& cell = vgrid_[key(V.back())];
+        cell.pop_back();
+        V.pop_back();
+        F.pop_back();
+        N.pop_back();
+        H.pop_back();
+      }
+      continue;
+    }
+    add_triangle(tri[0], tri[1], tri[2]);  // counterclockwise about n
+    // The front runs the other way round: the unmeshed surface on its left.
+    const std::int32_t a = add_node(tri[0], m[0], face), b = add_node(tri[2], m[2], face),
+                       c = add_node(tri[1], m[1], face);
+    link(a, b);
+    link(b, c);
+    link(c, a);
+    for (std::int32_t i : {a, b, c}) push(i);
+    return true;
   }
-  add_triangle(tri[0], tri[1], tri[2]);  // counterclockwise about n
-  // The front runs the other way round: the unmeshed surface on its left.
-  const std::int32_t a = add_node(tri[0]), b = add_node(tri[2]), c = add_node(tri[1]);
-  link(a, b);
-  link(b, c);
-  link(c, a);
-  for (std::int32_t i : {a, b, c}) push(i);
-  return true;
+  return false;
 }
 
 void Front::start(const detail::FaceWalks& fw) {

@@ -55,9 +55,13 @@ class Front {
   std::int32_t add_node(std::int32_t v) { return add_node(v, N[static_cast<std::size_t>(v)], -1); }
   std::int32_t add_node(std::int32_t v, const Vec3& n, std::int32_t face);
 
-  // The first triangle, projected onto the surface at `at` (normal along
-  // `outward`), and its front loop; for meshing without features.
-  bool seed(const Vec3& at, const Vec3& outward);
+  // A seed triangle, projected onto the surface at `at` (normal along
+  // `outward`) over the points of face `face` (-1: all), and its front
+  // loop: the first front without features, and a new front in a part of
+  // the surface the others did not reach (cover.h). False, with nothing
+  // added, when the patches fail there or the triangle would overlap the
+  // mesh, a front or a feature line.
+  bool seed(const Vec3& at, const Vec3& outward, std::int32_t face = -1);
 
   // The feature vertices and the walks around the faces as the first
   // fronts (the faces on their left); feature edges only ever join

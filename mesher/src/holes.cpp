@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <unordered_map>
 #include <utility>
 
@@ -37,6 +38,15 @@ std::size_t Front::fill_holes(int max_nodes) {
       }
     }
   }
+  // The normals of the triangles at each vertex, by their winding, and
+  // the area of its piece.
+  const std::vector<double> piece = piece_areas(V, T);
+  std::vector<Vec3> wound(V.size(), Vec3::Zero());
+  for (const auto& t : T) {
+    const Vec3 n = (V[static_cast<std::size_t>(t[1])] - V[static_cast<std::size_t>(t[0])])
+                       .cross(V[static_cast<std::size_t>(t[2])] - V[static_cast<std::size_t>(t[0])]);
+    for (const std::int32_t v : t) wound[static_cast<std::size_t>(v)] += n;
+  }
   std::vector<std::uint8_t> seen(nodes_.size(), 0);
   for (std::size_t i0 = 0; i0 < nodes_.size(); ++i0) {
     if (!nodes_[i0].alive || seen[i0]) continue;
@@ -47,6 +57,13 @@ std::size_t Front::fill_holes(int max_nodes) {
       loop.push_back(k);
     }
     if (loop.size() > static_cast<std::size_t>(max_nodes)) continue;
+    std::vector<Vec3> pts;
+    Vec3 normal = Vec3::Zero();
+    for (const std::int32_t k : loop) {
+      pts.push_back(pos(k));
+      normal += wound[static_cast<std::size_t>(vert(k))];
+    }
+    if (is_outline(pts, normal, piece[static_cast<std::size_t>(vert(loop.front()))], true)) continue;
     std::int32_t any = loop.front();
     std::size_t left = loop.size();
     while (left > 3) {
@@ -94,6 +111,52 @@ double smallest_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
     worst = std::min(worst, std::acos(std::clamp(e1.dot(e2) / (n1 * n2), -1.0, 1.0)));
   }
   return worst;
+}
+
+std::vector<std::size_t> triangle_pieces(const Triangles& T) {
+  std::vector<std::size_t> parent(T.size());
+  std::iota(parent.begin(), parent.end(), std::size_t{0});
+  const auto find = [&](std::size_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  std::unordered_map<std::uint64_t, std::size_t> first;  // edge -> a triangle on it
+  for (std::size_t t = 0; t < T.size(); ++t)
+    for (int c = 0; c < 3; ++c) {
+      const auto [it, fresh] = first.emplace(edge_key(T[t][c], T[t][(c + 1) % 3]), t);
+      if (!fresh) {
+        const std::size_t x = find(t), y = find(it->second);
+        parent[std::max(x, y)] = std::min(x, y);
+      }
+    }
+  for (std::size_t t = 0; t < T.size(); ++t) parent[t] = find(t);
+  return parent;
+}
+
+std::vector<double> piece_areas(const std::vector<Vec3>& V, const Triangles& T, std::vector<std::int64_t>* piece) {
+  const std::vector<std::size_t> root = triangle_pieces(T);
+  std::vector<double> area(T.size(), 0.0);
+  for (std::size_t t = 0; t < T.size(); ++t) {
+    const Vec3 &a = V[static_cast<std::size_t>(T[t][0])], &b = V[static_cast<std::size_t>(T[t][1])],
+               &c = V[static_cast<std::size_t>(T[t][2])];
+    area[root[t]] += 0.5 * (b - a).cross(c - a).norm();
+  }
+  std::vector<double> out(V.size(), 0.0);
+  if (piece) piece->assign(V.size(), -1);
+  for (std::size_t t = 0; t < T.size(); ++t)
+    for (const std::int32_t v : T[t]) {
+      out[static_cast<std::size_t>(v)] = area[root[t]];
+      if (piece) (*piece)[static_cast<std::size_t>(v)] = static_cast<std::int64_t>(root[t]);
+    }
+  return out;
+}
+
+bool is_outline(const std::vector<Vec3>& pts, const Vec3& n, double piece_area, bool whole_border) {
+  Vec3 twice = Vec3::Zero();  // twice the loop's vector area
+  for (std::size_t i = 0; i < pts.size(); ++i) twice += pts[i].cross(pts[(i + 1) % pts.size()]);
+  const double area = 0.5 * twice.norm();
+  if (!(twice.dot(n) < -0.5 * twice.norm() * n.norm())) return false;
+  return (whole_border && area > 0.25 * piece_area) || area > piece_area;
 }
 
 namespace {
@@ -346,9 +409,22 @@ std::size_t close_small_holes(const std::vector<Vec3>& V, Triangles& T,
     for (int c = 0; c < 3; ++c) ++count[key(t[c], t[(c + 1) % 3])];
   HoleEdges holes = hole_edges(V, T, count, borders, features);
   std::vector<std::vector<std::int32_t>> loops = hole_loops(holes.next, max_edges);
+  std::vector<std::int64_t> piece_of;
+  const std::vector<double> piece = piece_areas(V, T, &piece_of);
+  std::unordered_map<std::int64_t, std::size_t> border_edges;  // per piece
+  for (const auto& [v, outs] : holes.next) border_edges[piece_of[static_cast<std::size_t>(v)]] += outs.size();
   std::size_t closed = 0;
   for (std::vector<std::int32_t>& loop : loops) {
     if (loop.size() < 3 || loop.size() > static_cast<std::size_t>(max_edges)) continue;
+    std::vector<Vec3> pts;
+    Vec3 n = Vec3::Zero();
+    for (const std::int32_t v : loop) {
+      pts.push_back(V[static_cast<std::size_t>(v)]);
+      const auto it = holes.normal.find(v);
+      if (it != holes.normal.end()) n += it->second;
+    }
+    const std::size_t v0 = static_cast<std::size_t>(loop.front());
+    if (is_outline(pts, n, piece[v0], border_edges[piece_of[v0]] == loop.size())) continue;
     if (close_loop(V, loop, holes.normal, count, T)) ++closed;
   }
   return closed;

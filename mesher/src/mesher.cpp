@@ -8,6 +8,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "cover.h"
 #include "front.h"
 #include "holes.h"
 #include "repair.h"
@@ -49,7 +50,8 @@ void finish(Front& front, const Surface& surface, const MeshOptions& opt, const 
   res.holes_filled += close_small_holes(front.V, front.T, borders, opt.fill_holes, nullptr);
   flip_edges(front.V, front.T, front.feature_edges(), 8);
   res.repaired = repair_problems(front.V, front.T, front.feature_edges(), borders, opt.fill_holes);
-  res.pieces_dropped = drop_small_pieces(front.T, 0.05);
+  res.pieces_dropped = drop_small_pieces(front.V, front.T, 0.05, surface.points(), surface.tree(), 2.0 * surface.mu(),
+                                         static_cast<std::size_t>(opt.neighbors));
   res.open_fronts = count_holes(front.T, borders);
   std::vector<std::int32_t> remap(front.V.size(), -1);
   std::int32_t used = 0;
@@ -102,11 +104,12 @@ MeshResult mesh_surface(const Points& points, const MeshOptions& opt) {
     if (surface.fit(at, ref, patch)) outward = patch.n;
   }
   Front front(surface, opt, res.mu);
-  if (front.seed(at, outward.normalized())) {
-    front.run(static_cast<std::size_t>(opt.max_triangles_per_point * static_cast<double>(points.rows())) + 16);
-    res.holes_filled = front.fill_holes(opt.fill_holes);
-    front.relax(opt.relax, 0);
-  }
+  const std::size_t cap =
+      static_cast<std::size_t>(opt.max_triangles_per_point * static_cast<double>(points.rows())) + 16;
+  if (front.seed(at, outward.normalized())) front.run(cap);
+  res.seeds = detail::cover(front, surface, points, Points(), nullptr, nullptr, opt, cap);
+  res.holes_filled = front.fill_holes(opt.fill_holes);
+  front.relax(opt.relax, 0);
   finish(front, surface, opt, nullptr, nullptr, nullptr, res);
   return res;
 }
@@ -127,7 +130,10 @@ MeshResult mesh_point_cloud(const Points& points, const FeatureResult& features,
                                                   [&](double k, double rms) { return front.size_for(k, rms); });
   surface.set_faces(&fw.point_face);
   front.start(fw);
-  front.run(static_cast<std::size_t>(opt.max_triangles_per_point * static_cast<double>(points.rows())) + 16);
+  const std::size_t cap =
+      static_cast<std::size_t>(opt.max_triangles_per_point * static_cast<double>(points.rows())) + 16;
+  front.run(cap);
+  res.seeds = detail::cover(front, surface, points, features.normals, &fw.point_face, &features.labels, opt, cap);
   res.holes_filled = front.fill_holes(opt.fill_holes);
   front.relax(opt.relax, fw.vertices.size());
   finish(front, surface, opt, &surface.tree(), &features.normals, &fw, res);

@@ -3,9 +3,11 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <unordered_map>
 
+#include "geometry/kdtree.h"
 #include "holes.h"
 
 namespace featline::mesher::detail {
@@ -91,6 +93,42 @@ std::size_t flip_edges(const std::vector<Vec3>& V, Triangles& T, const std::unor
 // when it leaves fewer problem triangles and no more holes; after a failed
 // round the region widens, and as a last resort it may cross feature
 // edges. Returns the rounds kept.
+namespace {
+
+// T without the triangles `bad` and their neighbors up to `depth` edges
+// away, never across an edge of `pinned`.
+Triangles without(const Triangles& T, const std::vector<std::int32_t>& bad, int depth,
+                  const std::unordered_set<std::uint64_t>& pinned) {
+  std::unordered_map<std::uint64_t, std::vector<std::int32_t>> by_edge;
+  for (std::size_t t = 0; t < T.size(); ++t)
+    for (int c = 0; c < 3; ++c) by_edge[edge_key(T[t][c], T[t][(c + 1) % 3])].push_back(static_cast<std::int32_t>(t));
+  std::vector<char> drop(T.size(), 0);
+  std::vector<std::int32_t> layer = bad, next;
+  for (const std::int32_t t : bad) drop[static_cast<std::size_t>(t)] = 1;
+  for (int d = 0; d < depth; ++d) {
+    next.clear();
+    for (const std::int32_t t : layer)
+      for (int c = 0; c < 3; ++c) {
+        const auto& tri = T[static_cast<std::size_t>(t)];
+        const std::uint64_t k = edge_key(tri[c], tri[(c + 1) % 3]);
+        if (pinned.count(k)) continue;
+        for (const std::int32_t u : by_edge[k])
+          if (!drop[static_cast<std::size_t>(u)]) {
+            drop[static_cast<std::size_t>(u)] = 1;
+            next.push_back(u);
+          }
+      }
+    layer.swap(next);
+  }
+  Triangles out;
+  out.reserve(T.size());
+  for (std::size_t t = 0; t < T.size(); ++t)
+    if (!drop[t]) out.push_back(T[t]);
+  return out;
+}
+
+}  // namespace
+
 std::size_t repair_problems(const std::vector<Vec3>& V, Triangles& T, const std::unordered_set<std::uint64_t>& features,
                             const std::unordered_set<std::uint64_t>& borders, int max_hole) {
   Points P(static_cast<Eigen::Index>(V.size()), 3);
@@ -111,31 +149,7 @@ std::size_t repair_problems(const std::vector<Vec3>& V, Triangles& T, const std:
       depth = 0;
     }
     const std::unordered_set<std::uint64_t>& pinned = keep_features ? features : none;
-    std::unordered_map<std::uint64_t, std::vector<std::int32_t>> by_edge;
-    for (std::size_t t = 0; t < T.size(); ++t)
-      for (int c = 0; c < 3; ++c) by_edge[edge_key(T[t][c], T[t][(c + 1) % 3])].push_back(static_cast<std::int32_t>(t));
-    std::vector<char> drop(T.size(), 0);
-    std::vector<std::int32_t> layer = bad, next;
-    for (const std::int32_t t : bad) drop[static_cast<std::size_t>(t)] = 1;
-    for (int d = 0; d < depth; ++d) {
-      next.clear();
-      for (const std::int32_t t : layer)
-        for (int c = 0; c < 3; ++c) {
-          const auto& tri = T[static_cast<std::size_t>(t)];
-          const std::uint64_t k = edge_key(tri[c], tri[(c + 1) % 3]);
-          if (pinned.count(k)) continue;
-          for (const std::int32_t u : by_edge[k])
-            if (!drop[static_cast<std::size_t>(u)]) {
-              drop[static_cast<std::size_t>(u)] = 1;
-              next.push_back(u);
-            }
-        }
-      layer.swap(next);
-    }
-    Triangles trial;
-    trial.reserve(T.size());
-    for (std::size_t t = 0; t < T.size(); ++t)
-      if (!drop[t]) trial.push_back(T[t]);
+    Triangles trial = without(T, bad, depth, keep_features ? features : none);
     close_small_holes(V, trial, borders, max_hole, &pinned);
     std::vector<std::int32_t> trial_bad = check_mesh(P, trial, copt).problem_triangles;
     const std::size_t trial_holes = count_holes(trial, borders);
@@ -149,6 +163,28 @@ std::size_t repair_problems(const std::vector<Vec3>& V, Triangles& T, const std:
       ++depth;
     }
   }
+  // Last resort: a mesh with a hole is valid, one with a broken spot is
+  // not. The spots left are cut out with their rings, again while the cut
+  // leaves new ones (a vertex where two fans now touch), and the holes
+  // closed where that adds no problem, else left open.
+  Triangles cut = T;
+  for (int round = 0; round < 8 && !bad.empty(); ++round) {
+    cut = without(cut, bad, 1, none);
+    Triangles closed = cut;
+    close_small_holes(V, closed, borders, max_hole, nullptr);
+    if (check_mesh(P, closed, copt).problem_triangles.empty()) {
+      T = std::move(closed);
+      bad.clear();
+      ++kept;
+      break;
+    }
+    bad = check_mesh(P, cut, copt).problem_triangles;
+    if (bad.empty()) {
+      T = std::move(cut);
+      ++kept;
+      break;
+    }
+  }
   return kept;
 }
 
@@ -156,31 +192,104 @@ std::size_t repair_problems(const std::vector<Vec3>& V, Triangles& T, const std:
 // piece's triangles: shells the fronts closed off beside the surface (the
 // fronts start from the feature lines of one surface). Returns the pieces
 // dropped.
-std::size_t drop_small_pieces(Triangles& T, double share) {
-  std::vector<std::size_t> parent(T.size());
-  std::iota(parent.begin(), parent.end(), std::size_t{0});
-  const auto find = [&](std::size_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  std::unordered_map<std::uint64_t, std::size_t> first;  // edge -> a triangle on it
-  for (std::size_t t = 0; t < T.size(); ++t)
-    for (int c = 0; c < 3; ++c) {
-      const auto [it, fresh] = first.emplace(edge_key(T[t][c], T[t][(c + 1) % 3]), t);
-      if (!fresh) parent[find(t)] = find(it->second);
-    }
+namespace {
+
+// Distance from p to the triangle (a, b, c): the nearest point by the
+// region of the triangle's plane p projects into (vertex, edge or face).
+double triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return ap.norm();
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return bp.norm();
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (p - (a + ab * (d1 / (d1 - d3)))).norm();
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return cp.norm();
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (a + ac * (d2 / (d2 - d6)))).norm();
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return (p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))))).norm();
+  const double sum = va + vb + vc;
+  if (!(sum > 0)) return std::min({ap.norm(), bp.norm(), cp.norm()});  // degenerate
+  return (p - (a + ab * (vb / sum) + ac * (vc / sum))).norm();
+}
+
+}  // namespace
+
+std::size_t drop_small_pieces(const std::vector<Vec3>& V, Triangles& T, double share, const Points& points,
+                              const KdTree3& cloud, double near, std::size_t min_points) {
+  const std::vector<std::size_t> piece = triangle_pieces(T);
+  const auto find = [&](std::size_t t) { return piece[t]; };
   std::vector<std::size_t> size(T.size(), 0);
   std::size_t largest = 0;
   for (std::size_t t = 0; t < T.size(); ++t) largest = std::max(largest, ++size[find(t)]);
   const auto min_triangles = static_cast<std::size_t>(std::ceil(share * static_cast<double>(largest)));
-  std::size_t dropped = 0;
+  bool any_small = false;
+  for (std::size_t t = 0; t < T.size(); ++t) any_small = any_small || size[find(t)] < min_triangles;
+  if (!any_small) return 0;
+  // The triangles at each vertex of the pieces that stay in any case.
+  std::vector<std::vector<std::int32_t>> ring(V.size());
   for (std::size_t t = 0; t < T.size(); ++t)
-    if (find(t) == t && size[t] < min_triangles) ++dropped;
+    if (size[find(t)] >= min_triangles)
+      for (const std::int32_t v : T[t]) ring[static_cast<std::size_t>(v)].push_back(static_cast<std::int32_t>(t));
+  std::vector<std::int32_t> ids;
+  for (std::size_t v = 0; v < V.size(); ++v)
+    if (!ring[v].empty()) ids.push_back(static_cast<std::int32_t>(v));
+  Points P(static_cast<Eigen::Index>(ids.size()), 3);
+  for (std::size_t r = 0; r < ids.size(); ++r)
+    P.row(static_cast<Eigen::Index>(r)) = V[static_cast<std::size_t>(ids[r])].transpose();
+  const KdTree3 big(P);
+  // Distance of x to the big pieces: to the triangles at its nearest vertices.
+  constexpr std::size_t kNearest = 8;
+  std::int32_t nb[kNearest];
+  double d2[kNearest];
+  const auto to_big = [&](const Vec3& x) {
+    double best = std::numeric_limits<double>::infinity();
+    const std::size_t got = ids.empty() ? 0 : big.nearest(x.data(), kNearest, nb, d2);
+    for (std::size_t j = 0; j < got; ++j)
+      for (const std::int32_t t : ring[static_cast<std::size_t>(ids[static_cast<std::size_t>(nb[j])])]) {
+        const auto& f = T[static_cast<std::size_t>(t)];
+        best = std::min(best, triangle_distance(x, V[static_cast<std::size_t>(f[0])], V[static_cast<std::size_t>(f[1])],
+                                                V[static_cast<std::size_t>(f[2])]));
+      }
+    return best;
+  };
+  // Per small piece, the points of the cloud it alone covers (within
+  // `near` of it, farther from the big pieces).
+  std::unordered_map<std::size_t, std::size_t> own;  // root -> points
+  std::vector<std::size_t> owner(static_cast<std::size_t>(points.rows()), T.size());
+  std::vector<std::pair<std::int32_t, double>> found;
+  for (std::size_t t = 0; t < T.size(); ++t) {
+    const std::size_t r = find(t);
+    if (size[r] >= min_triangles) continue;
+    own.emplace(r, 0);
+    const Vec3 &a = V[static_cast<std::size_t>(T[t][0])], &b = V[static_cast<std::size_t>(T[t][1])],
+               &c = V[static_cast<std::size_t>(T[t][2])];
+    const Vec3 m = (a + b + c) / 3.0;
+    const double reach = std::max({(a - m).norm(), (b - m).norm(), (c - m).norm()}) + near;
+    cloud.within(m.data(), reach * reach, found);
+    std::sort(found.begin(), found.end());
+    for (const auto& [i, unused] : found) {
+      auto& o = owner[static_cast<std::size_t>(i)];
+      if (o == r) continue;
+      const Vec3 x = points.row(i).transpose();
+      if (triangle_distance(x, a, b, c) > near || to_big(x) <= 1.5 * near) continue;
+      o = r;
+      ++own[r];
+    }
+  }
+  std::size_t dropped = 0;
+  std::vector<char> drop(T.size(), 0);
+  for (const auto& [r, count] : own)
+    if (count < min_points) drop[r] = 1, ++dropped;
   if (dropped == 0) return 0;
   Triangles kept;
   kept.reserve(T.size());
   for (std::size_t t = 0; t < T.size(); ++t)
-    if (size[find(t)] >= min_triangles) kept.push_back(T[t]);
+    if (!drop[find(t)]) kept.push_back(T[t]);
   T = std::move(kept);
   return dropped;
 }

@@ -9,6 +9,7 @@
 
 #include "common.h"
 #include "featline/mesher/check.h"
+#include "geometry/kdtree.h"
 
 namespace featline::mesher::detail {
 
@@ -28,9 +29,13 @@ std::size_t repair_problems(const std::vector<Vec3>& V, Triangles& T, const std:
                             const std::unordered_set<std::uint64_t>& borders, int max_hole);
 
 // Drops the edge-connected pieces with fewer than `share` of the largest
-// piece's triangles: shells the fronts closed off beside the surface (the
-// fronts start from the feature lines of one surface). Returns the pieces
-// dropped.
-std::size_t drop_small_pieces(Triangles& T, double share);
+// piece's triangles that cover fewer than `min_points` points of the
+// cloud (`points`, `cloud` its tree) on their own (within `near` of the
+// piece and farther from the big pieces): shells the fronts closed off
+// over the surface another front meshed, flaps off it. A small piece over
+// points of its own (a part of the cloud apart from the rest) stays.
+// Returns the pieces dropped.
+std::size_t drop_small_pieces(const std::vector<Vec3>& V, Triangles& T, double share, const Points& points,
+                              const KdTree3& cloud, double near, std::size_t min_points);
 
 }  // namespace featline::mesher::detail

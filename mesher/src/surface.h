@@ -26,6 +26,7 @@ class Surface {
   double gap(const Vec3& x) const;
 
   const KdTree3& tree() const { return tree_; }
+  const Points& points() const { return points_; }
   void set_faces(const std::vector<std::int32_t>* faces) { faces_ = faces; }
 
   // Patch of the points nearest to x (of face `face` only, when the points

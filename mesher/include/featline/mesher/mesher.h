@@ -63,6 +63,9 @@ struct MeshResult {
   std::size_t open_fronts = 0;    ///< holes left: groups of mesh border edges off the feature borders
   bool capped = false;            ///< stopped at the triangle cap
   std::size_t faces = 0;          ///< face walks the fronts started from (0 without features)
+  /// Fronts seeded where the first fronts did not reach (another piece of
+  /// the cloud, a region behind a hole, a face without a closed walk).
+  std::size_t seeds = 0;
   std::size_t holes_filled = 0;   ///< leftover front loops closed at the end
   std::size_t repaired = 0;       ///< spots check_mesh found that were cut out and closed again
   std::size_t pieces_dropped = 0; ///< pieces with under 5% of the largest piece's triangles, dropped
