@@ -37,3 +37,16 @@ target_link_libraries(eval PRIVATE featline::feature featline_internal featline_
 add_executable(diag_enrich diag_enrich.cpp)
 target_link_libraries(diag_enrich PRIVATE featline::feature featline_internal featline_testing featline_warnings)
 target_compile_definitions(diag_enrich PRIVATE FEATLINE_DATA="${PROJECT_SOURCE_DIR}/data")
+
+# Coverage of a cloud by a mesh (bench/run_scans.sh, issue 25).
+add_executable(scan_stats scan_stats.cpp)
+target_link_libraries(scan_stats PRIVATE featline::feature featline_internal featline::mesher featline_testing
+  nlohmann_json::nlohmann_json featline_warnings)
+
+# The peers of featline mesh in bench/run_scans.sh: CGAL's advancing front and Poisson. Only when CGAL is
+# installed (Debian's libcgal-dev; bench/run_scans.sh --peers installs it): never a dependency of the library.
+find_package(CGAL QUIET)
+if(CGAL_FOUND)
+  add_executable(peer_mesh peer_mesh.cpp)
+  target_link_libraries(peer_mesh PRIVATE featline::feature CGAL::CGAL)
+endif()
