@@ -95,6 +95,35 @@ TEST(Cover, FeaturelessPieceBesideACreasedOne) {
   EXPECT_GE(cov, 0.99);
 }
 
+// A border the detection did not close (a scan's ragged edge: here the
+// disc's border loop with a quarter of it cut away) bounds no face; as a
+// barrier it kept the fronts a triangle short of the samples beside it.
+// It is dropped, and the mesh reaches the disc's rim all round.
+TEST(Cover, OpenBorderIsNoBarrier) {
+  const testing::Shape s = testing::sample_disc(12000, 26);
+  FeatureResult f = extract_features(s.cloud);
+  std::size_t broken = 0;
+  for (std::size_t i = 0; i < f.strips.size(); ++i) {
+    Strip& st = f.strips[i];
+    if (st.kind != FeatureKind::Border || !st.closed) continue;
+    const std::size_t keep = st.vertices.size() * 3 / 4;
+    st.vertices.resize(keep);
+    st.closed = false;
+    Points& line = f.recovery.lines[i];
+    line.conservativeResize(static_cast<Eigen::Index>(keep), 3);
+    ++broken;
+  }
+  ASSERT_EQ(broken, 1u);
+  const MeshResult m = mesh_point_cloud(s.cloud.points, f);
+  const double cov = coverage(s.cloud.points, m, 2.0 * spacing(s.cloud.points));
+  std::cout << "disc with an open border: " << m.check.triangles << " triangles, " << m.seeds << " seeds, coverage "
+            << cov << '\n';
+  EXPECT_TRUE(m.check.problems.empty());
+  EXPECT_EQ(m.check.components, 1u);
+  EXPECT_EQ(m.check.border_loops, 1u);
+  EXPECT_GE(cov, 0.99);
+}
+
 // A lone triangle's border is its outline, not a hole: closing it would
 // lay a second triangle onto it. A hole in a ring of triangles is closed.
 TEST(Cover, OutlineIsNoHole) {

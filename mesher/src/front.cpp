@@ -489,8 +489,21 @@ bool Front::try_grow(std::int32_t i) {
   // A patch that throws the point far off (across a crease, a thin
   // part) or turns its normal over is not this surface.
   if ((x - ideal).norm() > 0.5 * h || nx.dot(n) < 0.5) return false;
-  // Beyond the samples (the border of an open surface): no vertex.
-  if (s_.gap(x) > std::max(2.0 * mu_, 0.5 * h)) return false;
+  // Beyond the samples (the border of an open surface): no vertex. Near
+  // the border a flatter triangle (its apex at half, then a quarter of the
+  // height, never under 0.3 of the edge) still reaches the last samples,
+  // so the mesh ends at the scan's border, not up to an edge short of it.
+  if (s_.gap(x) > std::max(2.0 * mu_, 0.5 * h)) {
+    bool reached = false;
+    for (double t = 0.5 * std::max(height, 0.5 * len); !reached && t >= 0.3 * len; t *= 0.5) {
+      const Vec3 apex = 0.5 * (pu + pw) + left * t;
+      const double side = std::sqrt(t * t + 0.25 * len * len);
+      if (!s_.project(apex, n, x, nx, kx, face, 2, &rx)) return false;
+      if ((x - apex).norm() > 0.5 * side || nx.dot(n) < 0.5) return false;
+      reached = s_.gap(x) <= std::max(mu_, 0.5 * side);
+    }
+    if (!reached) return false;
+  }
   for (const std::int32_t k : nodes_near(x, std::min(cell_, 0.45 * h)))
     if (k != i && k != j) return false;  // too close to the front: wait for a connection
   // Nor over the meshed part: no mesh vertex that close either.

@@ -73,6 +73,9 @@ class WalkBuilder {
 
   // Chains cut where a vertex joins other than two chain edges.
   void split_at_branches();
+  // Border chains with a free end go (below), and the vertices no chain
+  // uses any more.
+  void drop_open_borders();
 
   // Direction from the end `e` (0 front, 1 back) of chain c along it.
   Vec3 leaving(std::size_t c, int e) const;

@@ -16,6 +16,7 @@ FaceWalks WalkBuilder::build() {
   resample();
   snap_ends_to_borders();
   split_at_branches();
+  drop_open_borders();
   for (std::size_t c = 0; c < chains_.size(); ++c) walk_all(c);
   orient();
   label_points();
@@ -30,6 +31,52 @@ FaceWalks WalkBuilder::build() {
       out.kind.push_back(ch.kind);
     }
   return out;
+}
+
+// A border is a closed curve of the surface. A border chain with a free
+// end (no other chain meets it there) is a piece of one that the detection
+// did not close (a scan's ragged edge): it bounds no face, so no walk
+// starts from it, and as a barrier it only keeps the fronts and seeds a
+// triangle short of the samples beside it. It is dropped, again while that
+// frees another's end, and the fronts mesh up to the samples' own end.
+void WalkBuilder::drop_open_borders() {
+  bool any = false;
+  for (bool dropped = true; dropped;) {
+    dropped = false;
+    std::vector<int> ends(verts_.size(), 0);
+    for (const Chain& ch : chains_)
+      if (!ch.closed && ch.size() > 0) {
+        ++ends[static_cast<std::size_t>(ch.v.front())];
+        ++ends[static_cast<std::size_t>(ch.v.back())];
+      }
+    std::vector<Chain> kept;
+    kept.reserve(chains_.size());
+    for (Chain& ch : chains_) {
+      const bool open = ch.kind == FeatureKind::Border && !ch.closed && ch.size() > 0 &&
+                        (ends[static_cast<std::size_t>(ch.v.front())] == 1 ||
+                         ends[static_cast<std::size_t>(ch.v.back())] == 1);
+      if (open) {
+        dropped = any = true;
+      } else {
+        kept.push_back(std::move(ch));
+      }
+    }
+    chains_ = std::move(kept);
+  }
+  if (!any) return;
+  std::vector<char> used(verts_.size(), 0);
+  for (const Chain& ch : chains_)
+    for (const std::int32_t v : ch.v) used[static_cast<std::size_t>(v)] = 1;
+  std::vector<std::int32_t> remap(verts_.size(), -1);
+  std::vector<Vec3> kept;
+  for (std::size_t v = 0; v < verts_.size(); ++v)
+    if (used[v]) {
+      remap[v] = static_cast<std::int32_t>(kept.size());
+      kept.push_back(verts_[v]);
+    }
+  verts_ = std::move(kept);
+  for (Chain& ch : chains_)
+    for (std::int32_t& v : ch.v) v = remap[static_cast<std::size_t>(v)];
 }
 
 Vec3 WalkBuilder::leaving(std::size_t c, int e) const {
