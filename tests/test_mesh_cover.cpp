@@ -124,6 +124,30 @@ TEST(Cover, OpenBorderIsNoBarrier) {
   EXPECT_GE(cov, 0.99);
 }
 
+// Near an open border a flatter triangle still reaches the last samples:
+// the mesh of a disc covers its rim, not up to an edge short of it.
+TEST(Cover, MeshReachesTheBorder) {
+  for (const std::uint64_t seed : {27, 28, 29}) {
+  SCOPED_TRACE(seed);
+  const testing::Shape s = testing::sample_disc(12000, seed);
+  const MeshResult m = mesh_surface(s.cloud.points);
+  const double mu = spacing(s.cloud.points);
+  const double cov = coverage(s.cloud.points, m, 2.0 * mu);
+  // The rim: the points within 2 spacings of the true border.
+  Points rim(s.cloud.points.rows(), 3);
+  Eigen::Index r = 0;
+  for (Eigen::Index i = 0; i < s.cloud.points.rows(); ++i)
+    if (s.cloud.points.row(i).head<2>().norm() > 1.0 - 2.0 * mu) rim.row(r++) = s.cloud.points.row(i);
+  rim.conservativeResize(r, 3);
+  const double cov_rim = coverage(rim, m, 2.0 * mu);
+  std::cout << "disc: coverage " << cov << ", of the rim " << cov_rim << '\n';
+  EXPECT_TRUE(m.check.problems.empty());
+  EXPECT_EQ(m.check.border_loops, 1u);
+  EXPECT_GE(cov, 0.995);
+  EXPECT_GE(cov_rim, 0.93);  // 0.95-0.97 over these seeds; 0.84-0.89 with the mesh an edge short of the rim
+  }
+}
+
 // A lone triangle's border is its outline, not a hole: closing it would
 // lay a second triangle onto it. A hole in a ring of triangles is closed.
 TEST(Cover, OutlineIsNoHole) {
