@@ -11,7 +11,11 @@
 # docs/scans/. Writes the table into docs/benchmarks.md between the markers
 # <!-- scans:begin --> and <!-- scans:end --> (and prints it).
 #
-#   bench/run_scans.sh [--build-dir DIR] [--runs R] [--no-build] [--no-write] [--peers]
+#   bench/run_scans.sh [--build-dir DIR] [--runs R] [--no-build] [--no-write] [--peers] [--cad]
+#
+# --cad adds a table of the CAD models of data/ (fandisk and data/cad)
+# sampled as bench/eval samples them (50k points, noise 0, 0.2 h and 0.5 h,
+# seed 1), measured the same way (featline only, one run each).
 #
 # --peers installs Debian's libcgal-dev when it is missing (for the
 # benchmark only: CGAL is never a dependency of featline) and builds
@@ -24,6 +28,7 @@ RUNS=3
 DO_BUILD=1
 WRITE=1
 PEERS=0
+CAD=0
 while [[ $# -gt 0 ]]; do
   case $1 in
     --build-dir) BUILD=$(realpath -m "$2"); shift ;;
@@ -31,7 +36,8 @@ while [[ $# -gt 0 ]]; do
     --no-build) DO_BUILD=0 ;;
     --no-write) WRITE=0 ;;
     --peers) PEERS=1 ;;
-    -h|--help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --cad) CAD=1 ;;
+    -h|--help) sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "run_scans.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
   shift
@@ -52,6 +58,7 @@ if [[ $DO_BUILD == 1 ]]; then
     cmake "$BUILD" >/dev/null  # finds CGAL when it was just installed
   fi
   targets=(featline scan_stats)
+  [[ $CAD == 1 ]] && targets+=(eval)
   [[ $PEERS == 1 ]] && targets+=(peer_mesh)
   cmake --build "$BUILD" -j2 --target "${targets[@]}" >/dev/null
 fi
@@ -127,6 +134,27 @@ for scan in "$ROOT"/data/scans/*; do
     done
   fi
 done
+if [[ $CAD == 1 ]]; then
+  mkdir -p "$work/cad"
+  "$BUILD/bench/eval" --points 50000 --dump "$work/cad" "$ROOT/data/fandisk.off" "$ROOT"/data/cad/*.off >/dev/null
+  {
+    echo
+    echo "CAD models sampled by \`bench/eval\` (50k points, seed 1; noise in h, the mean nearest-neighbour distance):"
+    echo
+    echo "| cloud | method | points | vertices | triangles | coverage | mean | p95 | components | border loops | valid | s |"
+    echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
+  } >> "$out"
+  for cloud in "$work"/cad/*.xyz; do
+    name=$(basename "${cloud%.xyz}")
+    echo "run_scans.sh: $name" >&2
+    mesh=$work/$name.ply
+    if t=$(python3 "$ROOT/bench/timed.py" "$FEATLINE" mesh "$cloud" -o "$mesh" -q 2>"$work/err"); then
+      row "$("$STATS" "$cloud" "$mesh" --name "$name")" featline "${t%% *}" >> "$out"
+    else
+      echo "| $name | featline | - | - | - | 0 | - | - | - | - | no: $(head -c 200 "$work/err" | tr '\n|' '  ') | - |" >> "$out"
+    fi
+  done
+fi
 {
   echo
   echo "| scan | points | featline's mesh |"
