@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <unordered_map>
 
 #include "geometry/kdtree.h"
 
@@ -42,7 +43,7 @@ std::size_t cover(Front& front, Surface& surface, const Points& points, const Po
   std::vector<char> open(n);
   std::vector<std::int32_t> nb(kNeighbors + 1);
   std::vector<double> nd2(kNeighbors + 1);
-  std::vector<std::vector<std::int32_t>> knn(n);
+  std::unordered_map<std::int32_t, std::vector<std::int32_t>> knn;  // of the points found uncovered
   std::size_t seeds = 0;
   for (int round = 0; round < kRounds && front.T.size() < max_triangles; ++round) {
     // Distance of every point to the nearest vertex of a triangle.
@@ -82,22 +83,29 @@ std::size_t cover(Front& front, Surface& surface, const Points& points, const Po
     const KdTree3& tree = surface.tree();
     for (std::size_t i = 0; i < n; ++i) {
       if (!open[i]) continue;
-      if (knn[i].empty()) {
+      const auto id = static_cast<std::int32_t>(i);
+      auto [it, fresh] = knn.try_emplace(id);
+      if (fresh) {  // the neighbors within `link`, itself left out
         const Vec3 p = points.row(static_cast<Eigen::Index>(i)).transpose();
         const std::size_t got = tree.nearest(p.data(), kNeighbors + 1, nb.data(), nd2.data());
         for (std::size_t j = 0; j < got; ++j)
-          if (nb[j] != static_cast<std::int32_t>(i) && nd2[j] <= link * link) knn[i].push_back(nb[j]);
-        if (knn[i].empty()) knn[i].push_back(static_cast<std::int32_t>(i));  // alone: computed, no link
+          if (nb[j] != id && nd2[j] <= link * link) it->second.push_back(nb[j]);
       }
-      for (const std::int32_t j : knn[i])
+      for (const std::int32_t j : it->second)
         if (open[static_cast<std::size_t>(j)]) {
-          const std::int32_t a = find(parent, static_cast<std::int32_t>(i)), b = find(parent, j);
+          const std::int32_t a = find(parent, id), b = find(parent, j);
           if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
         }
     }
-    std::vector<std::vector<std::int32_t>> groups(n);
-    for (std::size_t i = 0; i < n; ++i)
-      if (open[i]) groups[static_cast<std::size_t>(find(parent, static_cast<std::int32_t>(i)))].push_back(static_cast<std::int32_t>(i));
+    // The groups in the order of their lowest point.
+    std::vector<std::vector<std::int32_t>> groups;
+    std::unordered_map<std::int32_t, std::size_t> group_of;  // root -> group
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!open[i]) continue;
+      const auto [it, fresh] = group_of.try_emplace(find(parent, static_cast<std::int32_t>(i)), groups.size());
+      if (fresh) groups.emplace_back();
+      groups[it->second].push_back(static_cast<std::int32_t>(i));
+    }
     std::size_t took = 0;
     for (const auto& g : groups) {
       if (g.size() < static_cast<std::size_t>(opt.neighbors)) continue;
@@ -118,7 +126,7 @@ std::size_t cover(Front& front, Surface& surface, const Points& points, const Po
             return open[j] && (!labels || (*labels)[j] == 0) && (!point_face || (*point_face)[j] == face);
           };
           bool inner = free(ui);
-          for (const std::int32_t j : knn[ui]) inner = inner && free(static_cast<std::size_t>(j));
+          for (const std::int32_t j : knn.at(i)) inner = inner && free(static_cast<std::size_t>(j));
           if (!inner) continue;
           const double d = std::min(dist[ui], far), dc = (points.row(i).transpose() - c).norm();
           if (d > best_d || (d == best_d && dc < best_c)) best = i, best_d = d, best_c = dc;
@@ -136,7 +144,7 @@ std::size_t cover(Front& front, Surface& surface, const Points& points, const Po
           break;
         }
         tried[ub] = 1;
-        for (const std::int32_t j : knn[ub]) tried[static_cast<std::size_t>(j)] = 1;
+        for (const std::int32_t j : knn.at(best)) tried[static_cast<std::size_t>(j)] = 1;
       }
     }
     if (took == 0) break;
