@@ -87,12 +87,6 @@ std::size_t flip_edges(const std::vector<Vec3>& V, Triangles& T, const std::unor
   return flips;
 }
 
-// What check_mesh finds, repaired locally: the triangles of each problem
-// and their neighbors up to `depth` edges away (never across a feature
-// edge) are removed and the holes closed by ears. A round is kept only
-// when it leaves fewer problem triangles and no more holes; after a failed
-// round the region widens, and as a last resort it may cross feature
-// edges. Returns the rounds kept.
 namespace {
 
 // T without the triangles `bad` and their neighbors up to `depth` edges
@@ -129,6 +123,13 @@ Triangles without(const Triangles& T, const std::vector<std::int32_t>& bad, int 
 
 }  // namespace
 
+// What check_mesh finds, repaired locally: the triangles of each problem
+// and their neighbors up to `depth` edges away (never across a feature
+// edge) are removed and the holes closed by ears. A round is kept only
+// when it leaves fewer problem triangles and no more holes; after a failed
+// round the region widens, and as a last resort it may cross feature
+// edges. What is still broken then is cut out and its holes left open
+// where closing them adds a problem. Returns the rounds kept.
 std::size_t repair_problems(const std::vector<Vec3>& V, Triangles& T, const std::unordered_set<std::uint64_t>& features,
                             const std::unordered_set<std::uint64_t>& borders, int max_hole) {
   Points P(static_cast<Eigen::Index>(V.size()), 3);
@@ -149,7 +150,7 @@ std::size_t repair_problems(const std::vector<Vec3>& V, Triangles& T, const std:
       depth = 0;
     }
     const std::unordered_set<std::uint64_t>& pinned = keep_features ? features : none;
-    Triangles trial = without(T, bad, depth, keep_features ? features : none);
+    Triangles trial = without(T, bad, depth, pinned);
     close_small_holes(V, trial, borders, max_hole, &pinned);
     std::vector<std::int32_t> trial_bad = check_mesh(P, trial, copt).problem_triangles;
     const std::size_t trial_holes = count_holes(trial, borders);

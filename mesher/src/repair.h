@@ -24,7 +24,8 @@ std::size_t flip_edges(const std::vector<Vec3>& V, Triangles& T, const std::unor
 // edge) are removed and the holes closed by ears. A round is kept only
 // when it leaves fewer problem triangles and no more holes; after a failed
 // round the region widens, and as a last resort it may cross feature
-// edges. Returns the rounds kept.
+// edges. What is still broken then is cut out and its holes left open
+// where closing them adds a problem. Returns the rounds kept.
 std::size_t repair_problems(const std::vector<Vec3>& V, Triangles& T, const std::unordered_set<std::uint64_t>& features,
                             const std::unordered_set<std::uint64_t>& borders, int max_hole);
 
