@@ -303,18 +303,6 @@ Truth make_truth(const std::string& model, const Config& c) {
 
 // --- measures ----------------------------------------------------------------
 
-double mean_nn_distance(const Points& p) {
-  const featline::KdTree3 tree(p);
-  double sum = 0.0;
-  for (Eigen::Index i = 0; i < p.rows(); ++i) {
-    const Vec3 q = p.row(i).transpose();
-    std::int32_t ids[2];
-    double d2[2];
-    if (tree.nearest(q.data(), 2, ids, d2) == 2) sum += std::sqrt(d2[1]);
-  }
-  return sum / static_cast<double>(p.rows());
-}
-
 double nearest_segment_distance(const Vec3& p, const std::vector<Segment>& segs) {
   double best = std::numeric_limits<double>::infinity();
   for (const Segment& s : segs) best = std::min(best, featline::testing::point_segment_distance(p, s));
@@ -675,7 +663,7 @@ int run(int argc, char** argv) {
   for (const std::string& model : c.models) {
     const Truth t = make_truth(model, c);
     const Points& clean = t.clean.cloud.points;
-    const double h = mean_nn_distance(clean);
+    const double h = featline::testing::mean_nn_spacing(clean);
     if (c.tsv) print_truth(t, h);
     double mu = 0;
     for (double nz : c.noise) {

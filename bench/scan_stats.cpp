@@ -23,24 +23,8 @@
 
 #include "featline/io.h"
 #include "featline/mesher/check.h"
-#include "geometry/kdtree.h"
 #include "mesh_metrics.h"
-
-namespace {
-
-double mean_spacing(const featline::Points& p) {
-  const featline::KdTree3 tree(p);
-  double sum = 0.0;
-  for (Eigen::Index i = 0; i < p.rows(); ++i) {
-    const Eigen::Vector3d q = p.row(i).transpose();
-    std::int32_t ids[2];
-    double d2[2];
-    if (tree.nearest(q.data(), 2, ids, d2) == 2) sum += std::sqrt(d2[1]);
-  }
-  return sum / static_cast<double>(std::max<Eigen::Index>(1, p.rows()));
-}
-
-}  // namespace
+#include "metrics.h"
 
 int main(int argc, char** argv) {
   if (argc != 3 && argc != 5) {
@@ -52,7 +36,7 @@ int main(int argc, char** argv) {
   try {
     const featline::PointCloud cloud = featline::read_point_cloud(argv[1]);
     const featline::TriangleMesh mesh = featline::read_triangle_mesh(argv[2]);
-    const double mu = mean_spacing(cloud.points);
+    const double mu = featline::testing::mean_nn_spacing(cloud.points);
     nlohmann::ordered_json out;
     out["name"] = name;
     out["points"] = cloud.size();

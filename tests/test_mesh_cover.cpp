@@ -18,6 +18,7 @@
 #include "geometry/kdtree.h"
 #include "holes.h"
 #include "mesh_metrics.h"
+#include "metrics.h"
 #include "repair.h"
 #include "shapes.h"
 
@@ -43,27 +44,13 @@ double coverage(const Points& points, const MeshResult& m, double r) {
   return static_cast<double>(in) / static_cast<double>(points.rows());
 }
 
-// Mean distance of a point to its nearest other point.
-double spacing(const Points& p) {
-  const KdTree3 tree(p);
-  double sum = 0;
-  for (Eigen::Index i = 0; i < p.rows(); ++i) {
-    const Vec3 q = p.row(i).transpose();
-    std::int32_t ids[2];
-    double d2[2];
-    tree.nearest(q.data(), 2, ids, d2);
-    sum += std::sqrt(d2[1]);
-  }
-  return sum / static_cast<double>(p.rows());
-}
-
 // One seed triangle reaches one sphere only; the second sphere, apart from
 // it, gets a front of its own.
 TEST(Cover, TwoSpheresApartAreBothMeshed) {
   const testing::Shape a = testing::sample_sphere(10000, 21), b = testing::sample_sphere(10000, 22);
   const PointCloud both = join(a.cloud, b.cloud, Vec3(3.0, 0.0, 0.0));
   const MeshResult m = mesh_surface(both.points);
-  const double cov = coverage(both.points, m, 2.0 * spacing(both.points));
+  const double cov = coverage(both.points, m, 2.0 * testing::mean_nn_spacing(both.points));
   std::cout << "two spheres: " << m.check.triangles << " triangles, " << m.check.components << " components, "
             << m.seeds << " seeds, coverage " << cov << '\n';
   EXPECT_TRUE(m.check.problems.empty());
@@ -83,7 +70,7 @@ TEST(Cover, FeaturelessPieceBesideACreasedOne) {
   const PointCloud both = join(cube.cloud, ball.cloud, Vec3(4.0, 0.0, 0.0));
   const FeatureResult f = extract_features(both);
   const MeshResult m = mesh_point_cloud(both.points, f);
-  const double mu = spacing(both.points);
+  const double mu = testing::mean_nn_spacing(both.points);
   const Points sphere_points = both.points.bottomRows(ball.cloud.points.rows());
   const double cov = coverage(both.points, m, 2.0 * mu), cov_ball = coverage(sphere_points, m, 2.0 * mu);
   std::cout << "cube and sphere: " << m.check.triangles << " triangles, " << m.check.components << " components, "
@@ -115,7 +102,7 @@ TEST(Cover, OpenBorderIsNoBarrier) {
   }
   ASSERT_EQ(broken, 1u);
   const MeshResult m = mesh_point_cloud(s.cloud.points, f);
-  const double cov = coverage(s.cloud.points, m, 2.0 * spacing(s.cloud.points));
+  const double cov = coverage(s.cloud.points, m, 2.0 * testing::mean_nn_spacing(s.cloud.points));
   std::cout << "disc with an open border: " << m.check.triangles << " triangles, " << m.seeds << " seeds, coverage "
             << cov << '\n';
   EXPECT_TRUE(m.check.problems.empty());
@@ -131,7 +118,7 @@ TEST(Cover, MeshReachesTheBorder) {
   SCOPED_TRACE(seed);
   const testing::Shape s = testing::sample_disc(12000, seed);
   const MeshResult m = mesh_surface(s.cloud.points);
-  const double mu = spacing(s.cloud.points);
+  const double mu = testing::mean_nn_spacing(s.cloud.points);
   const double cov = coverage(s.cloud.points, m, 2.0 * mu);
   // The rim: the points within 2 spacings of the true border.
   Points rim(s.cloud.points.rows(), 3);

@@ -31,6 +31,14 @@ std::int32_t Front::add_vertex(const Vec3& x, const Vec3& n, double h, std::int3
   return id;
 }
 
+void Front::drop_last_vertex() {
+  vgrid_[key(V.back())].pop_back();
+  V.pop_back();
+  F.pop_back();
+  N.pop_back();
+  H.pop_back();
+}
+
 std::int32_t Front::add_node(std::int32_t v, const Vec3& n, std::int32_t face) {
   Node nd;
   nd.v = v;
@@ -65,14 +73,7 @@ bool Front::seed(const Vec3& at, const Vec3& outward, std::int32_t face) {
     std::int32_t tri[3];
     for (int i = 0; i < 3; ++i) tri[i] = add_vertex(y[i], m[i], hy[i], face);
     if (!valid(tri[0], tri[1], tri[2], m[0], m[1], m[2], {})) {
-      for (int i = 0; i < 3; ++i) {
-        auto& cell = vgrid_[key(V.back())];
-        cell.pop_back();
-        V.pop_back();
-        F.pop_back();
-        N.pop_back();
-        H.pop_back();
-      }
+      for (int i = 0; i < 3; ++i) drop_last_vertex();
       continue;
     }
     add_triangle(tri[0], tri[1], tri[2]);  // counterclockwise about n
@@ -510,12 +511,7 @@ bool Front::try_grow(std::int32_t i) {
   if (vertex_near(x, 0.45 * h, u, w)) return false;
   const std::int32_t v = add_vertex(x, nx, std::min(size_for(kx, rx), opt_.gradation * h), face);
   if (!valid(u, w, v, nn(i), nn(j), nx, {{u, w}})) {
-    auto& cell = vgrid_[key(x)];
-    cell.pop_back();
-    V.pop_back();
-    F.pop_back();
-    N.pop_back();
-    H.pop_back();
+    drop_last_vertex();
     return false;
   }
   add_triangle(u, w, v);

@@ -51,6 +51,9 @@ class Front {
   // A mesh vertex at x with normal n, target edge length h, on face `face`.
   std::int32_t add_vertex(const Vec3& x, const Vec3& n, double h, std::int32_t face = -1);
 
+  // The last vertex added leaves again (a triangle to it was refused).
+  void drop_last_vertex();
+
   // A front node at vertex v (with the vertex's normal, or n on face `face`).
   std::int32_t add_node(std::int32_t v) { return add_node(v, N[static_cast<std::size_t>(v)], -1); }
   std::int32_t add_node(std::int32_t v, const Vec3& n, std::int32_t face);

@@ -222,19 +222,18 @@ double triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3
 
 std::size_t drop_small_pieces(const std::vector<Vec3>& V, Triangles& T, double share, const Points& points,
                               const KdTree3& cloud, double near, std::size_t min_points) {
-  const std::vector<std::size_t> piece = triangle_pieces(T);
-  const auto find = [&](std::size_t t) { return piece[t]; };
+  const std::vector<std::size_t> piece = triangle_pieces(T);  // the lowest triangle of each one
   std::vector<std::size_t> size(T.size(), 0);
   std::size_t largest = 0;
-  for (std::size_t t = 0; t < T.size(); ++t) largest = std::max(largest, ++size[find(t)]);
+  for (std::size_t t = 0; t < T.size(); ++t) largest = std::max(largest, ++size[piece[t]]);
   const auto min_triangles = static_cast<std::size_t>(std::ceil(share * static_cast<double>(largest)));
   bool any_small = false;
-  for (std::size_t t = 0; t < T.size(); ++t) any_small = any_small || size[find(t)] < min_triangles;
+  for (std::size_t t = 0; t < T.size(); ++t) any_small = any_small || size[piece[t]] < min_triangles;
   if (!any_small) return 0;
   // The triangles at each vertex of the pieces that stay in any case.
   std::vector<std::vector<std::int32_t>> ring(V.size());
   for (std::size_t t = 0; t < T.size(); ++t)
-    if (size[find(t)] >= min_triangles)
+    if (size[piece[t]] >= min_triangles)
       for (const std::int32_t v : T[t]) ring[static_cast<std::size_t>(v)].push_back(static_cast<std::int32_t>(t));
   std::vector<std::int32_t> ids;
   for (std::size_t v = 0; v < V.size(); ++v)
@@ -264,7 +263,7 @@ std::size_t drop_small_pieces(const std::vector<Vec3>& V, Triangles& T, double s
   std::vector<std::size_t> owner(static_cast<std::size_t>(points.rows()), T.size());
   std::vector<std::pair<std::int32_t, double>> found;
   for (std::size_t t = 0; t < T.size(); ++t) {
-    const std::size_t r = find(t);
+    const std::size_t r = piece[t];
     if (size[r] >= min_triangles) continue;
     own.emplace(r, 0);
     const Vec3 &a = V[static_cast<std::size_t>(T[t][0])], &b = V[static_cast<std::size_t>(T[t][1])],
@@ -290,7 +289,7 @@ std::size_t drop_small_pieces(const std::vector<Vec3>& V, Triangles& T, double s
   Triangles kept;
   kept.reserve(T.size());
   for (std::size_t t = 0; t < T.size(); ++t)
-    if (!drop[find(t)]) kept.push_back(T[t]);
+    if (!drop[piece[t]]) kept.push_back(T[t]);
   T = std::move(kept);
   return dropped;
 }

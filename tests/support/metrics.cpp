@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "geometry/kdtree.h"
 #include "segment_grid.h"
 
 namespace featline::testing {
@@ -27,6 +28,19 @@ void finish(LineQuality& q) {
 }
 
 }  // namespace
+
+double mean_nn_spacing(const Points& points) {
+  if (points.rows() < 2) return 0.0;
+  const KdTree3 tree(points);
+  double sum = 0.0;
+  for (Eigen::Index i = 0; i < points.rows(); ++i) {
+    const Eigen::Vector3d q = points.row(i).transpose();
+    std::int32_t ids[2];
+    double d2[2];
+    if (tree.nearest(q.data(), 2, ids, d2) == 2) sum += std::sqrt(d2[1]);
+  }
+  return sum / static_cast<double>(points.rows());
+}
 
 double point_segment_distance(const Eigen::Vector3d& p, const Segment& s) {
   const Vec3 d = s.b - s.a;

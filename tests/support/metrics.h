@@ -16,6 +16,10 @@
 
 namespace featline::testing {
 
+/// Mean distance of a point to its nearest other point (the spacing h of
+/// bench/eval and of the coverage figures); 0 for fewer than two points.
+double mean_nn_spacing(const Points& points);
+
 /// Euclidean distance from p to the closed segment s (degenerate segments
 /// are points).
 double point_segment_distance(const Eigen::Vector3d& p, const Segment& s);
